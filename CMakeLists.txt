@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.16)
+project(levelscan VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LEVELSCAN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LEVELSCAN_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(LEVELSCAN_BUILD_HOST_TOOLS "Build the host tools (levelscan command, sim)" ON)
+option(LEVELSCAN_WERROR "Treat warnings as errors on the project's own targets" ON)
+
+include(GNUInstallDirs)
+include(cmake/Warnings.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(drivers)
+if(LEVELSCAN_BUILD_HOST_TOOLS)
+  add_subdirectory(sim)
+endif()
+add_subdirectory(firmware)
+
+if(LEVELSCAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LEVELSCAN_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: benchmarks are not built")
+  endif()
+endif()
+
+include(cmake/Install.cmake)

@@ -1,0 +1,15 @@
+add_library(levelscan_core
+  src/level_scanner.cpp
+  src/bit_image.cpp
+)
+add_library(levelscan::core ALIAS levelscan_core)
+set_target_properties(levelscan_core PROPERTIES EXPORT_NAME core OUTPUT_NAME levelscan_core)
+target_include_directories(levelscan_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(levelscan_core PUBLIC Eigen3::Eigen)
+levelscan_warnings(levelscan_core)
+levelscan_no_exceptions(levelscan_core)
+install(TARGETS levelscan_core EXPORT levelscanTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/levelscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

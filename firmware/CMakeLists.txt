@@ -1,0 +1,1 @@
+# firmware/: levelscan-fw, the onboard program.
