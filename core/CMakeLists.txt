@@ -1,6 +1,8 @@
+# core/: the fixed-memory level-scan engine. Eigen and the C++17 standard library only.
 add_library(levelscan_core
   src/level_scanner.cpp
   src/bit_image.cpp
+  src/forward_view.cpp
 )
 add_library(levelscan::core ALIAS levelscan_core)
 set_target_properties(levelscan_core PROPERTIES EXPORT_NAME core OUTPUT_NAME levelscan_core)
