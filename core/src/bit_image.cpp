@@ -1,1 +1,240 @@
-// Filled in by the core engine commit.
+#include "levelscan/core/bit_image.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace levelscan {
+namespace {
+
+using Word = std::uint64_t;
+
+// dst |= src shifted towards higher x by s (1 <= s <= 63) over one row of n words.
+void or_shift_up(const Word* src, Word* dst, std::uint32_t n, unsigned s) {
+  for (std::uint32_t i = n; i-- > 0;) {
+    Word w = src[i] << s;
+    if (i > 0) w |= src[i - 1] >> (64u - s);
+    dst[i] |= w;
+  }
+}
+// dst |= src shifted towards lower x by s.
+void or_shift_down(const Word* src, Word* dst, std::uint32_t n, unsigned s) {
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Word w = src[i] >> s;
+    if (i + 1 < n) w |= src[i + 1] << (64u - s);
+    dst[i] |= w;
+  }
+}
+void and_shift_up(const Word* src, Word* dst, std::uint32_t n, unsigned s) {
+  for (std::uint32_t i = n; i-- > 0;) {
+    Word w = src[i] << s;
+    if (i > 0) w |= src[i - 1] >> (64u - s);
+    dst[i] &= w;
+  }
+}
+// Bits past the width are zero, so past the right edge reads as unset, as erosion needs.
+void and_shift_down(const Word* src, Word* dst, std::uint32_t n, unsigned s) {
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Word w = src[i] >> s;
+    if (i + 1 < n) w |= src[i + 1] << (64u - s);
+    dst[i] &= w;
+  }
+}
+
+// One row: dst = dilate-or-erode of src along x by radius r, via doubling shifts (log r steps).
+void row_pass(const Word* src, Word* dst, Word* tmp, std::uint32_t n, int r, bool dilate_op,
+              Word last_mask) {
+  std::memcpy(dst, src, n * sizeof(Word));
+  int covered = 0;
+  while (covered < r) {
+    const int step = std::min(covered + 1, r - covered);
+    std::memcpy(tmp, dst, n * sizeof(Word));
+    const auto s = static_cast<unsigned>(step);
+    if (dilate_op) {
+      or_shift_up(tmp, dst, n, s);
+      or_shift_down(tmp, dst, n, s);
+    } else {
+      and_shift_up(tmp, dst, n, s);
+      and_shift_down(tmp, dst, n, s);
+    }
+    dst[n - 1] &= last_mask;
+    covered += step;
+  }
+}
+
+void morph(const BitImage& in, const BitImage& out, int r, bool dilate_op) {
+  const std::uint32_t h = in.height(), n = in.stride();
+  if (h == 0 || n == 0) return;
+  r = std::clamp(r, 0, kMaxKernelRadius);
+  const Word last_mask = in.last_word_mask();
+  Word tmp_row[1 + (1u << 15) / 64];
+  for (std::uint32_t y = 0; y < h; ++y) row_pass(in.row(y), out.row(y), tmp_row, n, r, dilate_op, last_mask);
+  if (r == 0) return;
+  // Vertical pass: `in` is not needed any more, so it holds the horizontal result.
+  for (std::uint32_t y = 0; y < h; ++y) std::memcpy(in.row(y), out.row(y), n * sizeof(Word));
+  const auto ur = static_cast<std::uint32_t>(r);
+  for (std::uint32_t y = 0; y < h; ++y) {
+    Word* dst = out.row(y);
+    const std::uint32_t y0 = y >= ur ? y - ur : 0;
+    const std::uint32_t y1 = std::min(h - 1, y + ur);
+    const bool clipped = (y < ur) || (y + ur > h - 1);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      Word acc = dilate_op ? Word{0} : ~Word{0};
+      for (std::uint32_t yy = y0; yy <= y1; ++yy) {
+        acc = dilate_op ? (acc | in.row(yy)[i]) : (acc & in.row(yy)[i]);
+      }
+      if (!dilate_op && clipped) acc = 0;  // outside the image is unset
+      dst[i] = acc;
+    }
+  }
+}
+
+}  // namespace
+
+void BitImage::clear() const {
+  std::memset(words_, 0, static_cast<std::size_t>(stride_) * height_ * sizeof(Word));
+}
+
+std::uint32_t BitImage::count() const {
+  std::uint32_t c = 0;
+  for (std::uint32_t y = 0; y < height_; ++y) {
+    for (std::uint32_t i = 0; i < stride_; ++i) c += static_cast<std::uint32_t>(__builtin_popcountll(row(y)[i]));
+  }
+  return c;
+}
+
+// `in` is used as scratch by the vertical pass: callers pass a copy they no longer need.
+void dilate(const BitImage& in, const BitImage& out, int radius_px) { morph(in, out, radius_px, true); }
+void erode(const BitImage& in, const BitImage& out, int radius_px) { morph(in, out, radius_px, false); }
+
+void close_image(const BitImage& img, const BitImage& scratch, int radius_px) {
+  if (radius_px <= 0) return;
+  morph(img, scratch, radius_px, true);   // scratch = dilated; img clobbered
+  morph(scratch, img, radius_px, false);  // img = eroded(dilated)
+}
+
+void open_image(const BitImage& img, const BitImage& scratch, int radius_px) {
+  if (radius_px <= 0) return;
+  morph(img, scratch, radius_px, false);
+  morph(scratch, img, radius_px, true);
+}
+
+namespace {
+
+std::uint32_t find_root(Span<std::uint32_t> parent, std::uint32_t i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+void unite(Span<std::uint32_t> parent, std::uint32_t a, std::uint32_t b) {
+  a = find_root(parent, a);
+  b = find_root(parent, b);
+  if (a == b) return;
+  if (a < b) parent[b] = a; else parent[a] = b;  // smaller index wins: labels stay in raster order
+}
+
+}  // namespace
+
+Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t> parent,
+                        Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes,
+                        Labelling& out) {
+  out = Labelling{};
+  const std::uint32_t h = img.height(), n = img.stride();
+  if (row_first_run.size() < static_cast<std::size_t>(h) + 1) return Status::kResourceExhausted;
+  std::uint32_t nruns = 0;
+  std::uint32_t prev_begin = 0;  // first run of the previous row
+  for (std::uint32_t y = 0; y < h; ++y) {
+    row_first_run[y] = nruns;
+    const Word* row = img.row(y);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      Word w = row[i];
+      while (w != 0) {
+        const auto b0 = static_cast<std::uint32_t>(__builtin_ctzll(w));
+        const Word inv = ~(w | ((Word{1} << b0) - 1u));
+        const std::uint32_t b1 = inv == 0 ? 64u : static_cast<std::uint32_t>(__builtin_ctzll(inv));
+        const std::uint32_t x0 = i * 64u + b0;
+        const std::uint32_t x1 = i * 64u + b1;
+        w = b1 >= 64u ? 0 : (w & ~((Word{1} << b1) - 1u));
+        // A run that reached the previous word's end continues here.
+        if (nruns > row_first_run[y] && runs[nruns - 1].end == x0) {
+          runs[nruns - 1].end = x1;
+          continue;
+        }
+        if (nruns >= runs.size() || nruns >= parent.size()) return Status::kResourceExhausted;
+        runs[nruns] = Run{y, x0, x1, 0};
+        parent[nruns] = nruns;
+        ++nruns;
+      }
+    }
+    // Union with 8-connected runs of the previous row (two-pointer sweep).
+    if (y > 0) {
+      std::uint32_t p = prev_begin;
+      const std::uint32_t pend = row_first_run[y];
+      for (std::uint32_t c = row_first_run[y]; c < nruns; ++c) {
+        while (p < pend && runs[p].end < runs[c].begin) ++p;  // end+1 <= begin: no contact
+        for (std::uint32_t q = p; q < pend && runs[q].begin <= runs[c].end; ++q) unite(parent, c, q);
+      }
+    }
+    prev_begin = row_first_run[y];
+  }
+  row_first_run[h] = nruns;
+
+  // Compact labels in raster order of first run, and gather shapes.
+  std::uint32_t ncomp = 0;
+  for (std::uint32_t r = 0; r < nruns; ++r) {
+    const std::uint32_t root = find_root(parent, r);
+    if (root == r) {
+      if (ncomp >= shapes.size()) return Status::kResourceExhausted;
+      ComponentShape& s = shapes[ncomp];
+      s = ComponentShape{};
+      s.min_x = runs[r].begin;
+      s.max_x = runs[r].end - 1;
+      s.min_y = s.max_y = runs[r].row;
+      s.first_run = r;
+      runs[r].label = ncomp++;
+    } else {
+      runs[r].label = runs[root].label;
+    }
+    ComponentShape& s = shapes[runs[r].label];
+    const std::uint32_t len = runs[r].end - runs[r].begin;
+    s.pixels += len;
+    s.boundary_edges += 2u + 2u * len;
+    s.min_x = std::min(s.min_x, runs[r].begin);
+    s.max_x = std::max(s.max_x, runs[r].end - 1);
+    s.min_y = std::min(s.min_y, runs[r].row);
+    s.max_y = std::max(s.max_y, runs[r].row);
+  }
+  // Shared vertical edges between 4-adjacent runs of consecutive rows are not boundary.
+  for (std::uint32_t y = 1; y < h; ++y) {
+    std::uint32_t p = row_first_run[y - 1];
+    const std::uint32_t pend = row_first_run[y];
+    for (std::uint32_t c = row_first_run[y]; c < row_first_run[y + 1]; ++c) {
+      while (p < pend && runs[p].end <= runs[c].begin) ++p;
+      for (std::uint32_t q = p; q < pend && runs[q].begin < runs[c].end; ++q) {
+        const std::uint32_t overlap = std::min(runs[q].end, runs[c].end) - std::max(runs[q].begin, runs[c].begin);
+        shapes[runs[c].label].boundary_edges -= 2u * overlap;
+      }
+    }
+  }
+  out.runs = nruns;
+  out.components = ncomp;
+  return Status::kOk;
+}
+
+std::int32_t component_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
+                          std::uint32_t x, std::uint32_t y) {
+  if (static_cast<std::size_t>(y) + 1 >= row_first_run.size()) return -1;
+  std::uint32_t lo = row_first_run[y], hi = row_first_run[y + 1];
+  // Last run with begin <= x.
+  while (lo < hi) {
+    const std::uint32_t mid = lo + (hi - lo) / 2;
+    if (runs[mid].begin <= x) lo = mid + 1; else hi = mid;
+  }
+  if (lo == row_first_run[y]) return -1;
+  const Run& r = runs[lo - 1];
+  return x < r.end ? static_cast<std::int32_t>(r.label) : -1;
+}
+
+}  // namespace levelscan

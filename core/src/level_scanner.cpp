@@ -1,1 +1,684 @@
-// Filled in by the core engine commit.
+#include "levelscan/core/level_scanner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace levelscan {
+
+namespace {
+
+__extension__ typedef __int128 Int128;  // exact sums of squares; GCC and Clang on every target
+
+constexpr std::uint32_t kInvalid = std::numeric_limits<std::uint32_t>::max();
+constexpr std::int32_t kModeBinTicks = kTicksPerLevelStep / kModeBinsPerLevelStep;
+constexpr std::uint32_t kAxisModeBins = 2 * kModeBinsPerLevelStep + 2;
+constexpr std::uint32_t kBaseBucketShift = 9;  // 512 ticks = lvlS / 8 per bucket
+static_assert((1 << kBaseBucketShift) == kModeBinTicks, "a bucket is one mode bin");
+
+bool finite(float f) { return std::isfinite(f); }
+
+void other_axes(Axis k, Axis& u, Axis& v) {
+  if (k == Axis::kX) {
+    u = Axis::kY;
+    v = Axis::kZ;
+  } else if (k == Axis::kY) {
+    u = Axis::kX;
+    v = Axis::kZ;
+  } else {
+    u = Axis::kX;
+    v = Axis::kY;
+  }
+}
+
+}  // namespace
+
+Status validate(const ScanParams& p) {
+  const bool finite_all = std::isfinite(p.lvlS_m) && std::isfinite(p.lvlRS) &&
+                          std::isfinite(p.qD_m) && std::isfinite(p.min_area_m2) &&
+                          std::isfinite(p.spacing_m);
+  if (!finite_all) return Status::kInvalidArgument;
+  if (p.lvlS_m <= 0 || p.qD_m <= 0 || p.lvlRS < 1.0f) return Status::kInvalidArgument;
+  if (p.lvlRS > 1000.0f) return Status::kInvalidArgument;
+  if (p.close_px < 0 || p.close_px > kMaxKernelRadius || p.open_px < 0 ||
+      p.open_px > kMaxKernelRadius) {
+    return Status::kInvalidArgument;
+  }
+  if (p.min_area_m2 < 0 || p.spacing_m < 0) return Status::kInvalidArgument;
+  if (p.axis != Axis::kX && p.axis != Axis::kY && p.axis != Axis::kZ) return Status::kInvalidArgument;
+  if (p.has_range && !(std::isfinite(p.range_lo_m) && std::isfinite(p.range_hi_m) &&
+                       p.range_lo_m <= p.range_hi_m)) {
+    return Status::kInvalidArgument;
+  }
+  return Status::kOk;
+}
+
+/// Per-component exact sums over one level: counts, integer tick sums, min/max, mode bins.
+struct LevelScanner::Accum {
+  std::uint32_t count = 0;
+  std::int64_t sum[3] = {0, 0, 0};  // k ticks from the window's low end; u, v sub-pixel ticks
+  Int128 sq[3] = {0, 0, 0};
+  float min_uv[2] = {0, 0}, max_uv[2] = {0, 0};
+  std::int32_t min_k = 0, max_k = 0;
+  std::uint32_t k_bins[kAxisModeBins] = {};
+  std::uint32_t mode_u = 0, mode_v = 0;  // offsets of the u column and v row bins in mode_bins_
+  std::int32_t plane = -1;
+};
+
+LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.valid()) {
+  if (!caps_ok_) caps_ = Capacities{1, 64, 8, 1, 1, 1};
+  const std::size_t np = caps_.max_points;
+  tick_.resize(np);
+  u_.resize(np);
+  v_.resize(np);
+  index_.resize(np);
+  scratch_.resize(np);
+  labels_.resize(np);
+  buckets_.resize(static_cast<std::size_t>(caps_.max_levels) * kModeBinsPerLevelStep + 1);
+  // One spare word per row lets images up to max_image_side wide fit whatever the rounding.
+  const std::size_t words = caps_.max_image_pixels / 64u + caps_.max_image_side + 1u;
+  image_.resize(words);
+  image_scratch_.resize(words);
+  const std::size_t max_runs = caps_.max_image_pixels / 8u + caps_.max_image_side;
+  runs_.resize(max_runs);
+  parent_.resize(max_runs);
+  row_first_run_.resize(caps_.max_image_side + 1u);
+  shapes_.resize(caps_.max_components_per_level);
+  accums_.resize(caps_.max_components_per_level);
+  mode_bins_.resize(4u * static_cast<std::size_t>(caps_.max_image_side) * 16u);
+  planes_.resize(caps_.max_planes);
+  plane_windows_.resize(caps_.max_planes);
+}
+
+std::size_t LevelScanner::workspace_bytes() const {
+  return tick_.capacity() * sizeof(std::int32_t) + (u_.capacity() + v_.capacity()) * sizeof(float) +
+         (index_.capacity() + scratch_.capacity()) * sizeof(std::uint32_t) +
+         labels_.capacity() * sizeof(std::int16_t) + buckets_.capacity() * sizeof(Bucket) +
+         (image_.capacity() + image_scratch_.capacity()) * sizeof(std::uint64_t) +
+         runs_.capacity() * sizeof(Run) +
+         (parent_.capacity() + row_first_run_.capacity() + mode_bins_.capacity()) *
+             sizeof(std::uint32_t) +
+         shapes_.capacity() * sizeof(ComponentShape) + accums_.capacity() * sizeof(Accum) +
+         planes_.capacity() * sizeof(PlaneStats) +
+         plane_windows_.capacity() * sizeof(LevelWindow) + sizeof(*this);
+}
+
+float LevelScanner::to_axis_m(double tick) const {
+  // +0.5: a tick holds [t, t+1) ticks of the axis, so its centre is the unbiased value.
+  return static_cast<float>(lo_m_ + (tick + 0.5) * tick_m_);
+}
+
+Status LevelScanner::scan(const CloudView& cloud, const ScanParams& params) {
+  summary_ = ScanSummary{};
+  label_count_ = 0;
+  params_ = params;
+  if (!caps_ok_) return summary_.status = Status::kInvalidArgument;
+  if (const Status s = validate(params); s != Status::kOk) return summary_.status = s;
+  if (const Status s = prepare(cloud); s != Status::kOk) {
+    summary_.planes = 0;
+    return summary_.status = s;
+  }
+  const Status s = sweep();
+  if (s != Status::kOk && s != Status::kResourceExhausted) {
+    summary_.planes = 0;
+    return summary_.status = s;
+  }
+  if (summary_.points_unscanned > 0 || summary_.planes_dropped > 0 ||
+      summary_.points_over_capacity > 0) {
+    summary_.status = Status::kResourceExhausted;
+  }
+  if (params_.label_points) {
+    std::uint32_t labelled = 0;
+    for (std::uint32_t i = 0; i < label_count_; ++i) labelled += labels_[i] != kNoLabel ? 1u : 0u;
+    summary_.points_in_planes = labelled;
+  }
+  return summary_.status;
+}
+
+Status LevelScanner::prepare(const CloudView& cloud) {
+  const std::size_t n_in = cloud.size();
+  summary_.points_in = static_cast<std::uint32_t>(std::min<std::size_t>(n_in, 0xFFFFFFFFu));
+  const std::uint32_t n = static_cast<std::uint32_t>(std::min<std::size_t>(n_in, caps_.max_points));
+  summary_.points_over_capacity = summary_.points_in - n;
+  label_count_ = n;
+  std::fill(labels_.begin(), labels_.begin() + n, kNoLabel);
+
+  const Axis ka = params_.axis;
+  other_axes(ka, ua_, va_);
+  const float* kc = cloud.channel(ka);
+  const float* uc = cloud.channel(ua_);
+  const float* vc = cloud.channel(va_);
+  const std::size_t st = cloud.stride();
+
+  // Pass 1: validity and range.
+  float kmin = std::numeric_limits<float>::infinity(), kmax = -kmin;
+  std::uint32_t rejected = 0, outside = 0;
+  const bool ranged = params_.has_range;
+  const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const float k = kc[i * st], u = uc[i * st], v = vc[i * st];
+    if (!(finite(k) && finite(u) && finite(v))) {
+      ++rejected;
+      continue;
+    }
+    if (ranged && (k < rlo || k > rhi)) {
+      ++outside;
+      continue;
+    }
+    kmin = std::min(kmin, k);
+    kmax = std::max(kmax, k);
+  }
+  summary_.points_rejected = rejected;
+  summary_.points_outside_range = outside;
+  const std::uint32_t valid = n - rejected - outside;
+  npoints_ = 0;
+  nbuckets_ = 0;
+  if (valid == 0) {
+    if (ranged) {
+      summary_.range_lo_m = rlo;
+      summary_.range_hi_m = rhi;
+    }
+    return Status::kOk;
+  }
+  const double lo = ranged ? rlo : kmin;
+  const double hi = ranged ? rhi : kmax;
+  summary_.range_lo_m = static_cast<float>(lo);
+  summary_.range_hi_m = static_cast<float>(hi);
+  lo_m_ = lo;
+  tick_m_ = static_cast<double>(params_.lvlS_m) / kTicksPerLevelStep;
+  const double span_ticks = std::floor((hi - lo) / tick_m_);
+  if (!(span_ticks < static_cast<double>(std::numeric_limits<std::int32_t>::max() / 2))) {
+    return Status::kOutOfRange;  // the range spans more than ~2^18 level steps
+  }
+  max_tick_ = static_cast<std::int32_t>(span_ticks);
+  // Buckets of lvlS/8, widened by powers of two when the range needs more than the capacity.
+  bucket_shift_ = kBaseBucketShift;
+  while ((static_cast<std::size_t>(max_tick_) >> bucket_shift_) + 1 > buckets_.size() - 1) ++bucket_shift_;
+  nbuckets_ = static_cast<std::uint32_t>(max_tick_ >> bucket_shift_) + 1;
+  for (std::uint32_t b = 0; b < nbuckets_; ++b) {
+    Bucket& bk = buckets_[b];
+    bk = Bucket{};
+    bk.u_min = bk.v_min = std::numeric_limits<float>::infinity();
+    bk.u_max = bk.v_max = -std::numeric_limits<float>::infinity();
+  }
+
+  // Pass 2: ticks, bucket counts, sums and in-plane boxes.
+  const double inv_tick = 1.0 / tick_m_;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const float k = kc[i * st], u = uc[i * st], v = vc[i * st];
+    if (!(finite(k) && finite(u) && finite(v)) || (ranged && (k < rlo || k > rhi))) {
+      scratch_[i] = kInvalid;
+      continue;
+    }
+    double td = std::floor((static_cast<double>(k) - lo) * inv_tick);
+    td = std::min(std::max(td, 0.0), static_cast<double>(max_tick_));
+    const auto t = static_cast<std::uint32_t>(td);
+    scratch_[i] = t;
+    Bucket& bk = buckets_[t >> bucket_shift_];
+    ++bk.count;
+    bk.tick_sum += t;
+    bk.u_min = std::min(bk.u_min, u);
+    bk.u_max = std::max(bk.u_max, u);
+    bk.v_min = std::min(bk.v_min, v);
+    bk.v_max = std::max(bk.v_max, v);
+  }
+  std::uint32_t begin = 0;
+  for (std::uint32_t b = 0; b < nbuckets_; ++b) {
+    buckets_[b].begin = begin;
+    begin += buckets_[b].count;
+  }
+  buckets_[nbuckets_].begin = begin;
+  // Pass 3: scatter into bucket order (stable; the order inside a bucket never matters, every
+  // statistic being an exact integer sum or a min/max).
+  for (std::uint32_t b = 0; b < nbuckets_; ++b) buckets_[b].count = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t t = scratch_[i];
+    if (t == kInvalid) continue;
+    Bucket& bk = buckets_[t >> bucket_shift_];
+    const std::uint32_t pos = bk.begin + bk.count++;
+    tick_[pos] = static_cast<std::int32_t>(t);
+    u_[pos] = uc[i * st];
+    v_[pos] = vc[i * st];
+    index_[pos] = i;
+  }
+  npoints_ = valid;
+  return Status::kOk;
+}
+
+template <typename F>
+void LevelScanner::for_each_in_window(std::int32_t lo, std::int32_t hi, F&& f) const {
+  lo = std::max(lo, 0);
+  hi = std::min(hi, max_tick_);
+  if (lo > hi) return;
+  const std::uint32_t bl = static_cast<std::uint32_t>(lo) >> bucket_shift_;
+  const std::uint32_t bh = static_cast<std::uint32_t>(hi) >> bucket_shift_;
+  for (std::uint32_t b = bl; b <= bh; ++b) {
+    const std::uint32_t p0 = buckets_[b].begin, p1 = p0 + buckets_[b].count;
+    if (b == bl || b == bh) {
+      for (std::uint32_t p = p0; p < p1; ++p) {
+        if (tick_[p] >= lo && tick_[p] <= hi) f(p);
+      }
+    } else {
+      for (std::uint32_t p = p0; p < p1; ++p) f(p);
+    }
+  }
+}
+
+void LevelScanner::window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& count,
+                              std::int64_t& sum) const {
+  count = 0;
+  sum = 0;
+  lo = std::max(lo, 0);
+  hi = std::min(hi, max_tick_);
+  if (lo > hi) return;
+  const std::uint32_t bl = static_cast<std::uint32_t>(lo) >> bucket_shift_;
+  const std::uint32_t bh = static_cast<std::uint32_t>(hi) >> bucket_shift_;
+  for (std::uint32_t b = bl; b <= bh; ++b) {
+    if (b != bl && b != bh) {
+      count += buckets_[b].count;
+      sum += buckets_[b].tick_sum;
+      continue;
+    }
+    const std::uint32_t p0 = buckets_[b].begin, p1 = p0 + buckets_[b].count;
+    for (std::uint32_t p = p0; p < p1; ++p) {
+      if (tick_[p] >= lo && tick_[p] <= hi) {
+        ++count;
+        sum += tick_[p];
+      }
+    }
+  }
+}
+
+bool LevelScanner::next_tick_after(std::int32_t t, std::int32_t& next) const {
+  if (t >= max_tick_) return false;
+  std::uint32_t b = static_cast<std::uint32_t>(std::max(t, 0)) >> bucket_shift_;
+  std::int32_t best = std::numeric_limits<std::int32_t>::max();
+  for (; b < nbuckets_; ++b) {
+    const std::uint32_t p0 = buckets_[b].begin, p1 = p0 + buckets_[b].count;
+    for (std::uint32_t p = p0; p < p1; ++p) {
+      if (tick_[p] > t && tick_[p] < best) best = tick_[p];
+    }
+    if (best != std::numeric_limits<std::int32_t>::max()) {
+      next = best;
+      return true;
+    }
+  }
+  return false;
+}
+
+Status LevelScanner::sweep() {
+  if (npoints_ == 0) return Status::kOk;
+  const double step = kTicksPerLevelStep;
+  const double range_ticks = static_cast<double>(params_.lvlRS) * step;
+  double drl = 0;  // DRL in ticks
+  std::uint32_t level_index = 0;
+  Status worst = Status::kOk;
+  while (drl <= max_tick_) {
+    const auto a = static_cast<std::int32_t>(std::ceil(drl));
+    const double drh = std::min(drl + range_ticks, static_cast<double>(max_tick_));
+    const auto b = static_cast<std::int32_t>(std::floor(drh));
+    std::uint32_t cnt = 0;
+    std::int64_t sum = 0;
+    window_sum(a, b, cnt, sum);
+    if (cnt == 0) {  // empty window: move DRL to the next point beyond it
+      std::int32_t next = 0;
+      if (!next_tick_after(b, next)) break;
+      drl = next;
+      continue;
+    }
+    LevelWindow w;
+    w.level_tick = static_cast<double>(sum) / cnt;  // Eq. 7, exact
+    w.lo_tick = static_cast<std::int32_t>(std::ceil(w.level_tick - step));
+    w.hi_tick = static_cast<std::int32_t>(std::floor(w.level_tick + step));
+    if (level_index >= caps_.max_levels) {
+      // Out of level capacity: everything from here on is counted as unscanned.
+      std::uint32_t rest = 0;
+      std::int64_t ignored = 0;
+      window_sum(w.lo_tick, max_tick_, rest, ignored);
+      summary_.points_unscanned += rest;
+      worst = Status::kResourceExhausted;
+      break;
+    }
+    const Status s = scan_level(w, level_index);
+    if (s != Status::kOk) worst = s;
+    ++level_index;
+    drl = w.level_tick + step;  // Eq. 8
+  }
+  summary_.levels = level_index;
+  return worst;
+}
+
+Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
+  const std::int32_t lo = std::max(w.lo_tick, 0), hi = std::min(w.hi_tick, max_tick_);
+  float umin = std::numeric_limits<float>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
+  for (std::uint32_t b = static_cast<std::uint32_t>(lo) >> bucket_shift_;
+       b <= (static_cast<std::uint32_t>(hi) >> bucket_shift_); ++b) {
+    if (buckets_[b].count == 0) continue;
+    umin = std::min(umin, buckets_[b].u_min);
+    umax = std::max(umax, buckets_[b].u_max);
+    vmin = std::min(vmin, buckets_[b].v_min);
+    vmax = std::max(vmax, buckets_[b].v_max);
+  }
+  // Pixels sit on a grid of qD in absolute coordinates (Iphys a multiple of qD): every level image
+  // shares one grid, and a plane's edges fall at an arbitrary phase within a pixel, which is
+  // what the boundary correction of the area assumes.
+  const double qd = params_.qD_m;
+  const int pad = params_.close_px + params_.open_px + 1;
+  const double gu = std::floor(static_cast<double>(umin) / qd) - pad;
+  const double gv = std::floor(static_cast<double>(vmin) / qd) - pad;
+  const double wd = std::floor(static_cast<double>(umax) / qd) - gu + 1 + pad;
+  const double hd = std::floor(static_cast<double>(vmax) / qd) - gv + 1 + pad;
+  if (!(wd <= caps_.max_image_side && hd <= caps_.max_image_side &&
+        static_cast<double>(BitImage::words_for(static_cast<std::uint32_t>(std::min(wd, 1e6)), 1)) * hd <=
+            static_cast<double>(image_.size()))) {
+    return Status::kResourceExhausted;
+  }
+  f.u0 = static_cast<float>(gu * qd);
+  f.v0 = static_cast<float>(gv * qd);
+  f.width = static_cast<std::uint32_t>(wd);
+  f.height = static_cast<std::uint32_t>(hd);
+  return Status::kOk;
+}
+
+Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f,
+                                       std::uint32_t& npts) {
+  BitImage img(image_.data(), f.width, f.height);
+  img.clear();
+  const float inv_q = 1.0f / params_.qD_m;
+  const float u0 = f.u0, v0 = f.v0;
+  const std::uint32_t wmax = f.width - 1, hmax = f.height - 1;
+  npts = 0;
+  for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
+    const float cu = (u_[p] - u0) * inv_q, cv = (v_[p] - v0) * inv_q;
+    const std::uint32_t x = std::min(static_cast<std::uint32_t>(std::max(cu, 0.0f)), wmax);
+    const std::uint32_t y = std::min(static_cast<std::uint32_t>(std::max(cv, 0.0f)), hmax);
+    img.set(x, y);
+    scratch_[p] = (y << 16) | x;
+    ++npts;
+  });
+  const BitImage tmp(image_scratch_.data(), f.width, f.height);
+  close_image(img, tmp, params_.close_px);
+  open_image(img, tmp, params_.open_px);
+  return Status::kOk;
+}
+
+Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index) {
+  LevelFrame f;
+  if (level_frame(w, f) != Status::kOk) {
+    std::uint32_t c = 0;
+    std::int64_t ignored = 0;
+    window_sum(w.lo_tick, w.hi_tick, c, ignored);
+    summary_.points_unscanned += c;
+    return Status::kResourceExhausted;
+  }
+  std::uint32_t npts = 0;
+  LEVELSCAN_TRY(build_level_image(w, f, npts));
+  summary_.points_scanned += npts;
+  const BitImage img(image_.data(), f.width, f.height);
+  const Status ls = label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),
+                                     Span<std::uint32_t>(row_first_run_),
+                                     Span<ComponentShape>(shapes_), labelling_);
+  if (ls != Status::kOk) {
+    summary_.points_unscanned += npts;
+    return ls;
+  }
+  summary_.components += labelling_.components;
+
+  // Candidates: components big enough in raster area to possibly pass the area minimum.
+  const double qd = params_.qD_m;
+  const double px_area = qd * qd;
+  std::uint32_t mode_used = 0;
+  bool any = false;
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    const ComponentShape& sh = shapes_[c];
+    Accum& a = accums_[c];
+    a = Accum{};
+    a.plane = -2;  // not a candidate
+    if (static_cast<double>(sh.pixels) * px_area < 0.5 * static_cast<double>(params_.min_area_m2)) continue;
+    const std::uint32_t need = (sh.max_x - sh.min_x + 1) + (sh.max_y - sh.min_y + 1);
+    if (mode_used + need > mode_bins_.size()) {
+      summary_.points_unscanned += 0;  // statistics would not fit: counted as a dropped plane
+      ++summary_.planes_dropped;
+      continue;
+    }
+    a.plane = -1;
+    a.mode_u = mode_used;
+    a.mode_v = mode_used + (sh.max_x - sh.min_x + 1);
+    std::fill(mode_bins_.begin() + mode_used, mode_bins_.begin() + mode_used + need, 0u);
+    mode_used += need;
+    a.min_k = std::numeric_limits<std::int32_t>::max();
+    a.max_k = std::numeric_limits<std::int32_t>::min();
+    a.min_uv[0] = a.min_uv[1] = std::numeric_limits<float>::infinity();
+    a.max_uv[0] = a.max_uv[1] = -std::numeric_limits<float>::infinity();
+    any = true;
+  }
+  if (!any) return Status::kOk;
+
+  // Accumulate exact sums per candidate; remember each point's component for labelling.
+  const Span<const Run> runs(runs_.data(), labelling_.runs);
+  const Span<const std::uint32_t> rows(row_first_run_.data(), f.height + 1u);
+  const auto base = std::max(w.lo_tick, 0);
+  const double sub = kSubPixelTicks / qd;
+  const double u0 = f.u0, v0 = f.v0;
+  for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
+    const std::uint32_t pix = scratch_[p];
+    const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
+    const std::int32_t c = component_at(runs, rows, x, y);
+    if (c < 0 || accums_[static_cast<std::uint32_t>(c)].plane == -2) {
+      scratch_[p] = kInvalid;
+      return;
+    }
+    scratch_[p] = static_cast<std::uint32_t>(c);
+    Accum& a = accums_[static_cast<std::uint32_t>(c)];
+    const ComponentShape& sh = shapes_[static_cast<std::uint32_t>(c)];
+    const std::int64_t tk = tick_[p] - base;
+    const auto su = static_cast<std::int64_t>((static_cast<double>(u_[p]) - u0) * sub);
+    const auto sv = static_cast<std::int64_t>((static_cast<double>(v_[p]) - v0) * sub);
+    ++a.count;
+    a.sum[0] += tk;
+    a.sum[1] += su;
+    a.sum[2] += sv;
+    a.sq[0] += static_cast<Int128>(tk * tk);
+    a.sq[1] += static_cast<Int128>(su * su);
+    a.sq[2] += static_cast<Int128>(sv * sv);
+    a.min_k = std::min(a.min_k, tick_[p]);
+    a.max_k = std::max(a.max_k, tick_[p]);
+    a.min_uv[0] = std::min(a.min_uv[0], u_[p]);
+    a.max_uv[0] = std::max(a.max_uv[0], u_[p]);
+    a.min_uv[1] = std::min(a.min_uv[1], v_[p]);
+    a.max_uv[1] = std::max(a.max_uv[1], v_[p]);
+    ++a.k_bins[std::min<std::uint32_t>(static_cast<std::uint32_t>(tk / kModeBinTicks), kAxisModeBins - 1)];
+    ++mode_bins_[a.mode_u + (x - sh.min_x)];
+    ++mode_bins_[a.mode_v + (y - sh.min_y)];
+  });
+
+  // Accept planes (area, points, std along the axis <= lvlS) into the table.
+  bool accepted_any = false;
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    Accum& a = accums_[c];
+    if (a.plane == -2 || a.count == 0) {
+      a.plane = -2;
+      continue;
+    }
+    PlaneStats ps;
+    finish_plane(a, shapes_[c], w, f, level_index, ps);
+    const int ki = static_cast<int>(params_.axis);
+    const bool accept = ps.area_m2 >= params_.min_area_m2 && a.count >= params_.min_points &&
+                        ps.std_m[ki] <= params_.lvlS_m;
+    if (!accept) {
+      a.plane = -2;
+      continue;
+    }
+    if (summary_.planes >= caps_.max_planes) {
+      ++summary_.planes_dropped;
+      a.plane = -2;
+      continue;
+    }
+    ps.id = static_cast<std::uint16_t>(summary_.planes);
+    a.plane = static_cast<std::int32_t>(ps.id);
+    plane_windows_[summary_.planes] = w;
+    planes_[summary_.planes++] = ps;
+    accepted_any = true;
+  }
+  if (!accepted_any || !params_.label_points) return Status::kOk;
+
+  // Eq. 10: a point keeps the label of the largest plane it was part of.
+  for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
+    const std::uint32_t c = scratch_[p];
+    if (c == kInvalid || accums_[c].plane < 0) return;
+    const auto id = static_cast<std::int16_t>(accums_[c].plane);
+    std::int16_t& lab = labels_[index_[p]];
+    if (lab == kNoLabel ||
+        planes_[static_cast<std::size_t>(lab)].area_m2 < planes_[static_cast<std::size_t>(id)].area_m2) {
+      lab = id;
+    }
+  });
+  return Status::kOk;
+}
+
+void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const LevelWindow& w,
+                                const LevelFrame& f, std::uint32_t level_index,
+                                PlaneStats& ps) const {
+  const double n = a.count;
+  const double qd = params_.qD_m;
+  const double base = std::max(w.lo_tick, 0);
+  const double sub_m = qd / kSubPixelTicks;
+  // Exact integer variance: (n * sum(x^2) - sum(x)^2) / n^2.
+  auto var_of = [&](int i) {
+    const Int128 num = static_cast<Int128>(a.count) * a.sq[i] - static_cast<Int128>(a.sum[i]) * a.sum[i];
+    return static_cast<double>(num) / (n * n);
+  };
+  const double mk = static_cast<double>(a.sum[0]) / n;
+  const double mu = static_cast<double>(a.sum[1]) / n;
+  const double mv = static_cast<double>(a.sum[2]) / n;
+  Eigen::Vector3f mean, var, mode, bmin, bmax;
+  const int ki = static_cast<int>(params_.axis), ui = static_cast<int>(ua_), vi = static_cast<int>(va_);
+  mean[ki] = to_axis_m(base + mk);
+  mean[ui] = static_cast<float>(static_cast<double>(f.u0) + (mu + 0.5) * sub_m);
+  mean[vi] = static_cast<float>(static_cast<double>(f.v0) + (mv + 0.5) * sub_m);
+  var[ki] = static_cast<float>(var_of(0) * tick_m_ * tick_m_);
+  var[ui] = static_cast<float>(var_of(1) * sub_m * sub_m);
+  var[vi] = static_cast<float>(var_of(2) * sub_m * sub_m);
+  // Modes: centre of the most populated bin (lvlS/8 along the axis, one pixel in the image);
+  // ties go to the lowest bin.
+  std::uint32_t kb = 0;
+  for (std::uint32_t i = 1; i < kAxisModeBins; ++i) {
+    if (a.k_bins[i] > a.k_bins[kb]) kb = i;
+  }
+  mode[ki] = to_axis_m(base + (kb + 0.5) * kModeBinTicks - 0.5);
+  auto best_bin = [&](std::uint32_t off, std::uint32_t len) {
+    std::uint32_t best = 0;
+    for (std::uint32_t i = 1; i < len; ++i) {
+      if (mode_bins_[off + i] > mode_bins_[off + best]) best = i;
+    }
+    return best;
+  };
+  const std::uint32_t wu = sh.max_x - sh.min_x + 1, hv = sh.max_y - sh.min_y + 1;
+  mode[ui] = static_cast<float>(static_cast<double>(f.u0) + (sh.min_x + best_bin(a.mode_u, wu) + 0.5) * qd);
+  mode[vi] = static_cast<float>(static_cast<double>(f.v0) + (sh.min_y + best_bin(a.mode_v, hv) + 0.5) * qd);
+  bmin[ki] = to_axis_m(a.min_k);
+  bmax[ki] = to_axis_m(a.max_k);
+  bmin[ui] = a.min_uv[0];
+  bmax[ui] = a.max_uv[0];
+  bmin[vi] = a.min_uv[1];
+  bmax[vi] = a.max_uv[1];
+
+  ps.level_index = level_index;
+  ps.axis = params_.axis;
+  ps.level_m = to_axis_m(w.level_tick);
+  ps.mean_m = mean;
+  ps.var_m2 = var;
+  ps.std_m = var.cwiseMax(0.0f).cwiseSqrt();
+  ps.mode_m = mode;
+  ps.bbox_min_m = bmin;
+  ps.bbox_max_m = bmax;
+  ps.origin_m = Eigen::Vector2f(f.u0, f.v0);
+  ps.points = a.count;
+  ps.pixels = sh.pixels;
+  ps.px_min_u = static_cast<std::uint16_t>(sh.min_x);
+  ps.px_max_u = static_cast<std::uint16_t>(sh.max_x);
+  ps.px_min_v = static_cast<std::uint16_t>(sh.min_y);
+  ps.px_max_v = static_cast<std::uint16_t>(sh.max_y);
+  ps.image_width = static_cast<std::uint16_t>(f.width);
+  ps.image_height = static_cast<std::uint16_t>(f.height);
+
+  // Area. A raster of occupied pixels overshoots the sampled region by about qD/2 along its
+  // boundary, while the true surface reaches about s/2 beyond its outermost samples (s the
+  // sample spacing). So area = pixels*qD^2 - (qD - s)/2 * perimeter, with s given or estimated
+  // self-consistently from the plane's point density (s^2 = area / points).
+  const double raster = sh.pixels * qd * qd;
+  const double perim = sh.boundary_edges * qd;
+  double area = raster;
+  double s = params_.spacing_m;
+  if (s <= 0) {
+    for (int it = 0; it < 3; ++it) {
+      s = std::sqrt(std::max(area, 0.0) / n);
+      area = raster - 0.5 * (qd - s) * perim;
+    }
+  }
+  area = std::max(raster - 0.5 * (qd - s) * perim, 0.0);
+  ps.raster_area_m2 = static_cast<float>(raster);
+  ps.perimeter_m = static_cast<float>(perim);
+  ps.spacing_m = static_cast<float>(s);
+  ps.area_m2 = static_cast<float>(area);
+}
+
+Status LevelScanner::render_level(std::uint16_t id, Span<std::uint64_t> words, BitImage& out) {
+  if (id >= summary_.planes) return Status::kNotFound;
+  const PlaneStats& ps = planes_[id];
+  const std::uint32_t w = ps.image_width, h = ps.image_height;
+  if (words.size() < BitImage::words_for(w, h)) return Status::kResourceExhausted;
+  const LevelWindow& lw = plane_windows_[id];
+  LevelFrame f;
+  f.u0 = ps.origin_m[0];
+  f.v0 = ps.origin_m[1];
+  f.width = w;
+  f.height = h;
+  std::uint32_t npts = 0;
+  LEVELSCAN_TRY(build_level_image(lw, f, npts));
+  out = BitImage(words.data(), w, h);
+  const BitImage src(image_.data(), w, h);
+  for (std::uint32_t y = 0; y < h; ++y) std::memcpy(out.row(y), src.row(y), out.stride() * sizeof(std::uint64_t));
+  return Status::kOk;
+}
+
+Status LevelScanner::render_plane(std::uint16_t id, Span<std::uint64_t> words, BitImage& out) {
+  LEVELSCAN_TRY(render_level(id, words, out));
+  const PlaneStats& ps = planes_[id];
+  const BitImage img(image_.data(), out.width(), out.height());
+  LEVELSCAN_TRY(label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),
+                                 Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_),
+                                 labelling_));
+  // The plane's component is the one whose box and pixel count match.
+  std::int64_t comp = -1;
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    const ComponentShape& s = shapes_[c];
+    if (s.pixels == ps.pixels && s.min_x == ps.px_min_u && s.min_y == ps.px_min_v &&
+        s.max_x == ps.px_max_u && s.max_y == ps.px_max_v) {
+      comp = c;
+      break;
+    }
+  }
+  if (comp < 0) return Status::kDataLoss;
+  out.clear();
+  for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
+    const Run& run = runs_[r];
+    if (run.label != static_cast<std::uint32_t>(comp)) continue;
+    for (std::uint32_t x = run.begin; x < run.end; ++x) out.set(x, run.row);
+  }
+  return Status::kOk;
+}
+
+std::uint32_t LevelScanner::plane_points(std::uint16_t id, Span<std::uint32_t> out) const {
+  std::uint32_t n = 0;
+  for (std::uint32_t i = 0; i < label_count_; ++i) {
+    if (labels_[i] == static_cast<std::int16_t>(id)) {
+      if (n < out.size()) out[n] = i;
+      ++n;
+    }
+  }
+  return n;
+}
+
+}  // namespace levelscan

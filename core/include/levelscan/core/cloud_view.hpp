@@ -47,6 +47,9 @@ class CloudView {
   float coord(std::size_t i, Axis a) const {
     return a == Axis::kX ? x(i) : a == Axis::kY ? y(i) : z(i);
   }
+  /// Base pointer of one coordinate channel; element i is at channel(a)[i * stride()].
+  const float* channel(Axis a) const { return a == Axis::kX ? x_ : a == Axis::kY ? y_ : z_; }
+  constexpr std::size_t stride() const { return stride_; }
   Eigen::Vector3f point(std::size_t i) const { return {x(i), y(i), z(i)}; }
   /// A view of points [first, first + count) of this one.
   CloudView slice(std::size_t first, std::size_t count) const {

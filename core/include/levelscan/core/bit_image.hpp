@@ -1,0 +1,82 @@
+#pragma once
+/// Bit-packed binary images (64 pixels a word), square-kernel morphology, and run-based
+/// 8-connected component labelling. Memory is the caller's: nothing here allocates.
+#include <cstdint>
+
+#include "levelscan/core/span.hpp"
+#include "levelscan/core/status.hpp"
+
+namespace levelscan {
+
+/// A width x height binary image over caller-owned words; row r starts at word r * stride.
+class BitImage {
+ public:
+  BitImage() = default;
+  BitImage(std::uint64_t* words, std::uint32_t width, std::uint32_t height)
+      : words_(words), width_(width), height_(height), stride_((width + 63u) / 64u) {}
+
+  static constexpr std::uint32_t words_for(std::uint32_t width, std::uint32_t height) {
+    return ((width + 63u) / 64u) * height;
+  }
+  std::uint32_t width() const { return width_; }
+  std::uint32_t height() const { return height_; }
+  std::uint32_t stride() const { return stride_; }
+  std::uint64_t* row(std::uint32_t r) const { return words_ + static_cast<std::size_t>(r) * stride_; }
+  bool get(std::uint32_t x, std::uint32_t y) const { return (row(y)[x >> 6] >> (x & 63u)) & 1u; }
+  void set(std::uint32_t x, std::uint32_t y) const { row(y)[x >> 6] |= std::uint64_t{1} << (x & 63u); }
+  void clear() const;
+  /// Mask of the valid bits of a row's last word (bits past the width stay zero).
+  std::uint64_t last_word_mask() const {
+    const std::uint32_t rem = width_ & 63u;
+    return rem == 0 ? ~std::uint64_t{0} : (std::uint64_t{1} << rem) - 1u;
+  }
+  std::uint32_t count() const;
+
+ private:
+  std::uint64_t* words_ = nullptr;
+  std::uint32_t width_ = 0, height_ = 0, stride_ = 0;
+};
+
+/// Dilation and erosion with a (2r+1) x (2r+1) square; pixels outside the image count as unset.
+/// `out` must have the same size as `in` and may not alias it. r is at most kMaxKernelRadius.
+inline constexpr int kMaxKernelRadius = 31;
+void dilate(const BitImage& in, const BitImage& out, int radius_px);
+void erode(const BitImage& in, const BitImage& out, int radius_px);
+/// Close (fill holes up to ~2r pixels) then open (remove specks thinner than 2r+1), in place,
+/// using `scratch` of the same size.
+void close_image(const BitImage& img, const BitImage& scratch, int radius_px);
+void open_image(const BitImage& img, const BitImage& scratch, int radius_px);
+
+/// A maximal horizontal run of set pixels [begin, end) in one row, and its component.
+struct Run {
+  std::uint32_t row = 0;
+  std::uint32_t begin = 0;
+  std::uint32_t end = 0;
+  std::uint32_t label = 0;  ///< component index, 0-based, in raster order of first pixel
+};
+
+/// Per-component pixel geometry gathered while labelling.
+struct ComponentShape {
+  std::uint32_t pixels = 0;
+  std::uint32_t boundary_edges = 0;  ///< pixel edges between the component and unset pixels
+  std::uint32_t min_x = 0, min_y = 0, max_x = 0, max_y = 0;
+  std::uint32_t first_run = 0;
+};
+
+struct Labelling {
+  std::uint32_t runs = 0;
+  std::uint32_t components = 0;
+};
+
+/// 8-connected labelling of `img`. Runs come out in raster order; `row_first_run` (height + 1
+/// entries) indexes them by row. `parent` needs one entry per run. kResourceExhausted when runs
+/// or components exceed the spans given.
+Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t> parent,
+                        Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes,
+                        Labelling& out);
+
+/// The component at pixel (x, y), or -1 when the pixel is unset. O(log runs in that row).
+std::int32_t component_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
+                          std::uint32_t x, std::uint32_t y);
+
+}  // namespace levelscan

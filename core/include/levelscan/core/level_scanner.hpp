@@ -1,0 +1,115 @@
+#pragma once
+/// One level scan along an axis (paper 2.1-2.3) over a fixed-capacity workspace.
+///
+///   LevelScanner scanner(Capacities{});          // allocates once, here
+///   Status s = scanner.scan(CloudView::interleaved(xyz, n), ScanParams{});
+///   for (const PlaneStats& p : scanner.planes()) ...
+///
+/// scan() never allocates. Results are deterministic and independent of the input order: the
+/// scan axis is quantised to exact integer ticks and every statistic is an exact integer sum.
+#include <cstdint>
+#include <vector>
+
+#include "levelscan/core/bit_image.hpp"
+#include "levelscan/core/cloud_view.hpp"
+#include "levelscan/core/config.hpp"
+#include "levelscan/core/results.hpp"
+#include "levelscan/core/scan_params.hpp"
+#include "levelscan/core/span.hpp"
+#include "levelscan/core/status.hpp"
+
+namespace levelscan {
+
+inline constexpr std::int16_t kNoLabel = -1;
+
+class LevelScanner {
+ public:
+  /// Sizes every buffer from `caps` (clamped to valid values; see ok()).
+  explicit LevelScanner(const Capacities& caps = Capacities{});
+
+  /// False when the capacities given were invalid; scan() then returns kInvalidArgument.
+  bool ok() const { return caps_ok_; }
+  const Capacities& capacities() const { return caps_; }
+  /// Bytes held by this workspace (fixed at construction).
+  std::size_t workspace_bytes() const;
+
+  /// Scans `cloud`. On kOk or kResourceExhausted (a capacity ran out, counted in the summary)
+  /// planes() and labels() are valid; on other errors they are empty.
+  Status scan(const CloudView& cloud, const ScanParams& params);
+
+  Span<const PlaneStats> planes() const { return {planes_.data(), summary_.planes}; }
+  const ScanSummary& summary() const { return summary_; }
+  const ScanParams& params() const { return params_; }
+  /// Per input point (index as given): the plane id of the largest plane it is part of, or kNoLabel.
+  Span<const std::int16_t> labels() const { return {labels_.data(), label_count_}; }
+
+  /// Renders plane `id`'s pixel mask (after morphology) into `out` sized image_width x
+  /// image_height of its level. Uses the workspace of the last scan; `words` needs
+  /// BitImage::words_for(width, height) entries.
+  Status render_plane(std::uint16_t id, Span<std::uint64_t> words, BitImage& out);
+  /// Renders the whole level image of plane `id`'s level (all components), same sizes.
+  Status render_level(std::uint16_t id, Span<std::uint64_t> words, BitImage& out);
+  /// Appends the input indices of plane `id`'s points to `out` (up to its size); returns count.
+  std::uint32_t plane_points(std::uint16_t id, Span<std::uint32_t> out) const;
+
+ private:
+  struct Bucket {
+    std::uint32_t begin = 0, count = 0;
+    std::int64_t tick_sum = 0;
+    float u_min = 0, u_max = 0, v_min = 0, v_max = 0;
+  };
+  struct LevelWindow {
+    std::int32_t lo_tick = 0, hi_tick = 0;  // inclusive
+    double level_tick = 0;
+  };
+  struct LevelFrame {  // one level image's geometry
+    float u0 = 0, v0 = 0;  // Iphys
+    std::uint32_t width = 0, height = 0;
+  };
+  struct Accum;  // per-component sums (defined in the .cpp)
+
+  Status prepare(const CloudView& cloud);
+  Status sweep();
+  Status scan_level(const LevelWindow& w, std::uint32_t level_index);
+  void window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& count, std::int64_t& sum) const;
+  bool next_tick_after(std::int32_t t, std::int32_t& next) const;
+  template <typename F>
+  void for_each_in_window(std::int32_t lo, std::int32_t hi, F&& f) const;
+  Status level_frame(const LevelWindow& w, LevelFrame& f) const;
+  Status build_level_image(const LevelWindow& w, const LevelFrame& f, std::uint32_t& npts);
+  void finish_plane(const Accum& a, const ComponentShape& shape, const LevelWindow& w,
+                    const LevelFrame& f, std::uint32_t level_index, PlaneStats& out) const;
+  float to_axis_m(double tick) const;
+
+  Capacities caps_;
+  bool caps_ok_ = false;
+  ScanParams params_;
+  ScanSummary summary_;
+
+  // Sorted (bucketed) copy of the scanned points: scan-axis tick, in-plane u v, input index.
+  std::vector<std::int32_t> tick_;
+  std::vector<float> u_, v_;
+  std::vector<std::uint32_t> index_;
+  std::vector<std::uint32_t> scratch_;  // per input point bucket, then per level point pixel/label
+  std::vector<Bucket> buckets_;
+  std::uint32_t nbuckets_ = 0, bucket_shift_ = 0, npoints_ = 0;
+  std::int32_t max_tick_ = 0;
+  double lo_m_ = 0, tick_m_ = 0;
+  Axis ua_ = Axis::kY, va_ = Axis::kZ;
+
+  // Level image, morphology scratch, labelling.
+  std::vector<std::uint64_t> image_, image_scratch_;
+  std::vector<Run> runs_;
+  std::vector<std::uint32_t> parent_, row_first_run_;
+  std::vector<ComponentShape> shapes_;
+  std::vector<Accum> accums_;
+  std::vector<std::uint32_t> mode_bins_;
+  Labelling labelling_;
+
+  std::vector<PlaneStats> planes_;
+  std::vector<LevelWindow> plane_windows_;  // each plane's level, to render it again
+  std::vector<std::int16_t> labels_;
+  std::uint32_t label_count_ = 0;
+};
+
+}  // namespace levelscan

@@ -1,0 +1,32 @@
+#pragma once
+/// Parameters of one level scan (paper 2.1-2.3). Lengths in metres.
+#include <cstdint>
+
+#include "levelscan/core/cloud_view.hpp"
+#include "levelscan/core/status.hpp"
+
+namespace levelscan {
+
+struct ScanParams {
+  Axis axis = Axis::kX;
+  float lvlS_m = 0.03f;   ///< level step: half-width of a level, the accepted std along the axis
+  float lvlRS = 3.0f;     ///< level range step: the level-estimation window is lvlS * lvlRS (>= 1)
+  float qD_m = 0.02f;     ///< pixel size of the level images
+  int close_px = 1;       ///< close radius in pixels (kernel 2r+1); fills sampling holes
+  int open_px = 1;        ///< open radius in pixels (kernel 2r+1); removes stray points
+  float min_area_m2 = 0.02f;
+  std::uint32_t min_points = 20;
+  /// Scan range [lo, hi] along the axis (Eq. 5); when not given, the cloud's own range.
+  bool has_range = false;
+  float range_lo_m = 0, range_hi_m = 0;
+  /// Sample spacing for the boundary correction of areas; 0 = estimate per plane from density.
+  float spacing_m = 0;
+  /// Keep a per-point plane label (Eq. 10).
+  bool label_points = true;
+};
+
+/// kInvalidArgument for parameters outside their domain (lvlS <= 0, qD <= 0, lvlRS < 1, NaN,
+/// negative radii or minimums, an empty or inverted range).
+Status validate(const ScanParams& p);
+
+}  // namespace levelscan
