@@ -91,6 +91,8 @@ LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.
   plane_windows_.resize(caps_.max_planes);
 }
 
+LevelScanner::~LevelScanner() = default;
+
 std::size_t LevelScanner::workspace_bytes() const {
   return tick_.capacity() * sizeof(std::int32_t) + (u_.capacity() + v_.capacity()) * sizeof(float) +
          (index_.capacity() + scratch_.capacity()) * sizeof(std::uint32_t) +
@@ -360,20 +362,27 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     vmin = std::min(vmin, buckets_[b].v_min);
     vmax = std::max(vmax, buckets_[b].v_max);
   }
+  if (!(umin <= umax && vmin <= vmax)) {  // no points near this level at all
+    f.width = f.height = 0;
+    return Status::kOk;
+  }
   // Pixels sit on a grid of qD in absolute coordinates (Iphys a multiple of qD): every level image
   // shares one grid, and a plane's edges fall at an arbitrary phase within a pixel, which is
   // what the boundary correction of the area assumes.
   const double qd = params_.qD_m;
+  const float inv_q = 1.0f / params_.qD_m;  // the same float expression as the pixel mapping
   const int pad = params_.close_px + params_.open_px + 1;
-  const double gu = std::floor(static_cast<double>(umin) / qd) - pad;
-  const double gv = std::floor(static_cast<double>(vmin) / qd) - pad;
-  const double wd = std::floor(static_cast<double>(umax) / qd) - gu + 1 + pad;
-  const double hd = std::floor(static_cast<double>(vmax) / qd) - gv + 1 + pad;
+  const double gu = static_cast<double>(std::floor(umin * inv_q)) - pad;
+  const double gv = static_cast<double>(std::floor(vmin * inv_q)) - pad;
+  const double wd = static_cast<double>(std::floor(umax * inv_q)) - gu + 1 + pad;
+  const double hd = static_cast<double>(std::floor(vmax * inv_q)) - gv + 1 + pad;
   if (!(wd <= caps_.max_image_side && hd <= caps_.max_image_side &&
         static_cast<double>(BitImage::words_for(static_cast<std::uint32_t>(std::min(wd, 1e6)), 1)) * hd <=
             static_cast<double>(image_.size()))) {
     return Status::kResourceExhausted;
   }
+  f.grid_u = static_cast<std::int64_t>(gu);
+  f.grid_v = static_cast<std::int64_t>(gv);
   f.u0 = static_cast<float>(gu * qd);
   f.v0 = static_cast<float>(gv * qd);
   f.width = static_cast<std::uint32_t>(wd);
@@ -385,14 +394,17 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
                                        std::uint32_t& npts) {
   BitImage img(image_.data(), f.width, f.height);
   img.clear();
+  // Pixel = absolute grid cell floor(c / qD) minus the image's first cell, so that a point's
+  // pixel never depends on where the image starts.
   const float inv_q = 1.0f / params_.qD_m;
-  const float u0 = f.u0, v0 = f.v0;
-  const std::uint32_t wmax = f.width - 1, hmax = f.height - 1;
+  const std::int64_t gu = f.grid_u, gv = f.grid_v;
+  const std::int64_t wmax = f.width - 1, hmax = f.height - 1;
   npts = 0;
   for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
-    const float cu = (u_[p] - u0) * inv_q, cv = (v_[p] - v0) * inv_q;
-    const std::uint32_t x = std::min(static_cast<std::uint32_t>(std::max(cu, 0.0f)), wmax);
-    const std::uint32_t y = std::min(static_cast<std::uint32_t>(std::max(cv, 0.0f)), hmax);
+    const auto cx = static_cast<std::int64_t>(std::floor(u_[p] * inv_q)) - gu;
+    const auto cy = static_cast<std::int64_t>(std::floor(v_[p] * inv_q)) - gv;
+    const auto x = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cx, 0), wmax));
+    const auto y = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cy, 0), hmax));
     img.set(x, y);
     scratch_[p] = (y << 16) | x;
     ++npts;
@@ -412,6 +424,7 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
     summary_.points_unscanned += c;
     return Status::kResourceExhausted;
   }
+  if (f.width == 0) return Status::kOk;
   std::uint32_t npts = 0;
   LEVELSCAN_TRY(build_level_image(w, f, npts));
   summary_.points_scanned += npts;
@@ -631,10 +644,7 @@ Status LevelScanner::render_level(std::uint16_t id, Span<std::uint64_t> words, B
   if (words.size() < BitImage::words_for(w, h)) return Status::kResourceExhausted;
   const LevelWindow& lw = plane_windows_[id];
   LevelFrame f;
-  f.u0 = ps.origin_m[0];
-  f.v0 = ps.origin_m[1];
-  f.width = w;
-  f.height = h;
+  LEVELSCAN_TRY(level_frame(lw, f));
   std::uint32_t npts = 0;
   LEVELSCAN_TRY(build_level_image(lw, f, npts));
   out = BitImage(words.data(), w, h);

@@ -25,8 +25,9 @@ inline constexpr std::uint32_t kMaxComponentsLimit = 1u << 20;
 /// The scan-axis coordinate is kept as an integer tick of lvlS / kTicksPerLevelStep, so level
 /// windows and means are exact and independent of the order of the input points.
 inline constexpr std::int32_t kTicksPerLevelStep = 1 << 12;
-/// In-plane coordinates are kept as ticks of qD / kSubPixelTicks for exact per-plane statistics.
-inline constexpr std::int32_t kSubPixelTicks = 1 << 8;
+/// In-plane coordinates are kept as ticks of qD / kSubPixelTicks for exact per-plane statistics
+/// (squares fit int64, their sums an int128).
+inline constexpr std::int32_t kSubPixelTicks = 1 << 16;  // with kMaxImageSideLimit: < 2^31
 /// Bin width of the scan-axis mode, as a fraction of lvlS (the in-plane mode bins are pixels).
 inline constexpr std::int32_t kModeBinsPerLevelStep = 8;
 

@@ -26,6 +26,9 @@ class LevelScanner {
  public:
   /// Sizes every buffer from `caps` (clamped to valid values; see ok()).
   explicit LevelScanner(const Capacities& caps = Capacities{});
+  ~LevelScanner();
+  LevelScanner(const LevelScanner&) = delete;
+  LevelScanner& operator=(const LevelScanner&) = delete;
 
   /// False when the capacities given were invalid; scan() then returns kInvalidArgument.
   bool ok() const { return caps_ok_; }
@@ -64,6 +67,7 @@ class LevelScanner {
   };
   struct LevelFrame {  // one level image's geometry
     float u0 = 0, v0 = 0;  // Iphys
+    std::int64_t grid_u = 0, grid_v = 0;  // Iphys in whole pixels: Iphys = grid * qD
     std::uint32_t width = 0, height = 0;
   };
   struct Accum;  // per-component sums (defined in the .cpp)

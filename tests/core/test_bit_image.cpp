@@ -1,0 +1,168 @@
+#include "levelscan/core/bit_image.hpp"
+
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <random>
+#include <vector>
+
+namespace levelscan {
+namespace {
+
+using Dense = std::vector<std::vector<int>>;
+
+Dense random_dense(std::mt19937& rng, std::uint32_t w, std::uint32_t h, double fill) {
+  std::bernoulli_distribution on(fill);
+  Dense d(h, std::vector<int>(w, 0));
+  for (auto& row : d) {
+    for (auto& v : row) v = on(rng) ? 1 : 0;
+  }
+  return d;
+}
+
+Dense naive_morph(const Dense& in, int r, bool dil) {
+  const int h = static_cast<int>(in.size()), w = static_cast<int>(in[0].size());
+  Dense out(in.size(), std::vector<int>(in[0].size(), 0));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      bool any = false, all = true;
+      for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          const bool v = xx >= 0 && yy >= 0 && xx < w && yy < h &&
+                         in[static_cast<std::size_t>(yy)][static_cast<std::size_t>(xx)];
+          any = any || v;
+          all = all && v;
+        }
+      }
+      out[static_cast<std::size_t>(y)][static_cast<std::size_t>(x)] = (dil ? any : all) ? 1 : 0;
+    }
+  }
+  return out;
+}
+
+struct Img {
+  std::vector<std::uint64_t> words;
+  BitImage img;
+  Img(std::uint32_t w, std::uint32_t h) : words(BitImage::words_for(w, h)), img(words.data(), w, h) {}
+};
+
+void load(const Dense& d, const BitImage& img) {
+  img.clear();
+  for (std::uint32_t y = 0; y < img.height(); ++y) {
+    for (std::uint32_t x = 0; x < img.width(); ++x) {
+      if (d[y][x]) img.set(x, y);
+    }
+  }
+}
+
+Dense store(const BitImage& img) {
+  Dense d(img.height(), std::vector<int>(img.width(), 0));
+  for (std::uint32_t y = 0; y < img.height(); ++y) {
+    for (std::uint32_t x = 0; x < img.width(); ++x) d[y][x] = img.get(x, y) ? 1 : 0;
+  }
+  return d;
+}
+
+TEST(BitImage, MorphologyMatchesNaiveOnRandomImages) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 80; ++trial) {
+    const auto w = static_cast<std::uint32_t>(1 + rng() % 200), h = static_cast<std::uint32_t>(1 + rng() % 40);
+    const int r = static_cast<int>(rng() % 5);
+    const Dense d = random_dense(rng, w, h, 0.1 + 0.8 * (trial % 5) / 5.0);
+    for (bool dil : {true, false}) {
+      Img in(w, h), out(w, h);
+      load(d, in.img);
+      if (dil) dilate(in.img, out.img, r); else erode(in.img, out.img, r);
+      ASSERT_EQ(store(out.img), naive_morph(d, r, dil)) << "trial " << trial << " w " << w << " r " << r;
+    }
+    Img a(w, h), scratch(w, h);
+    load(d, a.img);
+    close_image(a.img, scratch.img, r);
+    open_image(a.img, scratch.img, r);
+    Dense ref = d;
+    if (r > 0) ref = naive_morph(naive_morph(naive_morph(naive_morph(d, r, true), r, false), r, false), r, true);
+    ASSERT_EQ(store(a.img), ref) << "trial " << trial;
+  }
+}
+
+TEST(BitImage, LabellingMatchesBfsOnRandomImages) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 100; ++trial) {
+    const auto w = static_cast<std::uint32_t>(1 + rng() % 150), h = static_cast<std::uint32_t>(1 + rng() % 50);
+    const Dense d = random_dense(rng, w, h, 0.2 + 0.6 * (trial % 4) / 4.0);
+    Img im(w, h);
+    load(d, im.img);
+    std::vector<levelscan::Run> runs(w * h);
+    std::vector<std::uint32_t> parent(w * h), rows(h + 1);
+    std::vector<ComponentShape> shapes(w * h);
+    Labelling lab;
+    ASSERT_EQ(label_components(im.img, Span<levelscan::Run>(runs), Span<std::uint32_t>(parent),
+                               Span<std::uint32_t>(rows), Span<ComponentShape>(shapes), lab),
+              Status::kOk);
+    // BFS reference with raster-order labels.
+    std::vector<int> ref(w * h, -1);
+    int nc = 0;
+    std::vector<std::uint32_t> pix, edges;
+    for (std::uint32_t y = 0; y < h; ++y) {
+      for (std::uint32_t x = 0; x < w; ++x) {
+        if (!d[y][x] || ref[y * w + x] >= 0) continue;
+        std::deque<std::pair<int, int>> q{{static_cast<int>(x), static_cast<int>(y)}};
+        ref[y * w + x] = nc;
+        std::uint32_t np = 0, ne = 0;
+        while (!q.empty()) {
+          auto [cx, cy] = q.front();
+          q.pop_front();
+          ++np;
+          const int n4[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+          for (auto& o : n4) {
+            const int xx = cx + o[0], yy = cy + o[1];
+            if (xx < 0 || yy < 0 || xx >= static_cast<int>(w) || yy >= static_cast<int>(h) ||
+                !d[static_cast<std::size_t>(yy)][static_cast<std::size_t>(xx)]) {
+              ++ne;
+            }
+          }
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int xx = cx + dx, yy = cy + dy;
+              if (xx < 0 || yy < 0 || xx >= static_cast<int>(w) || yy >= static_cast<int>(h)) continue;
+              const auto ux = static_cast<std::uint32_t>(xx), uy = static_cast<std::uint32_t>(yy);
+              if (!d[uy][ux] || ref[uy * w + ux] >= 0) continue;
+              ref[uy * w + ux] = nc;
+              q.emplace_back(xx, yy);
+            }
+          }
+        }
+        pix.push_back(np);
+        edges.push_back(ne);
+        ++nc;
+      }
+    }
+    ASSERT_EQ(lab.components, static_cast<std::uint32_t>(nc)) << "trial " << trial;
+    for (std::uint32_t y = 0; y < h; ++y) {
+      for (std::uint32_t x = 0; x < w; ++x) {
+        ASSERT_EQ(component_at(Span<const levelscan::Run>(runs.data(), lab.runs), Span<const std::uint32_t>(rows.data(), h + 1), x, y),
+                  ref[y * w + x]);
+      }
+    }
+    for (int c = 0; c < nc; ++c) {
+      EXPECT_EQ(shapes[static_cast<std::size_t>(c)].pixels, pix[static_cast<std::size_t>(c)]);
+      EXPECT_EQ(shapes[static_cast<std::size_t>(c)].boundary_edges, edges[static_cast<std::size_t>(c)]);
+    }
+  }
+}
+
+TEST(BitImage, LabellingReportsTooManyRuns) {
+  Img im(64, 4);
+  for (std::uint32_t x = 0; x < 64; x += 2) im.img.set(x, 0);  // 32 runs
+  std::vector<levelscan::Run> runs(8);
+  std::vector<std::uint32_t> parent(8), rows(5);
+  std::vector<ComponentShape> shapes(8);
+  Labelling lab;
+  EXPECT_EQ(label_components(im.img, Span<levelscan::Run>(runs), Span<std::uint32_t>(parent),
+                             Span<std::uint32_t>(rows), Span<ComponentShape>(shapes), lab),
+            Status::kResourceExhausted);
+}
+
+}  // namespace
+}  // namespace levelscan
