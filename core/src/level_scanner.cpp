@@ -37,7 +37,7 @@ void other_axes(Axis k, Axis& u, Axis& v) {
 Status validate(const ScanParams& p) {
   const bool finite_all = std::isfinite(p.lvlS_m) && std::isfinite(p.lvlRS) &&
                           std::isfinite(p.qD_m) && std::isfinite(p.min_area_m2) &&
-                          std::isfinite(p.spacing_m);
+                          std::isfinite(p.spacing_m) && std::isfinite(p.fill_holes_max_m2);
   if (!finite_all) return Status::kInvalidArgument;
   if (p.lvlS_m <= 0 || p.qD_m <= 0 || p.lvlRS < 1.0f) return Status::kInvalidArgument;
   if (p.lvlRS > 1000.0f) return Status::kInvalidArgument;
@@ -45,7 +45,7 @@ Status validate(const ScanParams& p) {
       p.open_px > kMaxKernelRadius) {
     return Status::kInvalidArgument;
   }
-  if (p.min_area_m2 < 0 || p.spacing_m < 0) return Status::kInvalidArgument;
+  if (p.min_area_m2 < 0 || p.spacing_m < 0 || p.fill_holes_max_m2 < 0) return Status::kInvalidArgument;
   if (p.axis != Axis::kX && p.axis != Axis::kY && p.axis != Axis::kZ) return Status::kInvalidArgument;
   if (p.has_range && !(std::isfinite(p.range_lo_m) && std::isfinite(p.range_hi_m) &&
                        p.range_lo_m <= p.range_hi_m)) {
@@ -412,6 +412,31 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   const BitImage tmp(image_scratch_.data(), f.width, f.height);
   close_image(img, tmp, params_.close_px);
   open_image(img, tmp, params_.open_px);
+  if (params_.fill_holes_max_m2 > 0) return fill_small_holes(img, tmp);
+  return Status::kOk;
+}
+
+Status LevelScanner::fill_small_holes(const BitImage& img, const BitImage& inverted) {
+  const double qd = params_.qD_m;
+  const double max_px = static_cast<double>(params_.fill_holes_max_m2) / (qd * qd);
+  const std::uint64_t last = img.last_word_mask();
+  for (std::uint32_t y = 0; y < img.height(); ++y) {
+    for (std::uint32_t i = 0; i < img.stride(); ++i) inverted.row(y)[i] = ~img.row(y)[i];
+    inverted.row(y)[img.stride() - 1] &= last;
+  }
+  Labelling bg;
+  LEVELSCAN_TRY(label_components(inverted, Span<Run>(runs_), Span<std::uint32_t>(parent_),
+                                 Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_), bg));
+  // Background components are 8-connected here, so a hole touching the outside only at a corner
+  // counts as outside and stays: the conservative side.
+  for (std::uint32_t r = 0; r < bg.runs; ++r) {
+    const Run& run = runs_[r];
+    const ComponentShape& sh = shapes_[run.label];
+    const bool enclosed = sh.min_x > 0 && sh.min_y > 0 && sh.max_x + 1 < img.width() &&
+                          sh.max_y + 1 < img.height();
+    if (!enclosed || static_cast<double>(sh.pixels) > max_px) continue;
+    for (std::uint32_t x = run.begin; x < run.end; ++x) img.set(x, run.row);
+  }
   return Status::kOk;
 }
 

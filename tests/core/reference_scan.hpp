@@ -144,6 +144,36 @@ inline std::vector<RefPlane> reference_scan(const std::vector<float>& xyz, const
       morph(img, p.open_px, false);
       morph(img, p.open_px, true);
     }
+    if (p.fill_holes_max_m2 > 0) {  // fill enclosed background components (8-connected) up to the size
+      std::vector<int> bl(img.size(), -1);
+      for (long y = 0; y < h; ++y) {
+        for (long x = 0; x < w; ++x) {
+          if (at(img, x, y) || bl[static_cast<std::size_t>(y * w + x)] >= 0) continue;
+          std::vector<std::pair<long, long>> comp{{x, y}};
+          bl[static_cast<std::size_t>(y * w + x)] = 1;
+          bool border = false;
+          for (std::size_t q = 0; q < comp.size(); ++q) {
+            auto [cx, cy] = comp[q];
+            if (cx == 0 || cy == 0 || cx == w - 1 || cy == h - 1) border = true;
+            for (long dy = -1; dy <= 1; ++dy) {
+              for (long dx = -1; dx <= 1; ++dx) {
+                const long xx = cx + dx, yy = cy + dy;
+                if (xx < 0 || yy < 0 || xx >= w || yy >= h || at(img, xx, yy)) continue;
+                int& m = bl[static_cast<std::size_t>(yy * w + xx)];
+                if (m < 0) {
+                  m = 1;
+                  comp.emplace_back(xx, yy);
+                }
+              }
+            }
+          }
+          const double max_px = static_cast<double>(p.fill_holes_max_m2) / (qd * qd);
+          if (!border && static_cast<double>(comp.size()) <= max_px) {
+            for (auto [cx, cy] : comp) at(img, cx, cy) = 1;
+          }
+        }
+      }
+    }
     // BFS labelling, labels in raster order of each component's first pixel.
     std::vector<int> lab(img.size(), -1);
     int ncomp = 0;

@@ -386,6 +386,7 @@ TEST(LevelScanner, MatchesTheSlowReferenceOnRandomClouds) {
     p.open_px = static_cast<int>((seed / 3) % 2);
     p.min_area_m2 = 0.01f;
     p.min_points = 5;
+    p.fill_holes_max_m2 = (seed % 4 == 0) ? 0.0f : 0.002f * static_cast<float>(seed % 4);
     LevelScanner s;
     ASSERT_EQ(run(s, xyz, p), Status::kOk);
     const auto ref = testing::reference_scan(xyz, p);

@@ -81,6 +81,7 @@ class LevelScanner {
   void for_each_in_window(std::int32_t lo, std::int32_t hi, F&& f) const;
   Status level_frame(const LevelWindow& w, LevelFrame& f) const;
   Status build_level_image(const LevelWindow& w, const LevelFrame& f, std::uint32_t& npts);
+  Status fill_small_holes(const BitImage& img, const BitImage& inverted);
   void finish_plane(const Accum& a, const ComponentShape& shape, const LevelWindow& w,
                     const LevelFrame& f, std::uint32_t level_index, PlaneStats& out) const;
   float to_axis_m(double tick) const;

@@ -14,6 +14,9 @@ struct ScanParams {
   float qD_m = 0.02f;     ///< pixel size of the level images
   int close_px = 1;       ///< close radius in pixels (kernel 2r+1); fills sampling holes
   int open_px = 1;        ///< open radius in pixels (kernel 2r+1); removes stray points
+  /// After close and open, enclosed holes up to this area are filled (sampling dropouts); 0 = off.
+  /// Holes touching the image border, and larger ones (shadows, openings), stay.
+  float fill_holes_max_m2 = 0;
   float min_area_m2 = 0.02f;
   std::uint32_t min_points = 20;
   /// Scan range [lo, hi] along the axis (Eq. 5); when not given, the cloud's own range.
