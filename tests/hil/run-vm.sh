@@ -11,7 +11,9 @@
 # Exit code: 0 pass, 1 fail, 77 skipped (qemu, a compiler or the Debian archive not usable here).
 # Environment: LEVELSCAN_HIL_CACHE (default ~/.cache/levelscan-hil), LEVELSCAN_HIL_JOBS (2),
 # LEVELSCAN_HIL_BOOT_TIMEOUT (seconds for the whole guest run, 600), LEVELSCAN_HIL_KEEP=1 (keep
-# the temporary directory), LEVELSCAN_HIL_SCAN_LOG (candump log the loop stage replays).
+# the temporary directory), LEVELSCAN_HIL_SCAN_LOG (candump log the loop stage replays),
+# LEVELSCAN_HIL_SOURCE=worktree|head (build the working tree, default, or a copy of the committed
+# HEAD kept in the cache: for machines where others edit the tree while this runs).
 set -euo pipefail
 
 SKIP=77
@@ -182,8 +184,28 @@ prepare_arm64_sysroot() {
 }
 
 BUILD=$CACHE/build-$ARCH
+SOURCE=$REPO
+# A copy of HEAD with its own index: only changed files are rewritten, so ninja stays incremental.
+snapshot_head() {
+  local dir=$CACHE/src-head
+  mkdir -p "$dir"
+  GIT_INDEX_FILE=$CACHE/src-head.index git -C "$REPO" --work-tree="$dir" read-tree HEAD
+  GIT_INDEX_FILE=$CACHE/src-head.index git -C "$REPO" --work-tree="$dir" checkout-index -a -f -q
+  log "building HEAD $(git -C "$REPO" rev-parse --short HEAD) from $dir"
+  SOURCE=$dir
+}
 configure_project() {
-  local args=(-S "$REPO" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  case "${LEVELSCAN_HIL_SOURCE:-worktree}" in
+    worktree) ;;
+    head) snapshot_head ;;
+    *) die "LEVELSCAN_HIL_SOURCE is worktree or head" ;;
+  esac
+  # A build dir configured from another source tree is started afresh.
+  if [ -f "$BUILD/CMakeCache.txt" ] &&
+    ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$SOURCE" "$BUILD/CMakeCache.txt"; then
+    rm -rf "$BUILD"
+  fi
+  local args=(-S "$SOURCE" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release
     -DCMAKE_EXE_LINKER_FLAGS=-static -DLEVELSCAN_BUILD_BENCH=OFF -DLEVELSCAN_HIL=OFF)
   if [ "$CROSS_BUILD" = 1 ]; then
     prepare_arm64_sysroot
@@ -439,7 +461,7 @@ for t in gpiodetect gpioinfo gpioget gpioset gpiomon gpiofind; do
 done
 for f in "${BUILT_BINS[@]}"; do cp "$f" "$ROOT/hil/bin/"; done
 # The loop stage's recorded scan: LEVELSCAN_HIL_SCAN_LOG, else the first candump log under sim/.
-SCAN_LOG=${LEVELSCAN_HIL_SCAN_LOG:-$(find "$REPO/sim" -name '*.log' -type f 2> /dev/null | sort | head -n 1)}
+SCAN_LOG=${LEVELSCAN_HIL_SCAN_LOG:-$(find "$SOURCE/sim" -name '*.log' -type f 2> /dev/null | sort | head -n 1)}
 if [ -n "$SCAN_LOG" ]; then cp "$SCAN_LOG" "$ROOT/hil/data/"; fi
 INITRD=$TMP/initrd.cpio.gz
 (cd "$ROOT" && find . | LC_ALL=C sort | "${CPIO[@]}" -o -H newc 2> /dev/null) | gzip -1 > "$INITRD"
