@@ -1,0 +1,81 @@
+// The rangefinder: one ray per grid cell, first hit among the scene's rectangles, range noise and
+// dropouts from counter-based draws keyed by (seed, ray index).
+#include <cmath>
+
+#include "levelscan/sim/scene.hpp"
+#include "scene_internal.hpp"
+#include "splitmix.hpp"
+
+namespace levelscan::sim {
+
+namespace {
+constexpr std::uint64_t kStreamDropout = 0;
+constexpr std::uint64_t kStreamNoise = 2;  // uses 2 and 3
+}  // namespace
+
+Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_t seed,
+                std::vector<float>& xyz_out, SceneTruth& truth_out,
+                std::vector<SurfaceKind>* labels_out) {
+  xyz_out.clear();
+  if (labels_out != nullptr) labels_out->clear();
+  LEVELSCAN_TRY(compute_truth(scene, scanner, truth_out));
+  std::vector<Surface> surfaces;
+  LEVELSCAN_TRY(build_surfaces(scene, surfaces));
+
+  const Eigen::Matrix3d r = room_from_sensor(scanner);
+  const Eigen::Vector3d s = scanner.position_m;
+  const detail::RayGrid grid = detail::ray_grid(scene, scanner);
+  const double pan0 = scanner.pan_min_deg * detail::kDegToRad;
+  const double tilt0 = scanner.tilt_min_deg * detail::kDegToRad;
+
+  std::vector<double> cos_pan(grid.columns);
+  std::vector<double> sin_pan(grid.columns);
+  for (std::size_t c = 0; c < grid.columns; ++c) {
+    const double pan = pan0 + static_cast<double>(c) * grid.pan_step_rad;
+    cos_pan[c] = std::cos(pan);
+    sin_pan[c] = std::sin(pan);
+  }
+  xyz_out.reserve(3 * grid.columns * grid.rows);
+  if (labels_out != nullptr) labels_out->reserve(grid.columns * grid.rows);
+
+  const bool noisy = scanner.range_noise_m > 0.0;
+  const bool drops = scanner.dropout_probability > 0.0;
+  std::size_t points = 0;
+  std::size_t dropouts = 0;
+  std::size_t misses = 0;
+  for (std::size_t row = 0; row < grid.rows; ++row) {
+    const double tilt = tilt0 + static_cast<double>(row) * grid.tilt_step_rad;
+    const double ct = std::cos(tilt);
+    const double st = std::sin(tilt);
+    for (std::size_t col = 0; col < grid.columns; ++col) {
+      const std::uint64_t index = row * grid.columns + col;
+      if (drops && detail::unit_from_bits(detail::keyed_bits(seed, index, kStreamDropout)) <=
+                       scanner.dropout_probability) {
+        ++dropouts;
+        continue;
+      }
+      const Eigen::Vector3d ds(ct * cos_pan[col], ct * sin_pan[col], st);
+      const Eigen::Vector3d dw = r * ds;
+      std::size_t hit = 0;
+      const double t = detail::first_hit(surfaces, s, dw, 0.0, scanner.max_range_m, &hit);
+      if (t < 0.0) {
+        ++misses;
+        continue;
+      }
+      double range = t;
+      if (noisy) range += scanner.range_noise_m * detail::keyed_normal(seed, index, kStreamNoise);
+      const Eigen::Vector3d p = ds * range;
+      xyz_out.push_back(static_cast<float>(p.x()));
+      xyz_out.push_back(static_cast<float>(p.y()));
+      xyz_out.push_back(static_cast<float>(p.z()));
+      if (labels_out != nullptr) labels_out->push_back(surfaces[hit].kind);
+      ++points;
+    }
+  }
+  truth_out.points = points;
+  truth_out.dropouts = dropouts;
+  truth_out.misses = misses;
+  return Status::kOk;
+}
+
+}  // namespace levelscan::sim

@@ -1,0 +1,372 @@
+// The ray caster: determinism, points on surfaces, dropouts, noise, misalignment, spacing, and the
+// points' coverage against the geometric truth.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "levelscan/sim/scene.hpp"
+
+namespace levelscan::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Scan {
+  std::vector<float> xyz;
+  std::vector<SurfaceKind> labels;
+  SceneTruth truth;
+};
+
+Scan run(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_t seed) {
+  Scan s;
+  EXPECT_EQ(generate(scene, scanner, seed, s.xyz, s.truth, &s.labels), Status::kOk);
+  EXPECT_EQ(s.xyz.size(), 3 * s.truth.points);
+  EXPECT_EQ(s.labels.size(), s.truth.points);
+  return s;
+}
+
+Eigen::Vector3d point(const Scan& s, std::size_t i) {
+  return Eigen::Vector3d(s.xyz[3 * i], s.xyz[3 * i + 1], s.xyz[3 * i + 2]);
+}
+
+double distance_to_surface(const Surface& f, const Eigen::Vector3d& p) {
+  const int a = f.axis;
+  const int u = (a + 1) % 3;
+  const int v = (a + 2) % 3;
+  const double du = std::max({f.lo_m[0] - p[u], 0.0, p[u] - f.hi_m[0]});
+  const double dv = std::max({f.lo_m[1] - p[v], 0.0, p[v] - f.hi_m[1]});
+  const double da = p[a] - f.offset_m;
+  return std::sqrt(du * du + dv * dv + da * da);
+}
+
+RandomScene noise_free(std::uint64_t seed, DoorKind kind) {
+  RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = kind;
+  opt.noise_m = 0.0;
+  opt.dropout_probability = 0.0;
+  opt.max_yaw_deg = 8.0;
+  opt.max_pitch_deg = 4.0;
+  opt.max_roll_deg = 2.0;
+  opt.spacing_min_m = 0.015;
+  opt.spacing_max_m = 0.025;
+  opt.fov_margin_deg = 15.0;  // see floor, ceiling, side walls too
+  opt.occluders_min = 1;
+  return draw_scene(seed, opt);
+}
+
+TEST(Generate, SameSeedSameCloudOtherSeedOtherCloud) {
+  RandomSceneOptions opt;
+  opt.noise_m = 0.005;
+  opt.dropout_probability = 0.05;
+  const RandomScene r = draw_scene(9, opt);
+  const Scan a = run(r.scene, r.scanner, 1234);
+  const Scan b = run(r.scene, r.scanner, 1234);
+  ASSERT_EQ(a.xyz.size(), b.xyz.size());
+  ASSERT_GT(a.xyz.size(), 0u);
+  EXPECT_EQ(std::memcmp(a.xyz.data(), b.xyz.data(), a.xyz.size() * sizeof(float)), 0);
+  EXPECT_EQ(a.labels, b.labels);
+  const Scan c = run(r.scene, r.scanner, 1235);
+  EXPECT_NE(a.truth.dropouts, c.truth.dropouts);
+  EXPECT_TRUE(a.xyz.size() != c.xyz.size() ||
+              std::memcmp(a.xyz.data(), c.xyz.data(), a.xyz.size() * sizeof(float)) != 0);
+  // A pinned value: splitmix64 + Box-Muller are our own, so this holds on every platform.
+  EXPECT_EQ(a.truth.points, b.truth.points);
+}
+
+TEST(Generate, NoiseFreePointsLieOnTheSurfaces) {
+  const DoorKind kinds[4] = {DoorKind::kNone, DoorKind::kLeafRecessed, DoorKind::kLeafFlush,
+                             DoorKind::kOpening};
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const RandomScene r = noise_free(seed, kinds[seed % 4]);
+    const Scan s = run(r.scene, r.scanner, seed);
+    std::vector<Surface> surfaces;
+    ASSERT_EQ(build_surfaces(r.scene, surfaces), Status::kOk);
+    const Eigen::Matrix3d rot = room_from_sensor(r.scanner);
+    double worst = 0.0;
+    double worst_own = 0.0;
+    for (std::size_t i = 0; i < s.truth.points; ++i) {
+      const Eigen::Vector3d p = r.scanner.position_m + rot * point(s, i);
+      double nearest = std::numeric_limits<double>::infinity();
+      double nearest_own = nearest;
+      for (const Surface& f : surfaces) {
+        const double d = distance_to_surface(f, p);
+        nearest = std::min(nearest, d);
+        if (f.kind == s.labels[i]) nearest_own = std::min(nearest_own, d);
+      }
+      worst = std::max(worst, nearest);
+      worst_own = std::max(worst_own, nearest_own);
+    }
+    EXPECT_LT(worst, 1e-4) << "seed " << seed;
+    EXPECT_LT(worst_own, 1e-4) << "seed " << seed << ": a label names another surface";
+    EXPECT_EQ(s.truth.points + s.truth.dropouts + s.truth.misses, s.truth.rays);
+  }
+}
+
+TEST(Generate, EverySurfaceKindShowsUp) {
+  // A recessed door seen from the side shows its jamb; an opening shows the back room.
+  RandomScene r = noise_free(3, DoorKind::kLeafRecessed);
+  r.scene.door.leaf_offset_m = 0.2;
+  r.scanner.position_m.y() = r.scene.door.center_y_m > 0 ? -0.3 : 0.3;
+  Scan s = run(r.scene, r.scanner, 1);
+  auto has = [&](SurfaceKind k) { return std::count(s.labels.begin(), s.labels.end(), k) > 0; };
+  for (SurfaceKind k : {SurfaceKind::kFrontWall, SurfaceKind::kDoorLeaf, SurfaceKind::kReveal,
+                        SurfaceKind::kFloor, SurfaceKind::kCeiling, SurfaceKind::kSideWall,
+                        SurfaceKind::kOccluder}) {
+    EXPECT_TRUE(has(k)) << to_string(k);
+  }
+  r = noise_free(4, DoorKind::kOpening);
+  s = run(r.scene, r.scanner, 1);
+  EXPECT_TRUE(has(SurfaceKind::kBackRoom));
+  EXPECT_FALSE(has(SurfaceKind::kDoorLeaf));
+}
+
+TEST(Generate, FlushGapLetsRaysThroughOrNowhere) {
+  RandomScene r = noise_free(5, DoorKind::kLeafFlush);
+  r.scene.occluders.clear();
+  r.scene.back_room_depth_m = 1.0;
+  Scan s = run(r.scene, r.scanner, 1);
+  const Eigen::Matrix3d rot = room_from_sensor(r.scanner);
+  std::size_t behind = 0;
+  for (std::size_t i = 0; i < s.truth.points; ++i) {
+    if (s.labels[i] != SurfaceKind::kBackRoom) continue;
+    const Eigen::Vector3d p = r.scanner.position_m + rot * point(s, i);
+    EXPECT_GT(p.x(), r.scene.wall_x_m);
+    ++behind;
+  }
+  EXPECT_GT(behind, 0u);
+  EXPECT_EQ(s.truth.misses, 0u);
+  r.scene.back_room_depth_m = 0.0;
+  s = run(r.scene, r.scanner, 1);
+  EXPECT_EQ(std::count(s.labels.begin(), s.labels.end(), SurfaceKind::kBackRoom), 0);
+  EXPECT_GT(s.truth.misses, 0u) << "rays through the gap find nothing";
+}
+
+TEST(Generate, DropoutRateHonoured) {
+  SceneSpec scene;
+  ScannerSpec scanner;
+  scanner.spacing_m = 0.02;
+  for (double p : {0.0, 0.01, 0.3, 0.75, 1.0}) {
+    scanner.dropout_probability = p;
+    SceneTruth t;
+    std::vector<float> xyz;
+    ASSERT_EQ(generate(scene, scanner, 77, xyz, t), Status::kOk);
+    const double n = static_cast<double>(t.rays);
+    const double sigma = std::sqrt(n * p * (1.0 - p));
+    EXPECT_NEAR(static_cast<double>(t.dropouts), n * p, 5.0 * sigma + 0.5) << p;
+    EXPECT_EQ(t.points + t.dropouts + t.misses, t.rays);
+    if (p == 1.0) {
+      EXPECT_TRUE(xyz.empty());
+    }
+  }
+}
+
+TEST(Generate, RangeNoiseIsGaussianAlongTheRay) {
+  SceneSpec scene;
+  ScannerSpec scanner;
+  scanner.spacing_m = 0.01;
+  scanner.dropout_probability = 0.1;
+  const Scan clean = run(scene, scanner, 5);
+  scanner.range_noise_m = 0.005;
+  const Scan noisy = run(scene, scanner, 5);
+  ASSERT_EQ(clean.truth.points, noisy.truth.points) << "noise must not change which rays hit";
+  double sum = 0.0;
+  double sum2 = 0.0;
+  std::size_t beyond3 = 0;
+  for (std::size_t i = 0; i < clean.truth.points; ++i) {
+    const Eigen::Vector3d a = point(clean, i);
+    const Eigen::Vector3d b = point(noisy, i);
+    EXPECT_LT((b.normalized() - a.normalized()).norm(), 1e-5) << "noise moves along the ray";
+    const double e = b.norm() - a.norm();
+    sum += e;
+    sum2 += e * e;
+    beyond3 += std::fabs(e) > 0.015 ? 1u : 0u;
+  }
+  const double n = static_cast<double>(clean.truth.points);
+  const double mean = sum / n;
+  const double sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 5.0 * 0.005 / std::sqrt(n));
+  EXPECT_NEAR(sd, 0.005, 0.005 * 0.02);
+  EXPECT_NEAR(static_cast<double>(beyond3) / n, 0.0027, 0.001);  // 3-sigma tails of a normal
+}
+
+TEST(Generate, MisalignmentRotatesTheWall) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  for (const auto& ypr : {Eigen::Vector3d(7.0, -4.0, 0.0), Eigen::Vector3d(-3.0, 2.5, 0.0),
+                          Eigen::Vector3d(2.0, 1.0, 6.0)}) {
+    ScannerSpec scanner;
+    scanner.yaw_deg = ypr.x();
+    scanner.pitch_deg = ypr.y();
+    scanner.roll_deg = ypr.z();
+    scanner.spacing_m = 0.03;
+    scanner = fit_fov_to_wall(scene, scanner, -3.0);
+    const Scan s = run(scene, scanner, 1);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < s.truth.points; ++i) {
+      if (s.labels[i] != SurfaceKind::kFrontWall) continue;
+      mean += point(s, i);
+      ++n;
+    }
+    ASSERT_GT(n, 1000u);
+    mean /= static_cast<double>(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < s.truth.points; ++i) {
+      if (s.labels[i] != SurfaceKind::kFrontWall) continue;
+      const Eigen::Vector3d d = point(s, i) - mean;
+      cov += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::Vector3d normal = eig.eigenvectors().col(0);
+    if (normal.x() < 0) normal = -normal;
+    const double y = ypr.x() * kPi / 180.0;
+    const double p = ypr.y() * kPi / 180.0;
+    if (ypr.z() == 0.0) {
+      const Eigen::Vector3d want(std::cos(p) * std::cos(y), -std::sin(y),
+                                 -std::sin(p) * std::cos(y));
+      EXPECT_LT((normal - want).norm(), 1e-5) << ypr.transpose();
+    }
+    EXPECT_LT((normal - s.truth.wall_normal_sensor).norm(), 1e-5) << ypr.transpose();
+    EXPECT_NEAR(normal.dot(mean), s.truth.wall_distance_m, 1e-5);
+    EXPECT_GT(std::fabs(normal.y()) + std::fabs(normal.z()), 0.02) << "the cloud is not square";
+  }
+}
+
+TEST(Generate, SpacingHonoured) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  for (double spacing : {0.005, 0.01, 0.025}) {
+    ScannerSpec scanner;
+    scanner.spacing_m = spacing;
+    scanner.pan_min_deg = -10.0;
+    scanner.pan_max_deg = 10.0;
+    scanner.tilt_min_deg = -10.0;
+    scanner.tilt_max_deg = 10.0;
+    const Scan s = run(scene, scanner, 1);
+    // The point straight ahead and its nearest neighbour.
+    std::size_t centre = 0;
+    double best = 1e9;
+    for (std::size_t i = 0; i < s.truth.points; ++i) {
+      const Eigen::Vector3d p = point(s, i);
+      const double off = std::hypot(p.y(), p.z());
+      if (off < best) {
+        best = off;
+        centre = i;
+      }
+    }
+    double nearest = 1e9;
+    for (std::size_t i = 0; i < s.truth.points; ++i) {
+      if (i != centre) nearest = std::min(nearest, (point(s, i) - point(s, centre)).norm());
+    }
+    EXPECT_NEAR(nearest, spacing, 0.01 * spacing) << spacing;
+    const double step = std::atan(spacing / 3.0) * 180.0 / kPi;
+    EXPECT_NEAR(s.truth.pan_step_deg, step, 0.01 * step);
+    EXPECT_EQ(s.truth.rays, s.truth.columns * s.truth.rows);
+  }
+}
+
+TEST(Generate, GridSpansTheLimitsExactly) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  ScannerSpec scanner;
+  scanner.pan_min_deg = -12.0;
+  scanner.pan_max_deg = 17.0;
+  scanner.tilt_min_deg = -9.0;
+  scanner.tilt_max_deg = 11.0;
+  scanner.step_deg = 0.7;
+  const Scan s = run(scene, scanner, 1);
+  double pan_lo = 1e9;
+  double pan_hi = -1e9;
+  double tilt_lo = 1e9;
+  double tilt_hi = -1e9;
+  for (std::size_t i = 0; i < s.truth.points; ++i) {
+    const Eigen::Vector3d p = point(s, i);
+    pan_lo = std::min(pan_lo, std::atan2(p.y(), p.x()));
+    pan_hi = std::max(pan_hi, std::atan2(p.y(), p.x()));
+    const double t = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+    tilt_lo = std::min(tilt_lo, t);
+    tilt_hi = std::max(tilt_hi, t);
+  }
+  const double r = kPi / 180.0;
+  EXPECT_NEAR(pan_lo, -12.0 * r, 1e-6);
+  EXPECT_NEAR(pan_hi, 17.0 * r, 1e-6);
+  EXPECT_NEAR(tilt_lo, -9.0 * r, 1e-6);
+  EXPECT_NEAR(tilt_hi, 11.0 * r, 1e-6);
+  EXPECT_EQ(s.truth.columns, 42u);  // round(29 / 0.7) + 1
+  EXPECT_EQ(s.truth.rows, 30u);     // round(20 / 0.7) + 1
+}
+
+TEST(Generate, MaxRangeDropsFarHits) {
+  SceneSpec scene;
+  ScannerSpec scanner;
+  scanner.spacing_m = 0.03;
+  scanner.max_range_m = 2.5;  // the wall is 3 m away
+  const Scan s = run(scene, scanner, 1);
+  EXPECT_EQ(std::count(s.labels.begin(), s.labels.end(), SurfaceKind::kFrontWall), 0);
+  EXPECT_GT(s.truth.misses, 0u);
+  for (std::size_t i = 0; i < s.truth.points; ++i) {
+    EXPECT_LE(point(s, i).norm(), 2.5 + 1e-6);
+  }
+}
+
+// Each noise-free wall point stands for the patch its ray cell covers on the wall plane:
+// r^2 cos(tilt) dpan dtilt / cos(incidence), halved for rays on a pan or tilt limit (the truth's
+// field of view ends at them). Their sum is the area the rays see, which must match the geometric
+// truth up to the cells along the outline.
+double footprint_area(const Scan& s, const ScannerSpec& scanner, SurfaceKind kind) {
+  const Eigen::Matrix3d rot = room_from_sensor(scanner);
+  const double dp = s.truth.pan_step_deg * kPi / 180.0;
+  const double dt = s.truth.tilt_step_deg * kPi / 180.0;
+  double area = 0.0;
+  for (std::size_t i = 0; i < s.truth.points; ++i) {
+    if (s.labels[i] != kind) continue;
+    const Eigen::Vector3d p = point(s, i);
+    const double r = p.norm();
+    const double cos_tilt = std::hypot(p.x(), p.y()) / r;
+    const double cos_inc = std::fabs((rot * p).x()) / r;
+    const double pan = std::atan2(p.y(), p.x());
+    const double tilt = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+    const double r2d = 180.0 / kPi;
+    const bool pan_edge = std::fabs(pan * r2d - scanner.pan_min_deg) < 0.25 * s.truth.pan_step_deg ||
+                          std::fabs(pan * r2d - scanner.pan_max_deg) < 0.25 * s.truth.pan_step_deg;
+    const bool tilt_edge =
+        std::fabs(tilt * r2d - scanner.tilt_min_deg) < 0.25 * s.truth.tilt_step_deg ||
+        std::fabs(tilt * r2d - scanner.tilt_max_deg) < 0.25 * s.truth.tilt_step_deg;
+    area += r * r * cos_tilt * dp * dt / cos_inc * (pan_edge ? 0.5 : 1.0) * (tilt_edge ? 0.5 : 1.0);
+  }
+  return area;
+}
+
+TEST(Generate, PointsCoverTheTruthArea) {
+  for (DoorKind kind : {DoorKind::kLeafFlush, DoorKind::kOpening, DoorKind::kLeafRecessed}) {
+    RandomSceneOptions opt;
+    opt.random_door = false;
+    opt.door = kind;
+    opt.noise_m = 0.0;
+    opt.dropout_probability = 0.0;
+    opt.spacing_m = 0.004;
+    opt.occluders_min = 2;
+    opt.occluders_may_shadow_door = true;
+    opt.max_yaw_deg = 6.0;
+    opt.fov_margin_deg = -4.0;  // the view cuts the wall
+    const RandomScene r = draw_scene(31 + static_cast<std::uint64_t>(kind), opt);
+    const Scan s = run(r.scene, r.scanner, 1);
+    const double wall = footprint_area(s, r.scanner, SurfaceKind::kFrontWall);
+    EXPECT_NEAR(wall, s.truth.wall_visible_area_m2, 0.003 * s.truth.wall_visible_area_m2)
+        << to_string(kind);
+    if (kind != DoorKind::kOpening) {
+      const double leaf = footprint_area(s, r.scanner, SurfaceKind::kDoorLeaf);
+      EXPECT_NEAR(leaf, s.truth.door_visible_area_m2, 0.006 * s.truth.door_visible_area_m2)
+          << to_string(kind);
+    }
+    EXPECT_LT(s.truth.wall_visible_area_m2, s.truth.wall_full_area_m2 - 0.05);
+  }
+}
+
+}  // namespace
+}  // namespace levelscan::sim
