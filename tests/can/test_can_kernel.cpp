@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -226,6 +227,9 @@ TEST_F(CanKernel, DropsAreCountedFromSoRxqOvfl) {
       << "received " << received << ", dropped " << slow.counters().rx_dropped_overflow;
   EXPECT_GT(slow.counters().rx_dropped_overflow, 0u);
   RecordProperty("rx_dropped_overflow", std::to_string(slow.counters().rx_dropped_overflow));
+  std::printf("[   INFO   ] %llu of %u frames received, %llu counted as dropped\n",
+              static_cast<unsigned long long>(received), kFlood + 1u,
+              static_cast<unsigned long long>(slow.counters().rx_dropped_overflow));
 }
 
 TEST_F(CanKernel, FullTxQueueIsWouldBlockNotAnError) {
@@ -253,6 +257,9 @@ TEST_F(CanKernel, FullTxQueueIsWouldBlockNotAnError) {
   EXPECT_EQ(flood.counters().tx_failed, 0u);
   // vcan hands frames on synchronously, so its queue may never fill; the count says if it did.
   RecordProperty("tx_would_block", std::to_string(would_block));
+  std::printf("[   INFO   ] %llu frames sent, %llu sends found the TX queue full\n",
+              static_cast<unsigned long long>(accepted),
+              static_cast<unsigned long long>(would_block));
   drain(rx_);
 }
 
