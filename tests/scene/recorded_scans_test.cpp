@@ -1,0 +1,93 @@
+// The recorded scans under sim/data/: they read back, match their truth, and the command stored
+// in each truth file regenerates them byte for byte.
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "levelscan/sim/point_io.hpp"
+
+namespace {
+
+const char* const kScans[] = {"office_door_flush", "corridor_opening", "lab_recessed",
+                              "blank_wall"};
+
+std::string slurp(const std::string& path) {
+  std::string out;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return out;
+  char buf[65536];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
+  std::fclose(f);
+  return out;
+}
+
+std::vector<std::string> split_words(const std::string& text) {
+  std::vector<std::string> words;
+  std::string w;
+  for (char c : text) {
+    if (c == ' ') {
+      if (!w.empty()) words.push_back(w);
+      w.clear();
+    } else {
+      w += c;
+    }
+  }
+  if (!w.empty()) words.push_back(w);
+  return words;
+}
+
+nlohmann::json truth_of(const std::string& path) {
+  const std::string text = slurp(path);
+  EXPECT_FALSE(text.empty()) << path;
+  return nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+}
+
+TEST(RecordedScans, ReadBackAndMatchTheirTruth) {
+  for (const char* name : kScans) {
+    const std::string base = std::string(LEVELSCAN_DATA_DIR) + "/" + name;
+    const levelscan::sim::ReadResult r = levelscan::sim::read_points(base + ".pcd");
+    ASSERT_TRUE(r.ok()) << r.error;
+    const nlohmann::json t = truth_of(base + ".truth.json");
+    ASSERT_FALSE(t.is_discarded()) << name;
+    EXPECT_EQ(r.cloud.size(), t["counts"]["points"].get<std::size_t>()) << name;
+    EXPECT_LE(slurp(base + ".pcd").size(), 3u * 1024u * 1024u) << name << " over 3 MB";
+    const double wall = t["wall"]["visible_area_m2"].get<double>();
+    EXPECT_GT(wall, 5.0) << name;
+    EXPECT_LE(wall, t["wall"]["full_area_m2"].get<double>() + 1e-9) << name;
+    if (!t["door"].is_null()) {
+      EXPECT_GT(t["door"]["visible_area_m2"].get<double>(), 1.5) << name;
+    }
+  }
+}
+
+TEST(RecordedScans, RegenerateBitForBit) {
+  for (const char* name : kScans) {
+    const std::string base = std::string(LEVELSCAN_DATA_DIR) + "/" + name;
+    const nlohmann::json t = truth_of(base + ".truth.json");
+    ASSERT_FALSE(t.is_discarded()) << name;
+    const std::vector<std::string> argv = split_words(t["command"].get<std::string>());
+    ASSERT_GE(argv.size(), 3u);
+    ASSERT_EQ(argv[0], "levelscan-scene");
+    std::string cmd = std::string("'") + LEVELSCAN_SCENE_TOOL + "' --quiet";
+    const std::string out_dir = std::string(LEVELSCAN_SCRATCH_DIR) + "/";
+    for (std::size_t i = 1; i < argv.size(); ++i) {
+      std::string a = argv[i];
+      if (a.rfind("sim/data/", 0) == 0) a = out_dir + a.substr(9);
+      cmd += " '" + a + "'";
+    }
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    EXPECT_TRUE(slurp(out_dir + name + ".pcd") == slurp(base + ".pcd")) << name << ": cloud differs";
+    nlohmann::json again = truth_of(out_dir + name + ".truth.json");
+    nlohmann::json shipped = t;
+    again.erase("command");
+    shipped.erase("command");
+    EXPECT_EQ(again, shipped) << name << ": truth differs";
+  }
+}
+
+}  // namespace
