@@ -62,6 +62,7 @@ constexpr const char* to_string(DoorKind k) {
 inline constexpr std::uint16_t kNoPlane = 0xFFFF;
 
 /// The wall in front of the scanner: the largest accepted plane of the forward scan.
+/// level_m is the plane's mean distance along X (its dL is in the plane table).
 struct WallReport {
   bool found = false;
   std::uint16_t plane = kNoPlane;
