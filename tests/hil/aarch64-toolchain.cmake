@@ -31,5 +31,10 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 
 find_program(LEVELSCAN_QEMU_AARCH64 NAMES qemu-aarch64-static qemu-aarch64)
 if(LEVELSCAN_QEMU_AARCH64)
+  # -L: the aarch64 libc and loader; -E: shared libraries of the extra prefix (libgpiod).
   set(CMAKE_CROSSCOMPILING_EMULATOR ${LEVELSCAN_QEMU_AARCH64} -L /usr/aarch64-linux-gnu)
+  if(LEVELSCAN_AARCH64_SYSROOT)
+    list(APPEND CMAKE_CROSSCOMPILING_EMULATOR
+      -E LD_LIBRARY_PATH=${LEVELSCAN_AARCH64_SYSROOT}/usr/lib/aarch64-linux-gnu)
+  endif()
 endif()

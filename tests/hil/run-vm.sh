@@ -183,7 +183,9 @@ prepare_arm64_sysroot() {
   stage_end
 }
 
-BUILD=$CACHE/build-$ARCH
+# The guest gets static binaries; the user-mode unit tests use a normal dynamic build (some unit
+# tests replace malloc, which a static glibc does not allow).
+if [ "$MODE" = arm64-user ]; then BUILD=$CACHE/build-arm64-user LINK=; else BUILD=$CACHE/build-$ARCH LINK=-static; fi
 SOURCE=$REPO
 # A copy of HEAD with its own index: only changed files are rewritten, so ninja stays incremental.
 snapshot_head() {
@@ -206,7 +208,7 @@ configure_project() {
     rm -rf "$BUILD"
   fi
   local args=(-S "$SOURCE" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release
-    -DCMAKE_EXE_LINKER_FLAGS=-static -DLEVELSCAN_BUILD_BENCH=OFF -DLEVELSCAN_HIL=OFF)
+    -DCMAKE_EXE_LINKER_FLAGS="$LINK" -DLEVELSCAN_BUILD_BENCH=OFF -DLEVELSCAN_HIL=OFF)
   if [ "$CROSS_BUILD" = 1 ]; then
     prepare_arm64_sysroot
     args+=(-DCMAKE_TOOLCHAIN_FILE="$TOOLCHAIN" -DLEVELSCAN_AARCH64_SYSROOT="$SYSROOT")
