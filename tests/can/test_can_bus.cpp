@@ -144,9 +144,10 @@ TEST(ErrorFrame, StateTransitions) {
 TEST(ErrorFrame, AccountingCountsEachClass) {
   CanCounters c;
   CanErrorState s = CanErrorState::kErrorActive;
-  const std::uint32_t singles[] = {err::kTxTimeout, err::kLostArb, err::kProt, err::kTrx,
+  const std::uint32_t singles[] = {err::kTxTimeout, err::kLostArb,  err::kProt,     err::kTrx,
                                    err::kAck,       err::kBusError, err::kRestarted};
-  for (std::uint32_t cls : singles) s = account_error_frame(decode_error_frame(make_error_frame(cls)), s, c);
+  for (std::uint32_t cls : singles)
+    s = account_error_frame(decode_error_frame(make_error_frame(cls)), s, c);
   EXPECT_EQ(c.error_frames, 7u);
   EXPECT_EQ(c.tx_timeouts, 1u);
   EXPECT_EQ(c.lost_arbitration, 1u);
@@ -158,9 +159,9 @@ TEST(ErrorFrame, AccountingCountsEachClass) {
   EXPECT_EQ(c.bus_off, 0u);
   EXPECT_EQ(c.controller_problems, 0u);
 
-  s = account_error_frame(decode_error_frame(make_error_frame(
-                              err::kCrtl, err::kCrtlRxOverflow | err::kCrtlTxOverflow)),
-                          s, c);
+  s = account_error_frame(
+      decode_error_frame(make_error_frame(err::kCrtl, err::kCrtlRxOverflow | err::kCrtlTxOverflow)),
+      s, c);
   EXPECT_EQ(c.controller_problems, 1u);
   EXPECT_EQ(c.controller_rx_overflow, 1u);
   EXPECT_EQ(c.controller_tx_overflow, 1u);
@@ -170,7 +171,8 @@ TEST(ErrorFrame, AccountingCountsEachClass) {
                             s, c);
   }
   EXPECT_EQ(c.error_warning, 1u);
-  s = account_error_frame(decode_error_frame(make_error_frame(err::kCrtl, err::kCrtlTxPassive)), s, c);
+  s = account_error_frame(decode_error_frame(make_error_frame(err::kCrtl, err::kCrtlTxPassive)), s,
+                          c);
   EXPECT_EQ(c.error_passive, 1u);
   s = account_error_frame(decode_error_frame(make_error_frame(err::kBusOff)), s, c);
   s = account_error_frame(decode_error_frame(make_error_frame(err::kBusOff)), s, c);

@@ -2,7 +2,6 @@
 // LEVELSCAN_TEST_CAN_IFACE (e.g. `ip link add dev vcan0 type vcan; ip link set vcan0 mtu 72 up`).
 // Without that variable every test is skipped.
 #include <gtest/gtest.h>
-
 #include <linux/can/error.h>
 #include <net/if.h>
 #include <poll.h>
@@ -34,12 +33,12 @@ class SteadyClock final : public bus::Clock {
 
 const char* can_iface() { return std::getenv("LEVELSCAN_TEST_CAN_IFACE"); }
 
-#define SKIP_WITHOUT_CAN_IFACE()                                                           \
-  do {                                                                                     \
-    if (can_iface() == nullptr || can_iface()[0] == '\0') {                                \
-      GTEST_SKIP() << "LEVELSCAN_TEST_CAN_IFACE is not set: this kernel test needs a vcan " \
+#define SKIP_WITHOUT_CAN_IFACE()                                                               \
+  do {                                                                                         \
+    if (can_iface() == nullptr || can_iface()[0] == '\0') {                                    \
+      GTEST_SKIP() << "LEVELSCAN_TEST_CAN_IFACE is not set: this kernel test needs a vcan "    \
                       "interface (run it in the VM rig, e.g. LEVELSCAN_TEST_CAN_IFACE=vcan0)"; \
-    }                                                                                      \
+    }                                                                                          \
   } while (false)
 
 /// Waits up to `timeout_ms` for `events` on the bus fd.
@@ -148,8 +147,8 @@ TEST_F(CanKernel, ClassicFramesCrossTwoSockets) {
 
 TEST_F(CanKernel, FdFramesCrossTwoSocketsAndStayOffClassicSockets) {
   if (!tx_.fd_enabled()) {
-    GTEST_SKIP() << can_iface() << " has MTU " << tx_.mtu()
-                 << ", not 72: set `ip link set " << can_iface() << " mtu 72` for FD";
+    GTEST_SKIP() << can_iface() << " has MTU " << tx_.mtu() << ", not 72: set `ip link set "
+                 << can_iface() << " mtu 72` for FD";
   }
   SocketCanOptions classic_opts = opts_;
   classic_opts.enable_fd = false;
@@ -265,7 +264,8 @@ TEST_F(CanKernel, FullTxQueueIsWouldBlockNotAnError) {
 
 TEST_F(CanKernel, TimestampsAreMonotonicAndOnTheInjectedClock) {
   const std::uint64_t before_us = clock_.now_us();
-  for (std::uint32_t i = 0; i < 200; ++i) ASSERT_EQ(send_blocking(tx_, make_frame(i, 4)), Status::kOk);
+  for (std::uint32_t i = 0; i < 200; ++i)
+    ASSERT_EQ(send_blocking(tx_, make_frame(i, 4)), Status::kOk);
   std::uint64_t last_us = 0;
   bus::CanFrame got;
   std::uint64_t t_us = 0;

@@ -133,7 +133,7 @@ TEST(FakeCanBus, FiltersApplyAtArrival) {
   ASSERT_EQ(bus.set_filters(only_0x100), Status::kOk);
   EXPECT_EQ(fake.filters().size(), 1u);
   EXPECT_EQ(fake.inject(frame(0x105)), Status::kOk);
-  EXPECT_EQ(fake.inject(frame(0x110)), Status::kOk);  // filtered out, not an error
+  EXPECT_EQ(fake.inject(frame(0x110)), Status::kOk);                 // filtered out, not an error
   EXPECT_EQ(fake.inject(make_error_frame(err::kAck)), Status::kOk);  // error frames bypass
   EXPECT_EQ(fake.rx_pending(), 2u);
   EXPECT_EQ(fake.rx_filtered(), 1u);

@@ -1,6 +1,5 @@
 // The pure SocketCAN translation: every size, flag and error class, without a CAN kernel.
 #include <gtest/gtest.h>
-
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 
@@ -56,7 +55,7 @@ TEST(DecodeKernelFrame, ExtendedAndRemote) {
   EXPECT_TRUE(f.remote);
   EXPECT_EQ(f.len, 3);
   EXPECT_EQ(f.data[0], 0);  // a remote frame carries no payload
-  k = kernel(0x800, 1);  // standard frame with bits beyond 11
+  k = kernel(0x800, 1);     // standard frame with bits beyond 11
   EXPECT_EQ(decode_kernel_frame(&k, CAN_MTU, false, f), RxVerdict::kMalformed);
 }
 
@@ -251,7 +250,7 @@ TEST(ParseRxControl, TimestampNsAndDropCount) {
 TEST(ParseRxControl, MicrosecondTimestampUnknownAndForeignMessages) {
   ControlBuffer cb;
   const int junk = 7;
-  cb.add(SOL_SOCKET, 9999, junk);     // unknown type: skipped
+  cb.add(SOL_SOCKET, 9999, junk);          // unknown type: skipped
   cb.add(SOL_CAN_RAW, SO_RXQ_OVFL, junk);  // other level with a colliding type: skipped
   const timeval tv{5, 250};
   cb.add(SOL_SOCKET, SCM_TIMESTAMP, tv);

@@ -1,6 +1,5 @@
 // The real backend on a machine that may lack CAN: open fails with a clear value, never a crash.
 #include <gtest/gtest.h>
-
 #include <sys/socket.h>
 #include <unistd.h>
 

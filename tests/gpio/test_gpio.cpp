@@ -2,7 +2,6 @@
 // there is no GPIO hardware.
 #include <gtest/gtest.h>
 
-
 #include <cstring>
 
 #include "alloc_counter.hpp"
@@ -96,7 +95,7 @@ TEST(FakeTriggerInput, EdgeSelectionAndActiveLow) {
   FakeTriggerInput low(clock, TriggerConfig{EdgeSelect::kRising, true});
   bool active = true;
   ASSERT_EQ(low.read_level(active), Status::kOk);
-  EXPECT_TRUE(active);  // electrically low at start = active
+  EXPECT_TRUE(active);           // electrically low at start = active
   low.set_physical_level(true);  // logical falling: not selected
   ASSERT_EQ(low.read_level(active), Status::kOk);
   EXPECT_FALSE(active);

@@ -6,7 +6,6 @@
 //   LEVELSCAN_TEST_GPIO_READY_LINE   optional: a second output for the two-line status tests
 // Without them every test is skipped.
 #include <gtest/gtest.h>
-
 #include <poll.h>
 
 #include <cstdio>
@@ -41,7 +40,8 @@ const char* ready_line() { return env("LEVELSCAN_TEST_GPIO_READY_LINE"); }
 const char* sim_sysfs() { return env("LEVELSCAN_TEST_GPIO_SYSFS"); }
 
 bool sim_write(unsigned offset, const char* file, const char* text) {
-  const std::string path = std::string(sim_sysfs()) + "/sim_gpio" + std::to_string(offset) + "/" + file;
+  const std::string path =
+      std::string(sim_sysfs()) + "/sim_gpio" + std::to_string(offset) + "/" + file;
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) return false;
   const bool ok = std::fputs(text, f) >= 0;
@@ -55,7 +55,8 @@ bool pull(unsigned offset, bool high) {
 
 /// The simulated line's electrical value: '0', '1', or '?' when unreadable.
 char sim_value(unsigned offset) {
-  const std::string path = std::string(sim_sysfs()) + "/sim_gpio" + std::to_string(offset) + "/value";
+  const std::string path =
+      std::string(sim_sysfs()) + "/sim_gpio" + std::to_string(offset) + "/value";
   std::FILE* f = std::fopen(path.c_str(), "r");
   if (f == nullptr) return '?';
   const int c = std::fgetc(f);
@@ -161,7 +162,7 @@ TEST_F(GpioKernel, ActiveLowInvertsLevelsAndEdges) {
   ASSERT_TRUE(in.is_open());
   bool active = false;
   ASSERT_EQ(in.read_level(active), Status::kOk);
-  EXPECT_TRUE(active);  // pulled low = active
+  EXPECT_TRUE(active);                        // pulled low = active
   ASSERT_TRUE(pull(in.line_offset(), true));  // logical falling: not selected
   GpioEdgeEvent ev;
   EXPECT_EQ(read_within(in, ev, 100), Status::kWouldBlock);
@@ -206,8 +207,11 @@ TEST_F(GpioKernel, OneLineStatusShowsBusyOnly) {
   const struct {
     StatusLevel level;
     char busy;
-  } steps[] = {{StatusLevel::kBusy, '1'}, {StatusLevel::kReady, '0'}, {StatusLevel::kBusy, '1'},
-               {StatusLevel::kFault, '0'}, {StatusLevel::kIdle, '0'}};
+  } steps[] = {{StatusLevel::kBusy, '1'},
+               {StatusLevel::kReady, '0'},
+               {StatusLevel::kBusy, '1'},
+               {StatusLevel::kFault, '0'},
+               {StatusLevel::kIdle, '0'}};
   for (const auto& step : steps) {
     const std::size_t before = test::allocation_count();
     ASSERT_EQ(out.set(step.level), Status::kOk) << out.last_error();
@@ -244,8 +248,10 @@ TEST_F(GpioKernel, TwoLineStatusFollowsTheTable) {
   const struct {
     StatusLevel level;
     char busy, ready;
-  } steps[] = {{StatusLevel::kIdle, '0', '0'}, {StatusLevel::kBusy, '1', '0'},
-               {StatusLevel::kReady, '0', '1'}, {StatusLevel::kFault, '1', '1'},
+  } steps[] = {{StatusLevel::kIdle, '0', '0'},
+               {StatusLevel::kBusy, '1', '0'},
+               {StatusLevel::kReady, '0', '1'},
+               {StatusLevel::kFault, '1', '1'},
                {StatusLevel::kIdle, '0', '0'}};
   for (const auto& step : steps) {
     ASSERT_EQ(out.set(step.level), Status::kOk) << out.last_error();
@@ -283,7 +289,8 @@ TEST_F(GpioKernel, ReleasedLinesCanBeRequestedAgain) {
     ASSERT_TRUE(first.is_open());
     GpiodTriggerInput moved(std::move(first));  // ownership moves, the line stays held once
     EXPECT_TRUE(moved.is_open());
-    EXPECT_FALSE(first.is_open());  // NOLINT(bugprone-use-after-move): checking the moved-from state
+    EXPECT_FALSE(
+        first.is_open());  // NOLINT(bugprone-use-after-move): checking the moved-from state
   }
   GpiodTriggerInput again = open_trigger({EdgeSelect::kBoth, false});
   EXPECT_TRUE(again.is_open());

@@ -1,7 +1,6 @@
 // The libgpiod backend where the hardware is missing: clear error values, never a crash.
 #include <gtest/gtest.h>
 
-
 #include <cerrno>
 #include <cstring>
 
@@ -72,7 +71,7 @@ TEST(GpiodOpen, ClosedObjectsFailEveryCallAsUnavailable) {
 TEST(MapEventTime, AgeOntoInjectedClockMonotonic) {
   EXPECT_EQ(map_event_time_us(1'000'000, 1'500'000, 10'000, 0), 9'500u);
   EXPECT_EQ(map_event_time_us(1'000'000, 1'000'000, 10'000, 0), 10'000u);
-  EXPECT_EQ(map_event_time_us(2'000'000, 1'000'000, 10'000, 0), 10'000u);  // future: age 0
+  EXPECT_EQ(map_event_time_us(2'000'000, 1'000'000, 10'000, 0), 10'000u);     // future: age 0
   EXPECT_EQ(map_event_time_us(1'000'000, 1'500'000, 10'000, 9'800), 9'800u);  // never backwards
   EXPECT_EQ(map_event_time_us(0, 50'000'000, 100, 0), 0u);  // older than the clock's epoch
 }

@@ -1,5 +1,7 @@
 #include "levelscan/can/can_bus.hpp"
 
+#include <algorithm>
+
 namespace levelscan::can {
 
 bool filter_accepts(const CanFilter& filter, const bus::CanFrame& frame) {
@@ -10,10 +12,8 @@ bool filter_accepts(const CanFilter& filter, const bus::CanFrame& frame) {
 
 bool filters_accept(Span<const CanFilter> filters, const bus::CanFrame& frame) {
   if (frame.error) return true;
-  for (const CanFilter& f : filters) {
-    if (filter_accepts(f, frame)) return true;
-  }
-  return false;
+  return std::any_of(filters.begin(), filters.end(),
+                     [&frame](const CanFilter& f) { return filter_accepts(f, frame); });
 }
 
 Status check_filter(const CanFilter& filter) {
@@ -38,8 +38,7 @@ Status check_frame_for_send(const bus::CanFrame& frame, bool fd_enabled) {
   return Status::kOk;
 }
 
-CanErrorState account_error_frame(const ErrorFrameInfo& info, CanErrorState state,
-                                  CanCounters& c) {
+CanErrorState account_error_frame(const ErrorFrameInfo& info, CanErrorState state, CanCounters& c) {
   ++c.error_frames;
   const std::uint32_t k = info.classes;
   if ((k & err::kTxTimeout) != 0) ++c.tx_timeouts;
@@ -74,9 +73,15 @@ Status CanBus::send(const bus::CanFrame& frame) {
   }
   const Status s = do_send(frame);
   switch (s) {
-    case Status::kOk: ++counters_.tx_frames; break;
-    case Status::kWouldBlock: ++counters_.tx_would_block; break;
-    default: ++counters_.tx_failed; break;
+    case Status::kOk:
+      ++counters_.tx_frames;
+      break;
+    case Status::kWouldBlock:
+      ++counters_.tx_would_block;
+      break;
+    default:
+      ++counters_.tx_failed;
+      break;
   }
   return s;
 }

@@ -55,9 +55,7 @@ RxVerdict decode_fd(const canfd_frame& k, bus::CanFrame& out) {
   return RxVerdict::kFrame;
 }
 
-std::int64_t timespec_ns(std::int64_t sec, std::int64_t nsec) {
-  return sec * 1000000000LL + nsec;
-}
+std::int64_t timespec_ns(std::int64_t sec, std::int64_t nsec) { return sec * 1000000000LL + nsec; }
 
 }  // namespace
 
@@ -175,10 +173,13 @@ Status classify_send_errno(int err) {
 #if EWOULDBLOCK != EAGAIN
     case EWOULDBLOCK:
 #endif
-    case ENOBUFS: return Status::kWouldBlock;
+    case ENOBUFS:
+      return Status::kWouldBlock;
     case EINVAL:
-    case EMSGSIZE: return Status::kInvalidArgument;
-    default: return Status::kUnavailable;  // ENETDOWN, EBADF, ...
+    case EMSGSIZE:
+      return Status::kInvalidArgument;
+    default:
+      return Status::kUnavailable;  // ENETDOWN, EBADF, ...
   }
 }
 
@@ -188,8 +189,10 @@ Status classify_recv_errno(int err) {
 #if EWOULDBLOCK != EAGAIN
     case EWOULDBLOCK:
 #endif
-    case EINTR: return Status::kWouldBlock;
-    default: return Status::kUnavailable;  // ENETDOWN, EBADF, ...
+    case EINTR:
+      return Status::kWouldBlock;
+    default:
+      return Status::kUnavailable;  // ENETDOWN, EBADF, ...
   }
 }
 
@@ -197,9 +200,12 @@ Status classify_open_errno(int err) {
   switch (err) {
     case ENODEV:
     case ENXIO:
-    case ENOENT: return Status::kNotFound;
-    case EINVAL: return Status::kInvalidArgument;
-    default: return Status::kUnavailable;  // EAFNOSUPPORT, EPROTONOSUPPORT, EPERM, EMFILE...
+    case ENOENT:
+      return Status::kNotFound;
+    case EINVAL:
+      return Status::kInvalidArgument;
+    default:
+      return Status::kUnavailable;  // EAFNOSUPPORT, EPROTONOSUPPORT, EPERM, EMFILE...
   }
 }
 

@@ -30,8 +30,8 @@ std::uint64_t monotonic_now_ns() {
 
 const bus::Clock& default_clock() { return kMonotonicClock; }
 
-void format_error(std::array<char, 192>& buf, const char* what, const char* chip,
-                  const char* line, int err) {
+void format_error(std::array<char, 192>& buf, const char* what, const char* chip, const char* line,
+                  int err) {
   char where[96] = "";
   if (chip != nullptr && line != nullptr) {
     std::snprintf(where, sizeof where, "chip '%s' line '%s': ", chip, line);
@@ -59,8 +59,10 @@ Status classify_errno(int err) {
   switch (err) {
     case ENOENT:
     case ENODEV:
-    case ENXIO: return Status::kNotFound;
-    default: return Status::kUnavailable;
+    case ENXIO:
+      return Status::kNotFound;
+    default:
+      return Status::kUnavailable;
   }
 }
 

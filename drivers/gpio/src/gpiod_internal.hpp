@@ -15,8 +15,8 @@ std::uint64_t monotonic_now_ns();
 const bus::Clock& default_clock();
 
 /// "chip 'label' line 'name': what: strerror (errno N)" into `buf`.
-void format_error(std::array<char, 192>& buf, const char* what, const char* chip,
-                  const char* line, int err);
+void format_error(std::array<char, 192>& buf, const char* what, const char* chip, const char* line,
+                  int err);
 
 /// Fills `why` (when given) and returns `status`.
 Status fail(OpenError* why, Status status, const char* what, const char* chip, const char* line,
@@ -30,7 +30,6 @@ Status classify_errno(int err);
 int set_nonblocking(int fd);
 
 /// Checks the names every open needs; kOk or kInvalidArgument (with `why` filled).
-Status check_names(OpenError* why, const char* chip_label, const char* line_name,
-                   const char* role);
+Status check_names(OpenError* why, const char* chip_label, const char* line_name, const char* role);
 
 }  // namespace levelscan::gpio::detail

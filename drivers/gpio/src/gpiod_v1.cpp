@@ -14,9 +14,12 @@ namespace {
 
 int request_type_for(EdgeSelect physical) {
   switch (physical) {
-    case EdgeSelect::kRising: return GPIOD_LINE_REQUEST_EVENT_RISING_EDGE;
-    case EdgeSelect::kFalling: return GPIOD_LINE_REQUEST_EVENT_FALLING_EDGE;
-    case EdgeSelect::kBoth: break;
+    case EdgeSelect::kRising:
+      return GPIOD_LINE_REQUEST_EVENT_RISING_EDGE;
+    case EdgeSelect::kFalling:
+      return GPIOD_LINE_REQUEST_EVENT_FALLING_EDGE;
+    case EdgeSelect::kBoth:
+      break;
   }
   return GPIOD_LINE_REQUEST_EVENT_BOTH_EDGES;
 }
@@ -27,8 +30,9 @@ Status open_chip(const char* label, gpiod_chip*& chip, OpenError* why) {
   chip = gpiod_chip_open_by_label(label);
   if (chip != nullptr) return Status::kOk;
   const int e = errno != 0 ? errno : ENOENT;
-  const char* what = e == ENOENT ? "no GPIO chip with this label (is its driver or gpio-sim loaded?)"
-                                 : "cannot open the GPIO chips";
+  const char* what = e == ENOENT
+                         ? "no GPIO chip with this label (is its driver or gpio-sim loaded?)"
+                         : "cannot open the GPIO chips";
   return detail::fail(why, detail::classify_errno(e), what, label, nullptr, e);
 }
 
@@ -108,11 +112,13 @@ Status GpiodTriggerInput::do_read_event(GpioEdgeEvent& out) {
     set_last_error("reading the trigger's edge event failed", e);
     return Status::kUnavailable;
   }
-  const Edge physical = ev.event_type == GPIOD_LINE_EVENT_RISING_EDGE ? Edge::kRising : Edge::kFalling;
+  const Edge physical =
+      ev.event_type == GPIOD_LINE_EVENT_RISING_EDGE ? Edge::kRising : Edge::kFalling;
   out.edge = logical_edge(physical, config_.active_low);
   const auto event_ns = static_cast<std::uint64_t>(ev.ts.tv_sec) * 1000000000u +
                         static_cast<std::uint64_t>(ev.ts.tv_nsec);
-  last_t_us_ = map_event_time_us(event_ns, detail::monotonic_now_ns(), clock_->now_us(), last_t_us_);
+  last_t_us_ =
+      map_event_time_us(event_ns, detail::monotonic_now_ns(), clock_->now_us(), last_t_us_);
   out.t_us = last_t_us_;
   return Status::kOk;
 }

@@ -15,9 +15,12 @@ namespace {
 
 gpiod_line_edge edge_detection_for(EdgeSelect physical) {
   switch (physical) {
-    case EdgeSelect::kRising: return GPIOD_LINE_EDGE_RISING;
-    case EdgeSelect::kFalling: return GPIOD_LINE_EDGE_FALLING;
-    case EdgeSelect::kBoth: break;
+    case EdgeSelect::kRising:
+      return GPIOD_LINE_EDGE_RISING;
+    case EdgeSelect::kFalling:
+      return GPIOD_LINE_EDGE_FALLING;
+    case EdgeSelect::kBoth:
+      break;
   }
   return GPIOD_LINE_EDGE_BOTH;
 }

@@ -37,32 +37,32 @@ Status check_frame_for_send(const bus::CanFrame& frame, bool fd_enabled);
 
 /// What happened on the bus, since open. Monotonic; wraps only after 2^64 events.
 struct CanCounters {
-  std::uint64_t rx_frames = 0;            ///< data/remote frames handed to the caller
-  std::uint64_t tx_frames = 0;            ///< frames accepted by the backend for transmission
-  std::uint64_t tx_would_block = 0;       ///< send() found the TX queue full (ENOBUFS/EAGAIN)
-  std::uint64_t tx_rejected = 0;          ///< send() refused a malformed frame
-  std::uint64_t tx_failed = 0;            ///< send() failed otherwise (e.g. link down)
-  std::uint64_t rx_dropped_overflow = 0;  ///< frames lost before we read them (SO_RXQ_OVFL)
-  std::uint64_t rx_bad_size = 0;          ///< reads that were not exactly CAN_MTU or CANFD_MTU
-  std::uint64_t rx_malformed = 0;         ///< right size but invalid content (len, flags)
-  std::uint64_t rx_failed = 0;            ///< receive() failed otherwise (e.g. link down)
-  std::uint64_t net_down = 0;             ///< ENETDOWN seen on send or receive
-  std::uint64_t error_frames = 0;         ///< error frames received (any class)
-  std::uint64_t bus_off = 0;              ///< bus-off events
-  std::uint64_t controller_problems = 0;  ///< kCrtl error frames
+  std::uint64_t rx_frames = 0;               ///< data/remote frames handed to the caller
+  std::uint64_t tx_frames = 0;               ///< frames accepted by the backend for transmission
+  std::uint64_t tx_would_block = 0;          ///< send() found the TX queue full (ENOBUFS/EAGAIN)
+  std::uint64_t tx_rejected = 0;             ///< send() refused a malformed frame
+  std::uint64_t tx_failed = 0;               ///< send() failed otherwise (e.g. link down)
+  std::uint64_t rx_dropped_overflow = 0;     ///< frames lost before we read them (SO_RXQ_OVFL)
+  std::uint64_t rx_bad_size = 0;             ///< reads that were not exactly CAN_MTU or CANFD_MTU
+  std::uint64_t rx_malformed = 0;            ///< right size but invalid content (len, flags)
+  std::uint64_t rx_failed = 0;               ///< receive() failed otherwise (e.g. link down)
+  std::uint64_t net_down = 0;                ///< ENETDOWN seen on send or receive
+  std::uint64_t error_frames = 0;            ///< error frames received (any class)
+  std::uint64_t bus_off = 0;                 ///< bus-off events
+  std::uint64_t controller_problems = 0;     ///< kCrtl error frames
   std::uint64_t controller_rx_overflow = 0;  ///< controller lost RX frames (kCrtlRxOverflow)
   std::uint64_t controller_tx_overflow = 0;  ///< controller TX buffer overflow
-  std::uint64_t error_warning = 0;        ///< entries into error-warning
-  std::uint64_t error_passive = 0;        ///< entries into error-passive
-  std::uint64_t restarts = 0;             ///< controller restarted (after bus-off)
-  std::uint64_t protocol_violations = 0;  ///< kProt error frames
-  std::uint64_t transceiver_errors = 0;   ///< kTrx error frames
-  std::uint64_t ack_errors = 0;           ///< no ACK on transmission
-  std::uint64_t tx_timeouts = 0;          ///< driver TX timeouts
-  std::uint64_t lost_arbitration = 0;     ///< lost arbitration reports
-  std::uint64_t bus_errors = 0;           ///< generic bus error reports
-  std::uint8_t tx_error_count = 0;        ///< last TX error counter reported (kCnt)
-  std::uint8_t rx_error_count = 0;        ///< last RX error counter reported (kCnt)
+  std::uint64_t error_warning = 0;           ///< entries into error-warning
+  std::uint64_t error_passive = 0;           ///< entries into error-passive
+  std::uint64_t restarts = 0;                ///< controller restarted (after bus-off)
+  std::uint64_t protocol_violations = 0;     ///< kProt error frames
+  std::uint64_t transceiver_errors = 0;      ///< kTrx error frames
+  std::uint64_t ack_errors = 0;              ///< no ACK on transmission
+  std::uint64_t tx_timeouts = 0;             ///< driver TX timeouts
+  std::uint64_t lost_arbitration = 0;        ///< lost arbitration reports
+  std::uint64_t bus_errors = 0;              ///< generic bus error reports
+  std::uint8_t tx_error_count = 0;           ///< last TX error counter reported (kCnt)
+  std::uint8_t rx_error_count = 0;           ///< last RX error counter reported (kCnt)
 };
 
 /// Adds one decoded error frame to `counters` and returns the new error state.

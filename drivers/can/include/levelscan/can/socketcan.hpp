@@ -21,12 +21,12 @@ inline constexpr std::uint32_t kDefaultErrorMask = err::kTxTimeout | err::kCrtl 
 
 /// How SocketCan::open configures the socket.
 struct SocketCanOptions {
-  bool enable_fd = true;    ///< use CAN FD when the interface MTU is CANFD_MTU
-  bool require_fd = false;  ///< fail (kUnavailable) when FD cannot be enabled
+  bool enable_fd = true;                         ///< use CAN FD when the interface MTU is CANFD_MTU
+  bool require_fd = false;                       ///< fail (kUnavailable) when FD cannot be enabled
   std::uint32_t error_mask = kDefaultErrorMask;  ///< CAN_RAW_ERR_FILTER classes (err::k*)
-  int rcvbuf_bytes = 0;     ///< SO_RCVBUF, 0 keeps the kernel default
-  int sndbuf_bytes = 0;     ///< SO_SNDBUF, 0 keeps the kernel default
-  bool kernel_timestamps = true;  ///< SO_TIMESTAMPNS; false stamps frames at read time
+  int rcvbuf_bytes = 0;                          ///< SO_RCVBUF, 0 keeps the kernel default
+  int sndbuf_bytes = 0;                          ///< SO_SNDBUF, 0 keeps the kernel default
+  bool kernel_timestamps = true;      ///< SO_TIMESTAMPNS; false stamps frames at read time
   const bus::Clock* clock = nullptr;  ///< receive times; nullptr uses CLOCK_MONOTONIC
 };
 

@@ -55,8 +55,8 @@ struct RxControl {
   bool has_timestamp = false;
   std::int64_t timestamp_ns = 0;  ///< CLOCK_REALTIME (SCM_TIMESTAMPNS, or SCM_TIMESTAMP)
   bool has_drop_count = false;
-  std::uint32_t drop_count = 0;   ///< SO_RXQ_OVFL: the socket's cumulative drop count
-  bool truncated = false;         ///< MSG_CTRUNC, or a control message too short to read
+  std::uint32_t drop_count = 0;  ///< SO_RXQ_OVFL: the socket's cumulative drop count
+  bool truncated = false;        ///< MSG_CTRUNC, or a control message too short to read
 };
 
 /// Parses the control buffer of `msg` (after recvmsg). Unknown messages are skipped.

@@ -100,10 +100,14 @@ enum class StatusLevel : std::uint8_t { kIdle, kBusy, kReady, kFault };
 /// A stable short name for logs and reports.
 constexpr const char* to_string(StatusLevel level) {
   switch (level) {
-    case StatusLevel::kIdle: return "idle";
-    case StatusLevel::kBusy: return "busy";
-    case StatusLevel::kReady: return "ready";
-    case StatusLevel::kFault: return "fault";
+    case StatusLevel::kIdle:
+      return "idle";
+    case StatusLevel::kBusy:
+      return "busy";
+    case StatusLevel::kReady:
+      return "ready";
+    case StatusLevel::kFault:
+      return "fault";
   }
   return "unknown";
 }

@@ -35,10 +35,10 @@ std::uint64_t map_event_time_us(std::uint64_t event_ns, std::uint64_t mono_now_n
 
 /// Where the trigger line is and how to read it.
 struct GpiodTriggerOptions {
-  const char* chip_label = nullptr;  ///< the gpiochip's label (gpiodetect shows it)
-  const char* line_name = nullptr;   ///< the line's name on that chip (gpioinfo shows it)
-  TriggerConfig config{};            ///< edges to report, active-low
-  const bus::Clock* clock = nullptr;  ///< event times; nullptr uses CLOCK_MONOTONIC
+  const char* chip_label = nullptr;    ///< the gpiochip's label (gpiodetect shows it)
+  const char* line_name = nullptr;     ///< the line's name on that chip (gpioinfo shows it)
+  TriggerConfig config{};              ///< edges to report, active-low
+  const bus::Clock* clock = nullptr;   ///< event times; nullptr uses CLOCK_MONOTONIC
   const char* consumer = "levelscan";  ///< shown as the line's user by gpioinfo
 };
 
@@ -73,9 +73,9 @@ class GpiodTriggerInput final : public TriggerInput {
   void take(GpiodTriggerInput& other);
   void set_last_error(const char* what, int err);
 
-  struct gpiod_chip* chip_ = nullptr;             // v1: owns the line
-  struct gpiod_line* line_ = nullptr;             // v1
-  struct gpiod_line_request* request_ = nullptr;  // v2
+  struct gpiod_chip* chip_ = nullptr;                 // v1: owns the line
+  struct gpiod_line* line_ = nullptr;                 // v1
+  struct gpiod_line_request* request_ = nullptr;      // v2
   struct gpiod_edge_event_buffer* events_ = nullptr;  // v2
   int event_fd_ = -1;
   unsigned offset_ = 0;
