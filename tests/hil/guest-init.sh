@@ -312,6 +312,7 @@ stage rig-gpio rig_gpio
 stage can-kernel gtest_stage test_can_kernel
 stage gpio-kernel gtest_stage test_gpio_kernel
 stage loop loop_stage
+artifact rig-can.log /tmp/rig-can.log
 artifact fw.log /tmp/fw.log
 artifact bus.log /tmp/bus.log
 artifact status.log /tmp/status.log

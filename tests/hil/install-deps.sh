@@ -21,5 +21,5 @@ apt-get install -y --no-install-recommends \
   libgtest-dev googletest libgpiod-dev libeigen3-dev \
   gcc-aarch64-linux-gnu g++-aarch64-linux-gnu libc6-dev-arm64-cross \
   qemu-system-x86 qemu-system-arm qemu-user-static \
-  busybox-static xz-utils zstd gzip dpkg-dev binutils-aarch64-linux-gnu \
-  libelf-dev bc
+  busybox-static xz-utils zstd gzip dpkg-dev binutils util-linux \
+  libelf1 zlib1g  # objtool of linux-kbuild (x86 module build)
