@@ -78,6 +78,7 @@ Status ForwardView::auto_params(const CloudView& cloud, const ForwardParams& par
                                 ScanParams& out, float& spacing_m) {
   out = params.scan;
   out.axis = Axis::kX;
+  out.project_from_origin = true;  // the forward view's scanner is at the origin
   spacing_m = 0;
   if (!params.auto_tune) return Status::kOk;
   // A coarse pass finds the wall and its sample spacing; the fine pass resolves the spacing.

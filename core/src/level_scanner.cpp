@@ -106,6 +106,12 @@ std::size_t LevelScanner::workspace_bytes() const {
          plane_windows_.capacity() * sizeof(LevelWindow) + sizeof(*this);
 }
 
+bool LevelScanner::projects(const LevelWindow& w) const {
+  // Only for levels well beyond the origin, where every point of the window has c_k > 0.
+  const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
+  return params_.project_from_origin && level_m > 4.0 * static_cast<double>(params_.lvlS_m);
+}
+
 float LevelScanner::to_axis_m(double tick) const {
   // +0.5: a tick holds [t, t+1) ticks of the axis, so its centre is the unbiased value.
   return static_cast<float>(lo_m_ + (tick + 0.5) * tick_m_);
@@ -366,6 +372,16 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     f.width = f.height = 0;
     return Status::kOk;
   }
+  if (projects(w)) {  // projected points lie up to dL / (dL - lvlS) times further out
+    const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
+    const double grow = level_m / (level_m - 2.0 * static_cast<double>(params_.lvlS_m)) - 1.0;
+    const auto pu = static_cast<float>(grow * static_cast<double>(std::max(std::fabs(umin), std::fabs(umax))));
+    const auto pv = static_cast<float>(grow * static_cast<double>(std::max(std::fabs(vmin), std::fabs(vmax))));
+    umin -= pu;
+    umax += pu;
+    vmin -= pv;
+    vmax += pv;
+  }
   // Pixels sit on a grid of qD in absolute coordinates (Iphys a multiple of qD): every level image
   // shares one grid, and a plane's edges fall at an arbitrary phase within a pixel, which is
   // what the boundary correction of the area assumes.
@@ -400,9 +416,17 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   const std::int64_t gu = f.grid_u, gv = f.grid_v;
   const std::int64_t wmax = f.width - 1, hmax = f.height - 1;
   npts = 0;
+  const bool project = projects(w);
+  const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
   for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
-    const auto cx = static_cast<std::int64_t>(std::floor(u_[p] * inv_q)) - gu;
-    const auto cy = static_cast<std::int64_t>(std::floor(v_[p] * inv_q)) - gv;
+    float pu = u_[p], pv = v_[p];
+    if (project) {
+      const float k = static_cast<float>(level_m / (lo_m_ + (tick_[p] + 0.5) * tick_m_));
+      pu *= k;
+      pv *= k;
+    }
+    const auto cx = static_cast<std::int64_t>(std::floor(pu * inv_q)) - gu;
+    const auto cy = static_cast<std::int64_t>(std::floor(pv * inv_q)) - gv;
     const auto x = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cx, 0), wmax));
     const auto y = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cy, 0), hmax));
     img.set(x, y);

@@ -85,6 +85,7 @@ class LevelScanner {
   void finish_plane(const Accum& a, const ComponentShape& shape, const LevelWindow& w,
                     const LevelFrame& f, std::uint32_t level_index, PlaneStats& out) const;
   float to_axis_m(double tick) const;
+  bool projects(const LevelWindow& w) const;
 
   Capacities caps_;
   bool caps_ok_ = false;

@@ -24,6 +24,10 @@ struct ScanParams {
   float range_lo_m = 0, range_hi_m = 0;
   /// Sample spacing for the boundary correction of areas; 0 = estimate per plane from density.
   float spacing_m = 0;
+  /// For a rangefinder at the origin: place each point in the level image where its ray meets the
+  /// level's plane (u, v scaled by dL / c_k), so range noise, which moves a point along its ray,
+  /// does not scatter the image. Statistics still use the points as measured.
+  bool project_from_origin = false;
   /// Keep a per-point plane label (Eq. 10).
   bool label_points = true;
 };
