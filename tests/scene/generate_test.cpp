@@ -74,8 +74,15 @@ TEST(Generate, SameSeedSameCloudOtherSeedOtherCloud) {
   EXPECT_NE(a.truth.dropouts, c.truth.dropouts);
   EXPECT_TRUE(a.xyz.size() != c.xyz.size() ||
               std::memcmp(a.xyz.data(), c.xyz.data(), a.xyz.size() * sizeof(float)) != 0);
-  // A pinned value: splitmix64 + Box-Muller are our own, so this holds on every platform.
-  EXPECT_EQ(a.truth.points, b.truth.points);
+  // Pinned values: splitmix64 and Box-Muller are our own code, so these hold on every platform
+  // (the float coordinates may differ in the last bit with another C library's log/cos).
+  EXPECT_EQ(a.truth.rays, 64578u);
+  EXPECT_EQ(a.truth.dropouts, 3191u);
+  EXPECT_EQ(a.truth.points, 60658u);
+  EXPECT_EQ(a.truth.misses, 729u);  // a flush leaf with nothing behind its frame gap
+  EXPECT_NEAR(a.xyz[0], 2.51513577, 1e-6);
+  EXPECT_NEAR(a.xyz[1], -1.252828, 1e-6);
+  EXPECT_NEAR(a.xyz[2], -1.27871907, 1e-6);
 }
 
 TEST(Generate, NoiseFreePointsLieOnTheSurfaces) {
