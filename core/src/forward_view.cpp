@@ -10,57 +10,23 @@ namespace {
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr float kCoarseQd_m = 0.04f;
 constexpr float kMinQd_m = 0.0025f, kMaxQd_m = 0.05f;
-/// Pixels of 0.4 sample spacings: neighbouring samples are 2-3 pixels apart, so a 3 x 3 close
-/// fills the 1-2 empty pixels between them, while one missing sample column (a frame gap as
-/// wide as the spacing) leaves 3-5 empty pixels that it does not bridge.
-constexpr float kQdPerSpacing = 0.4f;
-
-/// True extent of a run of `px` pixels: the raster overshoots the sampled surface by about
-/// (qD - s) in total (see LevelScanner's area correction).
-float extent_m(std::uint32_t px, float qd, float s) {
-  return std::max(static_cast<float>(px) * qd - (qd - s), 0.0f);
-}
-
-constexpr std::uint32_t kBottom = 1, kTop = 2, kLeft = 4, kRight = 8;
+/// Pixels of a third of the sample spacing: a frame gap of one missing sample column leaves
+/// three empty pixels between the sample cells, which the 3 x 3 close (there for rounding
+/// cracks between cells) does not bridge.
+constexpr float kQdPerSpacing = 0.33f;
+/// A run of wall pixels this thin at the bottom of a column is a strip of the floor, not wall.
+constexpr float kFloorStripMax_m = 0.15f;
 
 }  // namespace
 
-// Where a plane meets a perpendicular surface, that surface's points at the plane's level lie
-// along the corner line and merge into the plane's image: the raster then reaches the corner
-// itself, not just the outermost samples, and the boundary correction must not extend it by
-// another half spacing. Such a surface shows as points just in front of the plane along that
-// side (the floor in front of the wall's foot, say).
-std::uint32_t ForwardView::corner_sides(const CloudView& cloud, const PlaneStats& p, float qd,
-                                        float lvls) const {
-  const float s = p.spacing_m;
-  const float tol = std::max(3.0f * qd, s) + 0.01f;
-  const float x_near = p.level_m - 4.0f * lvls, x_far = p.level_m - 1.5f * lvls;
-  const float y0 = p.bbox_min_m.y(), y1 = p.bbox_max_m.y(), z0 = p.bbox_min_m.z(), z1 = p.bbox_max_m.z();
-  std::uint32_t count[4] = {0, 0, 0, 0};
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i);
-    if (!(x >= x_near && x <= x_far)) continue;
-    const float y = cloud.y(i), z = cloud.z(i);
-    const bool in_y = y >= y0 && y <= y1, in_z = z >= z0 && z <= z1;
-    if (in_y && std::fabs(z - z0) <= tol) ++count[0];
-    if (in_y && std::fabs(z - z1) <= tol) ++count[1];
-    if (in_z && std::fabs(y - y0) <= tol) ++count[2];
-    if (in_z && std::fabs(y - y1) <= tol) ++count[3];
-  }
-  // A real surface along the side: at least a fifth of a sample per spacing of its length.
-  const float len[4] = {y1 - y0, y1 - y0, z1 - z0, z1 - z0};
-  std::uint32_t sides = 0;
-  for (int k = 0; k < 4; ++k) {
-    if (s > 0 && static_cast<float>(count[k]) >= 0.2f * len[k] / s) sides |= 1u << k;
-  }
-  return sides;
-}
-
 ForwardView::ForwardView(const Capacities& caps) : scanner_(caps) {
   const std::size_t words = caps.max_image_pixels / 64u + caps.max_image_side + 1u;
-  mask_words_.resize(words);
-  occluder_words_.resize(words);
-  scratch_words_.resize(words);
+  for (auto* w : {&mask_words_, &body_words_, &other_words_, &scratch_words_, &occluder_words_}) w->resize(words);
+  const std::size_t max_runs = caps.max_image_pixels / 8u + caps.max_image_side;
+  runs_.resize(max_runs);
+  parent_.resize(max_runs);
+  row_first_run_.resize(caps.max_image_side + 1u);
+  shapes_.resize(caps.max_components_per_level);
   column_bottom_.resize(caps.max_image_side);
   heights_.resize(caps.max_image_side);
 }
@@ -69,26 +35,28 @@ ForwardView::~ForwardView() = default;
 
 std::size_t ForwardView::workspace_bytes() const {
   return scanner_.workspace_bytes() +
-         (mask_words_.capacity() + occluder_words_.capacity() + scratch_words_.capacity()) *
-             sizeof(std::uint64_t) +
-         (column_bottom_.capacity() + heights_.capacity()) * sizeof(std::uint32_t);
+         (mask_words_.capacity() * 5) * sizeof(std::uint64_t) + runs_.capacity() * sizeof(Run) +
+         (parent_.capacity() + row_first_run_.capacity() + column_bottom_.capacity() +
+          heights_.capacity()) * sizeof(std::uint32_t) +
+         shapes_.capacity() * sizeof(ComponentShape) + sizeof(*this);
 }
 
 Status ForwardView::auto_params(const CloudView& cloud, const ForwardParams& params,
-                                ScanParams& out, float& spacing_m) {
+                                ScanParams& out, float& step_rad) {
   out = params.scan;
   out.axis = Axis::kX;
-  out.project_from_origin = true;  // the forward view's scanner is at the origin
-  spacing_m = 0;
+  step_rad = params.scan.footprint_rad;
   if (!params.auto_tune) return Status::kOk;
-  // A coarse pass finds the wall and its sample spacing; the fine pass resolves the spacing.
+  out.project_from_origin = true;  // the forward view's scanner is at the origin
+  // A coarse pass finds the wall; its points give the scanner's angular step.
   ScanParams coarse = out;
   coarse.qD_m = kCoarseQd_m;
   coarse.close_px = 1;
   coarse.open_px = 1;
   coarse.fill_holes_max_m2 = 0;
   coarse.spacing_m = 0;
-  coarse.label_points = false;
+  coarse.footprint_rad = 0;
+  coarse.label_points = true;
   const Status s = scanner_.scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   const PlaneStats* wall = nullptr;
@@ -99,17 +67,31 @@ Status ForwardView::auto_params(const CloudView& cloud, const ForwardParams& par
     extent_v = std::max(extent_v, static_cast<float>(p.image_height) * kCoarseQd_m);
   }
   if (wall == nullptr) return Status::kOk;  // nothing plane-like: keep the given parameters
-  spacing_m = wall->spacing_m;
-  float qd = std::clamp(kQdPerSpacing * spacing_m, kMinQd_m, kMaxQd_m);
+  // Each sample of a pan/tilt grid of step a covers a^2 * J on the wall, J = rho (rho^2 + z^2) / x
+  // with rho^2 = x^2 + y^2: the wall's area over the sum of J is a^2.
+  double jsum = 0;
+  const Span<const std::int16_t> labels = scanner_.labels();
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] != static_cast<std::int16_t>(wall->id)) continue;
+    const double x = cloud.x(i), y = cloud.y(i), z = cloud.z(i);
+    if (!(x > 0)) continue;
+    const double rho2 = x * x + y * y;
+    jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
+  }
+  if (jsum <= 0) return Status::kOk;
+  step_rad = static_cast<float>(std::sqrt(static_cast<double>(wall->area_m2) / jsum));
+  const float spacing = step_rad * wall->mean_m.x();  // straight ahead
+  float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
   // Stay inside the image capacity (with room for padding).
   const Capacities& caps = scanner_.capacities();
   const float side = static_cast<float>(caps.max_image_side) - 16.0f;
   qd = std::max({qd, extent_u / side, extent_v / side,
-                 std::sqrt(extent_u * extent_v / (0.8f * static_cast<float>(caps.max_image_pixels)))});
+                 std::sqrt(extent_u * extent_v / (0.7f * static_cast<float>(caps.max_image_pixels)))});
   out.qD_m = qd;
+  out.footprint_rad = step_rad;
   out.close_px = 1;
   out.open_px = 1;
-  out.fill_holes_max_m2 = 9.0f * spacing_m * spacing_m;  // up to 3 x 3 missing samples
+  out.fill_holes_max_m2 = 9.0f * spacing * spacing;  // up to 3 x 3 missing samples
   return Status::kOk;
 }
 
@@ -118,138 +100,249 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
   out = ForwardResult{};
   if (const Status v = validate(params.scan); v != Status::kOk) return v;
   ScanParams sp;
-  float spacing = 0;
-  LEVELSCAN_TRY(auto_params(cloud, params, sp, spacing));
+  LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad));
   out.used = sp;
+  qd_ = sp.qD_m;
+  lvls_ = sp.lvlS_m;
+  footprint_ = sp.footprint_rad;
   const Status s = scanner_.scan(cloud, sp);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
-  find_wall(out);
-  if (!out.wall.found) return s;
-  const PlaneStats& wall = scanner_.planes()[out.wall.plane];
-  out.spacing_m = wall.spacing_m;
-  correct_corners(cloud, wall, sp.qD_m, sp.lvlS_m, out.wall.area_m2, out.wall.width_m,
-                  out.wall.height_m, out.wall_corners);
-  find_leaf(params, out);
-  if (out.door.kind == DoorKind::kLeaf) {
-    std::uint32_t sides = 0;
-    correct_corners(cloud, scanner_.planes()[out.door.plane], sp.qD_m, sp.lvlS_m,
-                    out.door.area_m2, out.door.width_m, out.door.height_m, sides);
-  } else {
-    LEVELSCAN_TRY(find_opening(cloud, params, out));
-    if (out.door.kind == DoorKind::kOpening && (out.wall_corners & kBottom)) {
-      // The wall's lower edge there is the floor line itself, not samples half a spacing above.
-      const float half = 0.5f * wall.spacing_m;
-      out.door.height_m -= half;
-      out.door.area_m2 -= half * out.door.width_m;
-    }
-  }
-  return s;
-}
-
-void ForwardView::find_wall(ForwardResult& out) const {
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats* wall = nullptr;
   for (const PlaneStats& p : planes) {
     if (wall == nullptr || p.area_m2 > wall->area_m2) wall = &p;
   }
-  if (wall == nullptr) return;
-  const float qd = out.used.qD_m, s = wall->spacing_m;
+  if (wall == nullptr) return s;
   out.wall.found = true;
   out.wall.plane = wall->id;
-  out.wall.area_m2 = wall->area_m2;
   out.wall.level_m = wall->mean_m.x();  // where the plane is; dL stays in the plane table
-  out.wall.width_m = extent_m(wall->px_max_u - wall->px_min_u + 1u, qd, s);
-  out.wall.height_m = extent_m(wall->px_max_v - wall->px_min_v + 1u, qd, s);
+  out.spacing_m = out.step_rad > 0 ? out.step_rad * wall->mean_m.x() : wall->spacing_m;
+
+  // The wall's mask, clipped at its corner lines, with the floor strip's slivers opened away.
+  find_corners(cloud, *wall, out);
+  LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
+  clip_to_corners(mask_, *wall, out, out.wall_corners);
+  open_image(mask_, BitImage(scratch_words_.data(), mask_.width(), mask_.height()), 1);
+  std::uint32_t regions = 0;
+  LEVELSCAN_TRY(label(mask_, regions));
+  if (regions == 0) {
+    out.wall = WallReport{};
+    return s;
+  }
+  // The body is the largest part; the rest (a flush leaf cut off by its frame gap, wall pieces
+  // split off by shadows) are leaf candidates first and wall otherwise.
+  std::uint32_t body_id = 0;
+  for (std::uint32_t c = 1; c < regions; ++c) {
+    if (shapes_[c].pixels > shapes_[body_id].pixels) body_id = c;
+  }
+  body_ = BitImage(body_words_.data(), mask_.width(), mask_.height());
+  body_.clear();
+  mask_regions_ = regions;
+  const std::uint32_t nruns = row_first_run_[mask_.height()];
+  for (std::uint32_t r = 0; r < nruns; ++r) {
+    if (runs_[r].label == body_id) body_.set_span(runs_[r].begin, runs_[r].end - 1, runs_[r].row);
+  }
+  const ComponentShape& bs = shapes_[body_id];
+  Region body{bs.pixels, bs.boundary_edges, bs.min_x, bs.min_y, bs.max_x, bs.max_y};
+  double wall_px = 0;
+  for (std::uint32_t c = 0; c < regions; ++c) wall_px += shapes_[c].pixels;
+  out.wall.area_m2 = region_area(body, out.spacing_m) +
+                     static_cast<float>((wall_px - body.pixels) * qd2());
+  out.wall.width_m = static_cast<float>(body.max_x - body.min_x + 1) * qd_;
+  out.wall.height_m = static_cast<float>(body.max_y - body.min_y + 1) * qd_;
+
+  // Leaves among the other parts of the wall's level (flush) are judged on the mask labelling,
+  // which find_leaf reads before anything relabels.
+  find_leaf(params, body, out);
+  if (out.door.kind == DoorKind::kLeaf && out.door.plane == wall->id) {
+    out.wall.area_m2 -= out.door.area_m2;  // the flush leaf was part of the wall's mask
+  }
+  if (out.door.kind == DoorKind::kNone) LEVELSCAN_TRY(find_opening(cloud, params, body, out));
+  return s;
 }
 
-void ForwardView::correct_corners(const CloudView& cloud, const PlaneStats& p, float qd,
-                                  float lvls, float& area, float& width, float& height,
-                                  std::uint32_t& sides) const {
-  sides = corner_sides(cloud, p, qd, lvls);
-  const float half = 0.5f * p.spacing_m;
-  const float w0 = width, h0 = height;
-  if (sides & kBottom) { area -= half * w0; height -= half; }
-  if (sides & kTop) { area -= half * w0; height -= half; }
-  if (sides & kLeft) { area -= half * h0; width -= half; }
-  if (sides & kRight) { area -= half * h0; width -= half; }
+// Where a plane meets a perpendicular surface, that surface shows as points just in front of
+// the plane along that side (the floor in front of the wall's foot, say): their mean is the
+// corner line.
+void ForwardView::find_corners(const CloudView& cloud, const PlaneStats& p,
+                               ForwardResult& out) const {
+  const float s = out.spacing_m > 0 ? out.spacing_m : p.spacing_m;
+  const float tol = std::max(3.0f * qd_, s) + 0.01f;
+  const float x_near = p.level_m - 4.0f * lvls_, x_far = p.level_m - 1.5f * lvls_;
+  const float y0 = p.bbox_min_m.y(), y1 = p.bbox_max_m.y(), z0 = p.bbox_min_m.z(), z1 = p.bbox_max_m.z();
+  std::uint32_t count[4] = {0, 0, 0, 0};
+  double sum[4] = {0, 0, 0, 0};
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float x = cloud.x(i);
+    if (!(x >= x_near && x <= x_far)) continue;
+    const float y = cloud.y(i), z = cloud.z(i);
+    const bool in_y = y >= y0 && y <= y1, in_z = z >= z0 && z <= z1;
+    if (in_y && std::fabs(z - z0) <= tol) { ++count[0]; sum[0] += static_cast<double>(z); }
+    if (in_y && std::fabs(z - z1) <= tol) { ++count[1]; sum[1] += static_cast<double>(z); }
+    if (in_z && std::fabs(y - y0) <= tol) { ++count[2]; sum[2] += static_cast<double>(y); }
+    if (in_z && std::fabs(y - y1) <= tol) { ++count[3]; sum[3] += static_cast<double>(y); }
+  }
+  // A real surface along the side: at least a fifth of a sample per spacing of its length.
+  const float len[4] = {y1 - y0, y1 - y0, z1 - z0, z1 - z0};
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    if (s > 0 && static_cast<float>(count[k]) >= 0.2f * len[k] / s) {
+      out.wall_corners |= 1u << k;
+      out.corner_line_m[k] = static_cast<float>(sum[k] / count[k]);
+    }
+  }
 }
 
-void ForwardView::find_leaf(const ForwardParams& params, ForwardResult& out) const {
+void ForwardView::clip_to_corners(const BitImage& img, const PlaneStats& frame,
+                                  const ForwardResult& r, std::uint32_t sides) const {
+  // Pixel i's centre is at origin + (i + 0.5) qD; pixels whose centre lies beyond a corner line
+  // are not wall.
+  const float inv_q = 1.0f / qd_;
+  auto first_inside = [&](float line, float origin) {
+    return static_cast<std::int64_t>(std::ceil((line - origin) * inv_q - 0.5f));
+  };
+  auto last_inside = [&](float line, float origin) {
+    return static_cast<std::int64_t>(std::floor((line - origin) * inv_q - 0.5f));
+  };
+  const auto w = static_cast<std::int64_t>(img.width()), h = static_cast<std::int64_t>(img.height());
+  const float u0 = frame.origin_m.x(), v0 = frame.origin_m.y();
+  std::int64_t ya = 0, yb = h - 1, xa = 0, xb = w - 1;
+  if (sides & kCornerBottom) ya = std::max<std::int64_t>(ya, first_inside(r.corner_line_m[0], v0));
+  if (sides & kCornerTop) yb = std::min<std::int64_t>(yb, last_inside(r.corner_line_m[1], v0));
+  if (sides & kCornerLeft) xa = std::max<std::int64_t>(xa, first_inside(r.corner_line_m[2], u0));
+  if (sides & kCornerRight) xb = std::min<std::int64_t>(xb, last_inside(r.corner_line_m[3], u0));
+  for (std::int64_t y = 0; y < h; ++y) {
+    std::uint64_t* row = img.row(static_cast<std::uint32_t>(y));
+    if (y < ya || y > yb) {
+      for (std::uint32_t i = 0; i < img.stride(); ++i) row[i] = 0;
+      continue;
+    }
+    for (std::int64_t x = 0; x < std::min(xa, w); ++x) row[x >> 6] &= ~(std::uint64_t{1} << (x & 63));
+    for (std::int64_t x = std::max<std::int64_t>(xb + 1, 0); x < w; ++x) row[x >> 6] &= ~(std::uint64_t{1} << (x & 63));
+  }
+}
+
+Status ForwardView::label(const BitImage& img, std::uint32_t& count) {
+  Labelling lab;
+  LEVELSCAN_TRY(label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),
+                                 Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_), lab));
+  count = lab.components;
+  return Status::kOk;
+}
+
+float ForwardView::region_area(const Region& g, float spacing_m) const {
+  const double raster = static_cast<double>(g.pixels) * qd2();
+  if (footprint_ > 0) return static_cast<float>(raster);  // sample cells: already unbiased
+  // Point pixels: the raster overshoots the sampled surface by (qD - s)/2 along its boundary.
+  return static_cast<float>(raster - 0.5 * static_cast<double>(qd_ - spacing_m) * g.edges * static_cast<double>(qd_));
+}
+
+void ForwardView::find_leaf(const ForwardParams& params, const Region& body, ForwardResult& out) {
+  const DoorLimits& lim = params.door;
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats& wall = planes[out.wall.plane];
-  const DoorLimits& lim = params.door;
-  const float qd = out.used.qD_m;
-  const PlaneStats* best = nullptr;
+  const float u0 = wall.origin_m.x(), v0 = wall.origin_m.y();
+  const float body_y0 = u0 + static_cast<float>(body.min_x) * qd_, body_y1 = u0 + static_cast<float>(body.max_x + 1) * qd_;
+  const float body_z0 = v0 + static_cast<float>(body.min_y) * qd_, body_z1 = v0 + static_cast<float>(body.max_y + 1) * qd_;
+  float best_area = 0;
+  auto consider = [&](const Region& g, float gu0, float gv0, std::uint16_t plane, float level_m) {
+    const float w = static_cast<float>(g.max_x - g.min_x + 1) * qd_;
+    const float h = static_cast<float>(g.max_y - g.min_y + 1) * qd_;
+    if (w < lim.min_width_m || w > lim.max_width_m || h < lim.min_height_m || h > lim.max_height_m) return;
+    const float y0 = gu0 + static_cast<float>(g.min_x) * qd_, y1 = gu0 + static_cast<float>(g.max_x + 1) * qd_;
+    const float z0 = gv0 + static_cast<float>(g.min_y) * qd_, z1 = gv0 + static_cast<float>(g.max_y + 1) * qd_;
+    const bool inside = y0 >= body_y0 - lim.margin_m && y1 <= body_y1 + lim.margin_m && z1 <= body_z1 + lim.margin_m;
+    const bool on_floor = z0 <= body_z0 + lim.floor_tolerance_m;
+    const float area = region_area(g, out.spacing_m);
+    if (!inside || !on_floor || area <= best_area) return;
+    best_area = area;
+    out.door.kind = DoorKind::kLeaf;
+    out.door.plane = plane;
+    out.door.area_m2 = area;
+    out.door.level_m = level_m;
+    out.door.width_m = w;
+    out.door.height_m = h;
+    out.door.center_m = Eigen::Vector2f(0.5f * (y0 + y1), 0.5f * (z0 + z1));
+  };
+  // Flush: other parts of the wall's own clipped mask (still labelled from analyse()).
+  for (std::uint32_t c = 0; c < mask_regions_; ++c) {
+    const ComponentShape& sh = shapes_[c];
+    if (sh.min_x == body.min_x && sh.min_y == body.min_y && sh.pixels == body.pixels) continue;
+    consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y}, u0, v0,
+             wall.id, wall.mean_m.x());
+  }
+  // Recessed: planes a little behind the wall, clipped at the floor line like the wall.
   for (const PlaneStats& p : planes) {
     if (p.id == wall.id) continue;
-    if (p.level_m < wall.level_m - 1.01f * out.used.lvlS_m || p.level_m > wall.level_m + lim.max_recess_m) continue;
-    const float w = extent_m(p.px_max_u - p.px_min_u + 1u, qd, p.spacing_m);
-    const float h = extent_m(p.px_max_v - p.px_min_v + 1u, qd, p.spacing_m);
-    if (w < lim.min_width_m || w > lim.max_width_m || h < lim.min_height_m || h > lim.max_height_m) continue;
-    const bool inside = p.bbox_min_m.y() >= wall.bbox_min_m.y() - lim.margin_m &&
-                        p.bbox_max_m.y() <= wall.bbox_max_m.y() + lim.margin_m &&
-                        p.bbox_max_m.z() <= wall.bbox_max_m.z() + lim.margin_m;
-    const bool on_floor = p.bbox_min_m.z() <= wall.bbox_min_m.z() + lim.floor_tolerance_m;
-    if (!inside || !on_floor) continue;
-    if (best == nullptr || p.area_m2 > best->area_m2) best = &p;
+    if (p.mean_m.x() < wall.mean_m.x() - lvls_ || p.mean_m.x() > wall.mean_m.x() + lim.max_recess_m) continue;
+    BitImage img;
+    if (scanner_.render_plane(p.id, Span<std::uint64_t>(other_words_), img) != Status::kOk) continue;
+    clip_to_corners(img, p, out, out.wall_corners & kCornerBottom);
+    open_image(img, BitImage(scratch_words_.data(), img.width(), img.height()), 1);
+    std::uint32_t n = 0;
+    if (label(img, n) != Status::kOk || n == 0) continue;
+    std::uint32_t big = 0;
+    for (std::uint32_t c = 1; c < n; ++c) {
+      if (shapes_[c].pixels > shapes_[big].pixels) big = c;
+    }
+    const ComponentShape& sh = shapes_[big];
+    consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y},
+             p.origin_m.x(), p.origin_m.y(), p.id, p.mean_m.x());
   }
-  if (best == nullptr) return;
-  out.door.kind = DoorKind::kLeaf;
-  out.door.plane = best->id;
-  out.door.area_m2 = best->area_m2;
-  out.door.level_m = best->mean_m.x();
-  out.door.width_m = extent_m(best->px_max_u - best->px_min_u + 1u, qd, best->spacing_m);
-  out.door.height_m = extent_m(best->px_max_v - best->px_min_v + 1u, qd, best->spacing_m);
-  out.door.center_m = Eigen::Vector2f(0.5f * (best->bbox_min_m.y() + best->bbox_max_m.y()),
-                                      0.5f * (best->bbox_min_m.z() + best->bbox_max_m.z()));
 }
 
-bool ForwardView::find_notch(const BitImage& mask, const PlaneStats& wall, const DoorLimits& lim,
-                             Notch& best) {
-  const float qd = params_qd_;
-  const float s = wall.spacing_m;
-  const std::uint32_t x0 = wall.px_min_u, x1 = wall.px_max_u, y0 = wall.px_min_v, y1 = wall.px_max_v;
-  // Lowest wall pixel of every column: a notch is where the wall starts high above its lower edge.
+bool ForwardView::find_notch(const Region& body, float floor_px, const DoorLimits& lim,
+                             float spacing_m, Notch& best) {
+  const std::uint32_t x0 = body.min_x, x1 = body.max_x, y1 = body.max_y;
+  const auto ystart = static_cast<std::uint32_t>(std::max(0.0f, std::floor(floor_px)));
+  const auto strip_px = static_cast<std::uint32_t>(kFloorStripMax_m / qd_);
+  // Lowest wall pixel of every column above the floor line, past a thin strip of floor if any.
   for (std::uint32_t x = x0; x <= x1; ++x) {
-    std::uint32_t b = kNone;
-    for (std::uint32_t y = y0; y <= y1; ++y) {
-      if (mask.get(x, y)) {
-        b = y;
-        break;
+    std::uint32_t y = ystart, b = kNone;
+    while (y <= y1 && !body_.get(x, y)) ++y;
+    if (y <= y1) {
+      std::uint32_t top = y;
+      while (top <= y1 && body_.get(x, top)) ++top;
+      b = y;
+      if (top - y <= strip_px && y <= ystart + 1 && top <= y1) {  // a floor strip: look above it
+        std::uint32_t above = top;
+        while (above <= y1 && !body_.get(x, above)) ++above;
+        b = above <= y1 ? above : kNone;
       }
     }
     column_bottom_[x] = b;
   }
-  const auto min_h_px = static_cast<std::uint32_t>(std::ceil(lim.min_height_m / qd));
+  const float min_h_px = lim.min_height_m / qd_;
+  auto notch_h = [&](std::uint32_t x) {
+    return column_bottom_[x] == kNone ? -1.0f : static_cast<float>(column_bottom_[x]) - floor_px;
+  };
   bool found = false;
   std::uint32_t x = x0;
   while (x <= x1) {
-    if (column_bottom_[x] == kNone || column_bottom_[x] - y0 < min_h_px) {
+    if (notch_h(x) < min_h_px) {
       ++x;
       continue;
     }
     const std::uint32_t c0 = x;
-    std::uint64_t pixels = 0;
-    while (x <= x1 && column_bottom_[x] != kNone && column_bottom_[x] - y0 >= min_h_px) {
-      pixels += column_bottom_[x] - y0;
+    double pixels = 0;
+    while (x <= x1 && notch_h(x) >= min_h_px) {
+      pixels += static_cast<double>(notch_h(x));
       ++x;
     }
     const std::uint32_t c1 = x - 1;
     // Wall on both sides: a notch at the wall's end is where the wall stops, not a doorway.
     if (c0 == x0 || c1 == x1) continue;
-    const float width = static_cast<float>(c1 - c0 + 1) * qd + (qd - s);
-    // Median notch height over the run.
+    const float corr = footprint_ > 0 ? 0.0f : qd_ - spacing_m;
+    const float width = static_cast<float>(c1 - c0 + 1) * qd_ + corr;
     const std::uint32_t len = c1 - c0 + 1;
-    for (std::uint32_t c = 0; c < len; ++c) heights_[c] = column_bottom_[c0 + c] - y0;
+    for (std::uint32_t c = 0; c < len; ++c) heights_[c] = column_bottom_[c0 + c];
     std::nth_element(heights_.begin(), heights_.begin() + len / 2, heights_.begin() + len);
-    const std::uint32_t mid = heights_[len / 2];
-    const float height = static_cast<float>(mid) * qd;
-    if (width < lim.min_width_m || width > lim.max_width_m || height > lim.max_height_m) continue;
+    const float height_px = static_cast<float>(heights_[len / 2]) - floor_px;
+    if (width < lim.min_width_m || width > lim.max_width_m || height_px * qd_ > lim.max_height_m) continue;
     ++notches_;
     if (!found || pixels > best.pixels) {
       best.col0 = c0;
       best.col1 = c1;
-      best.height_px = mid;
+      best.height_px = height_px;
       best.pixels = pixels;
       found = true;
     }
@@ -258,22 +351,22 @@ bool ForwardView::find_notch(const BitImage& mask, const PlaneStats& wall, const
 }
 
 float ForwardView::shadowed_fraction(const CloudView& cloud, const PlaneStats& wall,
-                                     const BitImage& mask, const Notch& n) {
+                                     const Notch& n, float floor_px) {
   // Project everything well in front of the wall centrally (the scanner is at the origin) onto
   // the wall's level, and see how much of the notch it covers. Coverage is judged in blocks of
   // about three sample spacings, so that an occluder sampled more sparsely than the wall (or at
   // another distance) still covers its shadow.
-  const float qd = params_qd_;
-  const auto block = static_cast<std::uint32_t>(std::max(4.0f, std::ceil(3.0f * wall.spacing_m / qd)));
-  const std::uint32_t bw = mask.width() / block + 1, bh = mask.height() / block + 1;
+  const float spacing = std::max(wall.spacing_m, qd_);
+  const auto block = static_cast<std::uint32_t>(std::max(4.0f, std::ceil(3.0f * spacing / qd_)));
+  const std::uint32_t bw = mask_.width() / block + 1, bh = mask_.height() / block + 1;
   const BitImage occ(occluder_words_.data(), bw, bh);
   occ.clear();
-  const float inv_q = 1.0f / qd;
-  const float xw = wall.level_m;
-  const float front = wall.level_m - 2.0f * params_lvls_;
-  const auto gu = static_cast<std::int64_t>(std::lround(wall.origin_m.x() / qd));
-  const auto gv = static_cast<std::int64_t>(std::lround(wall.origin_m.y() / qd));
-  const auto w = static_cast<std::int64_t>(mask.width()), h = static_cast<std::int64_t>(mask.height());
+  const float inv_q = 1.0f / qd_;
+  const float xw = wall.mean_m.x();
+  const float front = xw - 2.0f * lvls_;
+  const auto gu = static_cast<std::int64_t>(std::lround(wall.origin_m.x() / qd_));
+  const auto gv = static_cast<std::int64_t>(std::lround(wall.origin_m.y() / qd_));
+  const auto w = static_cast<std::int64_t>(mask_.width()), h = static_cast<std::int64_t>(mask_.height());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float x = cloud.x(i), y = cloud.y(i), z = cloud.z(i);
     if (!(x > 0.05f && x < front) || !std::isfinite(y) || !std::isfinite(z)) continue;
@@ -284,7 +377,7 @@ float ForwardView::shadowed_fraction(const CloudView& cloud, const PlaneStats& w
     occ.set(static_cast<std::uint32_t>(cx) / block, static_cast<std::uint32_t>(cy) / block);
   }
   std::uint64_t covered = 0, total = 0;
-  const std::uint32_t y0 = wall.px_min_v;
+  const auto y0 = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px)));
   for (std::uint32_t x = n.col0; x <= n.col1; ++x) {
     for (std::uint32_t y = y0; y < column_bottom_[x]; ++y) {
       ++total;
@@ -295,33 +388,35 @@ float ForwardView::shadowed_fraction(const CloudView& cloud, const PlaneStats& w
 }
 
 Status ForwardView::find_opening(const CloudView& cloud, const ForwardParams& params,
-                                 ForwardResult& out) {
+                                 const Region& body, ForwardResult& out) {
   const PlaneStats& wall = scanner_.planes()[out.wall.plane];
-  params_qd_ = out.used.qD_m;
-  params_lvls_ = out.used.lvlS_m;
   notches_ = 0;
-  BitImage mask;
-  LEVELSCAN_TRY(scanner_.render_plane(wall.id, Span<std::uint64_t>(mask_words_), mask));
+  // The lower edge: the floor line where there is a floor, else the wall's lowest pixel row.
+  const float v0 = wall.origin_m.y();
+  const float floor_px = (out.wall_corners & kCornerBottom)
+                             ? (out.corner_line_m[0] - v0) / qd_
+                             : static_cast<float>(body.min_y);
   Notch n;
-  const bool found = find_notch(mask, wall, params.door, n);
+  const bool found = find_notch(body, floor_px, params.door, out.spacing_m, n);
   out.notches = notches_;
   if (!found) return Status::kOk;
-  if (shadowed_fraction(cloud, wall, mask, n) > params.door.max_shadowed) {
+  if (shadowed_fraction(cloud, wall, n, floor_px) > params.door.max_shadowed) {
     ++out.shadowed;
     return Status::kOk;
   }
-  const float qd = params_qd_, s = wall.spacing_m;
-  const float height = static_cast<float>(n.height_px) * qd;
+  // Sample cells reach half a spacing into the hole from its sides and top, so the hole's pixels
+  // are its area; with point pixels, the sides sit (qD - s)/2 further out than the pixels.
+  const float corr = footprint_ > 0 ? 0.0f : qd_ - out.spacing_m;
+  const float height = n.height_px * qd_;
   out.door.kind = DoorKind::kOpening;
   out.door.plane = kNoPlane;
   out.door.level_m = wall.mean_m.x();
-  out.door.width_m = static_cast<float>(n.col1 - n.col0 + 1) * qd + (qd - s);
+  out.door.width_m = static_cast<float>(n.col1 - n.col0 + 1) * qd_ + corr;
   out.door.height_m = height;
-  // The hole's sides sit (qD - s)/2 further out than its pixels; top and bottom shift alike.
-  out.door.area_m2 = static_cast<float>(n.pixels) * qd * qd + (qd - s) * height;
+  out.door.area_m2 = static_cast<float>(n.pixels * qd2()) + corr * height;
   out.door.center_m = Eigen::Vector2f(
-      wall.origin_m.x() + 0.5f * static_cast<float>(n.col0 + n.col1 + 1) * qd,
-      wall.origin_m.y() + (static_cast<float>(wall.px_min_v) + 0.5f * static_cast<float>(n.height_px)) * qd);
+      wall.origin_m.x() + 0.5f * static_cast<float>(n.col0 + n.col1 + 1) * qd_,
+      v0 + (floor_px + 0.5f * n.height_px) * qd_);
   return Status::kOk;
 }
 

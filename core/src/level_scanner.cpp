@@ -37,7 +37,8 @@ void other_axes(Axis k, Axis& u, Axis& v) {
 Status validate(const ScanParams& p) {
   const bool finite_all = std::isfinite(p.lvlS_m) && std::isfinite(p.lvlRS) &&
                           std::isfinite(p.qD_m) && std::isfinite(p.min_area_m2) &&
-                          std::isfinite(p.spacing_m) && std::isfinite(p.fill_holes_max_m2);
+                          std::isfinite(p.spacing_m) && std::isfinite(p.fill_holes_max_m2) &&
+                          std::isfinite(p.footprint_rad);
   if (!finite_all) return Status::kInvalidArgument;
   if (p.lvlS_m <= 0 || p.qD_m <= 0 || p.lvlRS < 1.0f) return Status::kInvalidArgument;
   if (p.lvlRS > 1000.0f) return Status::kInvalidArgument;
@@ -45,7 +46,10 @@ Status validate(const ScanParams& p) {
       p.open_px > kMaxKernelRadius) {
     return Status::kInvalidArgument;
   }
-  if (p.min_area_m2 < 0 || p.spacing_m < 0 || p.fill_holes_max_m2 < 0) return Status::kInvalidArgument;
+  if (p.min_area_m2 < 0 || p.spacing_m < 0 || p.fill_holes_max_m2 < 0 || p.footprint_rad < 0 ||
+      p.footprint_rad > 0.2f) {
+    return Status::kInvalidArgument;
+  }
   if (p.axis != Axis::kX && p.axis != Axis::kY && p.axis != Axis::kZ) return Status::kInvalidArgument;
   if (p.has_range && !(std::isfinite(p.range_lo_m) && std::isfinite(p.range_hi_m) &&
                        p.range_lo_m <= p.range_hi_m)) {
@@ -104,6 +108,36 @@ std::size_t LevelScanner::workspace_bytes() const {
          shapes_.capacity() * sizeof(ComponentShape) + accums_.capacity() * sizeof(Accum) +
          planes_.capacity() * sizeof(PlaneStats) +
          plane_windows_.capacity() * sizeof(LevelWindow) + sizeof(*this);
+}
+
+bool LevelScanner::projects_footprint(const LevelWindow& w) const {
+  const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
+  return level_m > 4.0 * static_cast<double>(params_.lvlS_m);
+}
+
+// Sets the pixels whose centres lie in the point's sample footprint: the cell of a pan/tilt
+// grid of step footprint_rad around it, as seen on a plane at depth k facing the scanner at the
+// origin (the cell's sides are the grid's Jacobian times the step).
+void LevelScanner::splat(const BitImage& img, float u, float v, float k, std::int64_t gu,
+                         std::int64_t gv) const {
+  const float half = 0.5f * params_.footprint_rad;
+  const float rho2 = k * k + u * u;
+  const float rho = std::sqrt(rho2);
+  const float hu = half * rho2 / k;
+  const float hv = half * (rho2 + v * v) / rho;
+  const float inv_q = 1.0f / params_.qD_m;
+  // Pixel i's centre is at (i + 0.5) qD: inside [c - h, c + h] for i in [ceil(..), floor(..)].
+  const auto x0 = static_cast<std::int64_t>(std::ceil((u - hu) * inv_q - 0.5f)) - gu;
+  const auto x1 = static_cast<std::int64_t>(std::floor((u + hu) * inv_q - 0.5f)) - gu;
+  const auto y0 = static_cast<std::int64_t>(std::ceil((v - hv) * inv_q - 0.5f)) - gv;
+  const auto y1 = static_cast<std::int64_t>(std::floor((v + hv) * inv_q - 0.5f)) - gv;
+  const std::int64_t wmax = img.width() - 1, hmax = img.height() - 1;
+  const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax));
+  const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
+  const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax));
+  const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
+  if (x1 < x0 || y1 < y0) return;
+  for (std::uint32_t y = ya; y <= yb; ++y) img.set_span(xa, xb, y);
 }
 
 bool LevelScanner::projects(const LevelWindow& w) const {
@@ -382,6 +416,18 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     vmin -= pv;
     vmax += pv;
   }
+  if (params_.footprint_rad > 0 && projects_footprint(w)) {  // cells reach beyond their points
+    const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
+    const double um = std::max(std::fabs(umin), std::fabs(umax)), vm = std::max(std::fabs(vmin), std::fabs(vmax));
+    const double k = level_m - static_cast<double>(params_.lvlS_m);
+    const double rho2 = k * k + um * um;
+    const auto h = static_cast<float>(0.5 * static_cast<double>(params_.footprint_rad) *
+                                      (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k));
+    umin -= h;
+    umax += h;
+    vmin -= h;
+    vmax += h;
+  }
   // Pixels sit on a grid of qD in absolute coordinates (Iphys a multiple of qD): every level image
   // shares one grid, and a plane's edges fall at an arbitrary phase within a pixel, which is
   // what the boundary correction of the area assumes.
@@ -417,6 +463,7 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   const std::int64_t wmax = f.width - 1, hmax = f.height - 1;
   npts = 0;
   const bool project = projects(w);
+  const bool footprint = params_.footprint_rad > 0 && projects_footprint(w);
   const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
   for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
     float pu = u_[p], pv = v_[p];
@@ -432,6 +479,7 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
     img.set(x, y);
     scratch_[p] = (y << 16) | x;
     ++npts;
+    if (footprint) splat(img, pu, pv, static_cast<float>(project ? level_m : lo_m_ + (tick_[p] + 0.5) * tick_m_), gu, gv);
   });
   const BitImage tmp(image_scratch_.data(), f.width, f.height);
   close_image(img, tmp, params_.close_px);
@@ -673,6 +721,16 @@ void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const 
   const double perim = sh.boundary_edges * qd;
   double area = raster;
   double s = params_.spacing_m;
+  if (params_.footprint_rad > 0) {
+    // Footprints already reach half a spacing past the outermost samples, and pixels are set by
+    // their centres: the raster itself is the unbiased area.
+    s = std::sqrt(raster / n);
+    ps.raster_area_m2 = static_cast<float>(raster);
+    ps.perimeter_m = static_cast<float>(perim);
+    ps.spacing_m = static_cast<float>(s);
+    ps.area_m2 = static_cast<float>(raster);
+    return;
+  }
   if (s <= 0) {
     for (int it = 0; it < 3; ++it) {
       s = std::sqrt(std::max(area, 0.0) / n);

@@ -24,6 +24,20 @@ class BitImage {
   std::uint64_t* row(std::uint32_t r) const { return words_ + static_cast<std::size_t>(r) * stride_; }
   bool get(std::uint32_t x, std::uint32_t y) const { return (row(y)[x >> 6] >> (x & 63u)) & 1u; }
   void set(std::uint32_t x, std::uint32_t y) const { row(y)[x >> 6] |= std::uint64_t{1} << (x & 63u); }
+  /// Sets pixels x0..x1 (inclusive) of row y.
+  void set_span(std::uint32_t x0, std::uint32_t x1, std::uint32_t y) const {
+    std::uint64_t* r = row(y);
+    const std::uint32_t w0 = x0 >> 6, w1 = x1 >> 6;
+    const std::uint64_t m0 = ~std::uint64_t{0} << (x0 & 63u);
+    const std::uint64_t m1 = ~std::uint64_t{0} >> (63u - (x1 & 63u));
+    if (w0 == w1) {
+      r[w0] |= m0 & m1;
+      return;
+    }
+    r[w0] |= m0;
+    for (std::uint32_t i = w0 + 1; i < w1; ++i) r[i] = ~std::uint64_t{0};
+    r[w1] |= m1;
+  }
   void clear() const;
   /// Mask of the valid bits of a row's last word (bits past the width stay zero).
   std::uint64_t last_word_mask() const {

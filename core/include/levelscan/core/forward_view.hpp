@@ -1,13 +1,18 @@
 #pragma once
 /// The forward view (DESIGN.md, "Forward view"): from one scan looking along +X with the scanner
 /// at the origin, the wall in front (the largest accepted plane of the X scan) and a door in it:
-///  - leaf: a door-sized plane at the wall's level (flush, cut off by the frame gap) or a little
-///    behind it (recessed), standing on the wall's lower edge;
+///  - leaf: a door-sized region at the wall's level cut off by the frame gap (flush), or a
+///    door-sized plane a little behind the wall (recessed), standing on the wall's lower edge;
 ///  - opening: a door-sized notch in the wall's image reaching its lower edge, through which the
 ///    scanner sees past the wall. A notch that closer objects shadow is not a door.
+///
+/// Where the wall meets the floor, ceiling or a side wall, that surface's points at the wall's
+/// level merge into the wall's image as a thin strip beyond the corner; the wall is clipped at
+/// the corner line, found from that surface's points just in front of the wall.
 #include <cstdint>
 #include <vector>
 
+#include "levelscan/core/bit_image.hpp"
 #include "levelscan/core/cloud_view.hpp"
 #include "levelscan/core/config.hpp"
 #include "levelscan/core/level_scanner.hpp"
@@ -29,20 +34,25 @@ struct DoorLimits {
 
 struct ForwardParams {
   ScanParams scan;  ///< axis is forced to X
-  /// Derive qD, kernels and hole filling from the wall's sample spacing (a coarse first pass);
-  /// set false to use scan.qD_m / close_px / open_px / fill_holes_max_m2 exactly as given.
+  /// Derive qD, kernels, hole filling and the sample footprint from the scan itself (a coarse
+  /// first pass); false uses scan.* exactly as given.
   bool auto_tune = true;
   DoorLimits door;
 };
 
+/// Sides of the wall, as bits of ForwardResult::wall_corners.
+enum CornerSide : std::uint32_t { kCornerBottom = 1, kCornerTop = 2, kCornerLeft = 4, kCornerRight = 8 };
+
 struct ForwardResult {
   WallReport wall;
   DoorReport door;
-  float spacing_m = 0;         ///< the wall's sample spacing (estimated)
-  ScanParams used;             ///< the parameters of the final scan
-  std::uint32_t notches = 0;   ///< door-sized notches examined
-  std::uint32_t shadowed = 0;  ///< of which rejected as shadows
+  float spacing_m = 0;             ///< sample spacing on the wall straight ahead
+  float step_rad = 0;              ///< the scanner's angular step, as estimated
+  ScanParams used;                 ///< the parameters of the final scan
   std::uint32_t wall_corners = 0;  ///< sides where the wall meets a perpendicular surface
+  float corner_line_m[4] = {0, 0, 0, 0};  ///< z bottom, z top, y left, y right of those sides
+  std::uint32_t notches = 0;       ///< door-sized notches examined
+  std::uint32_t shadowed = 0;      ///< of which rejected as shadows
 };
 
 class ForwardView {
@@ -58,33 +68,46 @@ class ForwardView {
   /// The scanner of the final pass: its planes, labels and summary.
   const LevelScanner& scanner() const { return scanner_; }
   LevelScanner& scanner() { return scanner_; }
+  /// The wall's clipped mask of the last analysis (in the wall plane's level-image frame).
+  const BitImage& wall_mask() const { return mask_; }
   std::size_t workspace_bytes() const;
 
  private:
+  struct Region {  // a labelled part of a mask, in that mask's pixels
+    std::uint32_t pixels = 0, edges = 0;
+    std::uint32_t min_x = 0, min_y = 0, max_x = 0, max_y = 0;
+  };
   struct Notch {
     std::uint32_t col0 = 0, col1 = 0;  // inclusive pixel columns
-    std::uint32_t height_px = 0;       // median notch height in pixels
-    std::uint64_t pixels = 0;
+    float height_px = 0;               // median notch height above the lower edge
+    double pixels = 0;
   };
-  /// Which sides of a plane meet a perpendicular surface (floor, ceiling, side wall), as
-  /// bits 1 bottom, 2 top, 4 left (-Y), 8 right (+Y).
-  std::uint32_t corner_sides(const CloudView& cloud, const PlaneStats& p, float qd, float lvls) const;
-  void correct_corners(const CloudView& cloud, const PlaneStats& p, float qd, float lvls,
-                       float& area, float& width, float& height, std::uint32_t& sides) const;
+
   Status auto_params(const CloudView& cloud, const ForwardParams& params, ScanParams& out,
-                     float& spacing_m);
-  void find_wall(ForwardResult& out) const;
-  void find_leaf(const ForwardParams& params, ForwardResult& out) const;
-  Status find_opening(const CloudView& cloud, const ForwardParams& params, ForwardResult& out);
-  bool find_notch(const BitImage& mask, const PlaneStats& wall, const DoorLimits& lim, Notch& n);
-  float shadowed_fraction(const CloudView& cloud, const PlaneStats& wall, const BitImage& mask,
-                          const Notch& n);
+                     float& step_rad);
+  void find_corners(const CloudView& cloud, const PlaneStats& wall, ForwardResult& out) const;
+  void clip_to_corners(const BitImage& img, const PlaneStats& frame, const ForwardResult& r,
+                       std::uint32_t sides) const;
+  Status label(const BitImage& img, std::uint32_t& count);
+  float region_area(const Region& g, float spacing_m) const;
+  void find_leaf(const ForwardParams& params, const Region& body, ForwardResult& out);
+  Status find_opening(const CloudView& cloud, const ForwardParams& params, const Region& body,
+                      ForwardResult& out);
+  bool find_notch(const Region& body, float floor_px, const DoorLimits& lim, float spacing_m,
+                  Notch& n);
+  float shadowed_fraction(const CloudView& cloud, const PlaneStats& wall, const Notch& n,
+                          float floor_px);
 
   LevelScanner scanner_;
-  std::vector<std::uint64_t> mask_words_, occluder_words_, scratch_words_;
-  std::vector<std::uint32_t> column_bottom_, heights_;
-  float params_qd_ = 0, params_lvls_ = 0;  // of the current analysis
+  std::vector<std::uint64_t> mask_words_, body_words_, other_words_, scratch_words_, occluder_words_;
+  std::vector<Run> runs_;
+  std::vector<std::uint32_t> parent_, row_first_run_, column_bottom_, heights_;
+  std::vector<ComponentShape> shapes_;
+  BitImage mask_, body_;
+  float qd_ = 0, lvls_ = 0, footprint_ = 0;  // of the current analysis
+  double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;
+  std::uint32_t mask_regions_ = 0;  // parts of the wall's clipped mask, labelled in shapes_
 };
 
 }  // namespace levelscan

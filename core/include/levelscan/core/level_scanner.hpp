@@ -86,6 +86,8 @@ class LevelScanner {
                     const LevelFrame& f, std::uint32_t level_index, PlaneStats& out) const;
   float to_axis_m(double tick) const;
   bool projects(const LevelWindow& w) const;
+  bool projects_footprint(const LevelWindow& w) const;
+  void splat(const BitImage& img, float u, float v, float k, std::int64_t gu, std::int64_t gv) const;
 
   Capacities caps_;
   bool caps_ok_ = false;

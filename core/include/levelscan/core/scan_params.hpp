@@ -28,6 +28,10 @@ struct ScanParams {
   /// level's plane (u, v scaled by dL / c_k), so range noise, which moves a point along its ray,
   /// does not scatter the image. Statistics still use the points as measured.
   bool project_from_origin = false;
+  /// For a pan/tilt rangefinder at the origin with this angular step (radians): each point sets
+  /// the pixels of its sample cell on the level's plane instead of one pixel, so the image is the
+  /// union of the cells the scan covers, and the area needs no boundary correction. 0 = off.
+  float footprint_rad = 0;
   /// Keep a per-point plane label (Eq. 10).
   bool label_points = true;
 };
