@@ -123,11 +123,44 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
   clip_to_corners(mask_, *wall, out, out.wall_corners);
   open_image(mask_, BitImage(scratch_words_.data(), mask_.width(), mask_.height()), 1);
+  // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's
+  // plane those points rise a little above the floor line and bridge the gap's foot. Parts are
+  // therefore told apart above a band along the floor line, and the band's pixels are then given
+  // to the part right above them.
+  const BitImage sep(other_words_.data(), mask_.width(), mask_.height());
+  for (std::uint32_t y = 0; y < mask_.height(); ++y) {
+    for (std::uint32_t i = 0; i < mask_.stride(); ++i) sep.row(y)[i] = mask_.row(y)[i];
+  }
+  std::uint32_t band0 = 0, band1 = 0;  // rows [band0, band1) cleared in sep
+  if (out.wall_corners & kCornerBottom) {
+    const float rise_m = std::fabs(out.corner_line_m[0]) * 1.5f * lvls_ / std::max(wall->mean_m.x(), lvls_) +
+                         out.spacing_m;
+    const float line_px = (out.corner_line_m[0] - wall->origin_m.y()) / qd_;
+    band0 = static_cast<std::uint32_t>(std::clamp(line_px, 0.0f, static_cast<float>(mask_.height())));
+    band1 = static_cast<std::uint32_t>(std::clamp(line_px + rise_m / qd_ + 1.0f, 0.0f, static_cast<float>(mask_.height())));
+    for (std::uint32_t y = band0; y < band1; ++y) {
+      for (std::uint32_t i = 0; i < sep.stride(); ++i) sep.row(y)[i] = 0;
+    }
+  }
   std::uint32_t regions = 0;
-  LEVELSCAN_TRY(label(mask_, regions));
+  LEVELSCAN_TRY(label(sep, regions));
   if (regions == 0) {
     out.wall = WallReport{};
     return s;
+  }
+  if (band1 > band0 && band1 < mask_.height()) {
+    const Span<const Run> runs(runs_.data(), row_first_run_[mask_.height()]);
+    const Span<const std::uint32_t> rows(row_first_run_.data(), mask_.height() + 1u);
+    for (std::uint32_t x = 0; x < mask_.width(); ++x) {
+      const std::int32_t c = component_at(runs, rows, x, band1);
+      if (c < 0) continue;
+      ComponentShape& sh = shapes_[static_cast<std::uint32_t>(c)];
+      for (std::uint32_t y = band0; y < band1; ++y) {
+        if (!mask_.get(x, y)) continue;
+        ++sh.pixels;
+        sh.min_y = std::min(sh.min_y, y);
+      }
+    }
   }
   // The body is the largest part; the rest (a flush leaf cut off by its frame gap, wall pieces
   // split off by shadows) are leaf candidates first and wall otherwise.
@@ -141,6 +174,14 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
   const std::uint32_t nruns = row_first_run_[mask_.height()];
   for (std::uint32_t r = 0; r < nruns; ++r) {
     if (runs_[r].label == body_id) body_.set_span(runs_[r].begin, runs_[r].end - 1, runs_[r].row);
+  }
+  if (band1 > band0 && band1 < mask_.height()) {  // the body's share of the band
+    for (std::uint32_t x = 0; x < mask_.width(); ++x) {
+      if (!body_.get(x, band1)) continue;
+      for (std::uint32_t y = band0; y < band1; ++y) {
+        if (mask_.get(x, y)) body_.set(x, y);
+      }
+    }
   }
   const ComponentShape& bs = shapes_[body_id];
   Region body{bs.pixels, bs.boundary_edges, bs.min_x, bs.min_y, bs.max_x, bs.max_y};
