@@ -67,8 +67,8 @@ inline bool write_bytes(const std::string& path, const std::string& bytes) {
 /// Parses bytes held in a string, as read_points_from_memory.
 inline ReadResult parse(const std::string& bytes, PointFormat format = PointFormat::kAuto,
                         Units units = Units::kMetres, const std::string& name = "mem") {
-  return read_points_from_memory(reinterpret_cast<const std::uint8_t*>(bytes.data()),
-                                 bytes.size(), format, units, name);
+  return read_points_from_memory(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(),
+                                 format, units, name);
 }
 
 /// n random points over several magnitudes, with a few hand-picked awkward values first.
@@ -76,8 +76,9 @@ inline std::vector<float> random_cloud(std::size_t n, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
   std::uniform_int_distribution<int> expo(-6, 6);
-  const float awkward[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.1f, 1e-30f, -3.4e38f, 3.4e38f, 123456.789f,
-                           1.17549435e-38f, 0.3333333f, -7.5e-5f};
+  const float awkward[] = {0.0f,       -0.0f,    1.0f,    -1.0f,       0.1f,
+                           1e-30f,     -3.4e38f, 3.4e38f, 123456.789f, 1.17549435e-38f,
+                           0.3333333f, -7.5e-5f, 1e-45f,  -1e-40f,     2.5e-39f};
   std::vector<float> xyz(3 * n);
   for (std::size_t i = 0; i < xyz.size(); ++i) {
     xyz[i] = i < sizeof awkward / sizeof awkward[0]
@@ -92,7 +93,8 @@ inline bool same_bits(const std::vector<float>& a, const std::vector<float>& b) 
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
-/// Appends the bytes of a trivially copyable value; big_endian swaps them (hosts are little endian).
+/// Appends the bytes of a trivially copyable value; big_endian swaps them (hosts are little
+/// endian).
 template <typename T>
 void put(std::string* out, T v, bool big_endian = false) {
   char b[sizeof(T)];

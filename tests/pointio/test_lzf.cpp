@@ -74,11 +74,21 @@ Bytes sample(int kind, std::size_t n, std::mt19937* rng) {
   Bytes b(n);
   for (std::size_t i = 0; i < n; ++i) {
     switch (kind) {
-      case 0: b[i] = static_cast<std::uint8_t>((*rng)()); break;            // incompressible
-      case 1: b[i] = 0; break;                                              // one long run
-      case 2: b[i] = static_cast<std::uint8_t>(i % 7); break;               // short period
-      case 3: b[i] = static_cast<std::uint8_t>((*rng)() % 3); break;        // small alphabet
-      default: b[i] = static_cast<std::uint8_t>((i / 300) % 2 ? (*rng)() : 'x'); break;
+      case 0:
+        b[i] = static_cast<std::uint8_t>((*rng)());
+        break;  // incompressible
+      case 1:
+        b[i] = 0;
+        break;  // one long run
+      case 2:
+        b[i] = static_cast<std::uint8_t>(i % 7);
+        break;  // short period
+      case 3:
+        b[i] = static_cast<std::uint8_t>((*rng)() % 3);
+        break;  // small alphabet
+      default:
+        b[i] = static_cast<std::uint8_t>((i / 300) % 2 ? (*rng)() : 'x');
+        break;
     }
   }
   return b;

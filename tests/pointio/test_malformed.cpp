@@ -150,8 +150,7 @@ TEST(PointIoLyingHeaders, PcdAscii) {
   const std::string head = "VERSION 0.7\nFIELDS x y z\nWIDTH 3\nPOINTS 3\nDATA ascii\n";
   const ReadResult short_by_one = named(head + "1 2 3\n4 5 6\n");
   EXPECT_EQ(short_by_one.status, Status::kDataLoss);
-  EXPECT_EQ(short_by_one.error,
-            "bad.pcd: line 8: header promises 3 points, the data ends after 2");
+  EXPECT_EQ(short_by_one.error, "bad.pcd: line 8: header promises 3 points, the data ends after 2");
   const ReadResult one_more = named(head + "1 2 3\n4 5 6\n7 8 9\n1 1 1\n");
   EXPECT_EQ(one_more.status, Status::kDataLoss);
   EXPECT_EQ(one_more.error, "bad.pcd: line 9: more point lines than the header's 3 points");
@@ -180,8 +179,9 @@ TEST(PointIoLyingHeaders, PcdCompressed) {
 }
 
 TEST(PointIoLyingHeaders, PlyCounts) {
-  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
-                    "property float y\nproperty float z\nend_header\n";
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
   std::string three = ply;
   for (int i = 0; i < 9; ++i) put(&three, 1.0f);
   const ReadResult r = named(three, "bad.ply");
@@ -191,10 +191,10 @@ TEST(PointIoLyingHeaders, PlyCounts) {
   for (int i = 0; i < 6; ++i) put(&five, 1.0f);
   const ReadResult extra = named(five, "bad.ply");
   EXPECT_EQ(extra.status, Status::kDataLoss);
-  EXPECT_NE(extra.error.find("12 bytes after the last element"), std::string::npos)
-      << extra.error;
-  const std::string asc = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
-                          "property float y\nproperty float z\nend_header\n";
+  EXPECT_NE(extra.error.find("12 bytes after the last element"), std::string::npos) << extra.error;
+  const std::string asc =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
   EXPECT_EQ(named(asc + "1 2 3\n", "bad.ply").error,
             "bad.ply: line 9: file ends after 1 of 2 vertex elements");
   EXPECT_EQ(named(asc + "1 2 3\n4 5 6\n7 8 9\n", "bad.ply").error,
@@ -236,10 +236,10 @@ TEST(PointIoAbsurdSizes, NoHugeAllocationsNoOverflow) {
     EXPECT_TRUE(is_clean_error(named(f, "bad.ply"), "bad.ply"));
   }
   // An element without properties takes no bytes, however many there are: valid, and instant.
-  const ReadResult hollow = named(ply_head + "element vertex 1\n" + xyz_props +
-                                      "element nothing 18446744073709551615\nend_header\n" +
-                                      std::string(12, '\0'),
-                                  "bad.ply");
+  const ReadResult hollow =
+      named(ply_head + "element vertex 1\n" + xyz_props +
+                "element nothing 18446744073709551615\nend_header\n" + std::string(12, '\0'),
+            "bad.ply");
   ASSERT_TRUE(hollow.ok()) << hollow.error;
   EXPECT_EQ(hollow.cloud.size(), 1u);
 }
@@ -250,12 +250,34 @@ TEST(PointIoLzf, BadStreamsInsidePcd) {
     const char* message;
   } bad[] = {
       {std::string("\x20\x00", 2), "back reference before the start of the output"},
-      {std::string("\x05" "abc", 4), "run needs more input than the stream has"},
-      {std::string("\x00" "a" "\xe0", 3), "run needs more input than the stream has"},
-      {std::string("\x00" "a" "\xe0\xff", 4), "run needs more input than the stream has"},
-      {std::string("\x00" "a" "\xe0\xff\x00", 5), "run writes past the declared uncompressed size"},
-      {std::string("\x0b" "abcdefghijkl", 13), "stream ends before the declared uncompressed size"},
-      {std::string("\x00" "a" "\x20\x01", 4), "back reference before the start of the output"},
+      {std::string("\x05"
+                   "abc",
+                   4),
+       "run needs more input than the stream has"},
+      {std::string("\x00"
+                   "a"
+                   "\xe0",
+                   3),
+       "run needs more input than the stream has"},
+      {std::string("\x00"
+                   "a"
+                   "\xe0\xff",
+                   4),
+       "run needs more input than the stream has"},
+      {std::string("\x00"
+                   "a"
+                   "\xe0\xff\x00",
+                   5),
+       "run writes past the declared uncompressed size"},
+      {std::string("\x0b"
+                   "abcdefghijkl",
+                   13),
+       "stream ends before the declared uncompressed size"},
+      {std::string("\x00"
+                   "a"
+                   "\x20\x01",
+                   4),
+       "back reference before the start of the output"},
   };
   for (const auto& b : bad) {
     SCOPED_TRACE(b.message);
@@ -279,7 +301,8 @@ TEST(PointIoBadInput, WrongTypesAndMissingFields) {
        "bad.pcd: line 2: field 'x' is F2; floats are F4 or F8"},
       {xyz_header(1, "ascii", "x y z", "4 4 4", "F F F", "1 2 1"), "bad.pcd",
        "bad.pcd: line 2: field 'y' is F4 COUNT 2; x, y, z must be F4 or F8, COUNT 1"},
-      {xyz_header(1, "ascii", "x y w"), "bad.pcd", "bad.pcd: line 2: PCD FIELDS lack one of x, y, z"},
+      {xyz_header(1, "ascii", "x y w"), "bad.pcd",
+       "bad.pcd: line 2: PCD FIELDS lack one of x, y, z"},
       {xyz_header(1, "ascii", "x y z x", "4 4 4 4", "F F F F", "1 1 1 1"), "bad.pcd",
        "bad.pcd: line 2: field 'x' given twice"},
       {xyz_header(1, "ascii", "x y z", "4 4 3"), "bad.pcd",
@@ -290,7 +313,8 @@ TEST(PointIoBadInput, WrongTypesAndMissingFields) {
        "bad.pcd: line 4: TYPE 'D' is not F, I or U"},
       {xyz_header(1, "lzma"), "bad.pcd",
        "bad.pcd: line 10: DATA 'lzma' is not ascii, binary or binary_compressed"},
-      {"VERSION 0.9\n", "bad.pcd", "bad.pcd: line 1: unsupported PCD VERSION '0.9' (0.5, 0.6, 0.7)"},
+      {"VERSION 0.9\n", "bad.pcd",
+       "bad.pcd: line 1: unsupported PCD VERSION '0.9' (0.5, 0.6, 0.7)"},
       {"VERSION 0.7\nFIELDS x y z\nCOLOR red\n", "bad.pcd",
        "bad.pcd: line 3: unknown PCD header keyword 'COLOR'"},
       {"VERSION 0.7\nFIELDS x y z\nWIDTH 3\n", "bad.pcd",
@@ -308,7 +332,8 @@ TEST(PointIoBadInput, WrongTypesAndMissingFields) {
        "bad.ply", "bad.ply: line 3: element vertex has no property z"},
       {"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int v\nend_header\n3 1 2 3\n",
        "bad.ply", "bad.ply: line 5: PLY file has no element vertex"},
-      {"ply\nformat ascii 2.0\n", "bad.ply", "bad.ply: line 2: format line is not '<encoding> 1.0'"},
+      {"ply\nformat ascii 2.0\n", "bad.ply",
+       "bad.ply: line 2: format line is not '<encoding> 1.0'"},
       {"ply\nformat binary_middle_endian 1.0\n", "bad.ply",
        "bad.ply: line 2: unknown PLY format 'binary_middle_endian'"},
       {"ply\nformat ascii 1.0\nproperty float x\n", "bad.ply",
@@ -338,11 +363,13 @@ TEST(PointIoBadInput, WrongTypesAndMissingFields) {
 }
 
 TEST(PointIoBadInput, BadNumbersNameLineAndToken) {
-  const std::string pcd = "VERSION 0.7\nFIELDS x y z i\nSIZE 4 4 4 4\nTYPE F F F U\n"
-                          "COUNT 1 1 1 1\nWIDTH 2\nPOINTS 2\nDATA ascii\n1 2 3 4\n";
-  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
-                          "property float y\nproperty float z\nproperty uchar q\n"
-                          "element face 1\nproperty list uchar int v\nend_header\n1 2 3 4\n";
+  const std::string pcd =
+      "VERSION 0.7\nFIELDS x y z i\nSIZE 4 4 4 4\nTYPE F F F U\n"
+      "COUNT 1 1 1 1\nWIDTH 2\nPOINTS 2\nDATA ascii\n1 2 3 4\n";
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+      "property float y\nproperty float z\nproperty uchar q\n"
+      "element face 1\nproperty list uchar int v\nend_header\n1 2 3 4\n";
   const struct {
     std::string file;
     const char* name;
@@ -382,8 +409,8 @@ TEST(PointIoBadInput, BadNumbersNameLineAndToken) {
 }
 
 TEST(PointIoBadInput, EmptyMissingDirectoryAndBinaryText) {
-  for (PointFormat f : {PointFormat::kAuto, PointFormat::kPcd, PointFormat::kPly,
-                        PointFormat::kXyz, PointFormat::kCsv}) {
+  for (PointFormat f : {PointFormat::kAuto, PointFormat::kPcd, PointFormat::kPly, PointFormat::kXyz,
+                        PointFormat::kCsv}) {
     const ReadResult r = parse("", f, Units::kMetres, "empty.pcd");
     EXPECT_EQ(r.status, Status::kInvalidArgument);
     EXPECT_EQ(r.error, "empty.pcd: empty file");
@@ -406,8 +433,12 @@ TEST(PointIoBadInput, EmptyMissingDirectoryAndBinaryText) {
 
 // Random corruption of valid files: whatever happens, the result is consistent and clean.
 TEST(PointIoFuzz, MutatedFilesNeverBreakTheContract) {
-  const std::string seeds[] = {small_binary_pcd(), small_compressed_pcd(), small_binary_ply(false),
-                               small_binary_ply(true), kAsciiPcd, kAsciiPly,
+  const std::string seeds[] = {small_binary_pcd(),
+                               small_compressed_pcd(),
+                               small_binary_ply(false),
+                               small_binary_ply(true),
+                               kAsciiPcd,
+                               kAsciiPly,
                                "x,y,z,i\n1,2,3,4\n5,6,7,8\n"};
   std::mt19937 rng(1234);
   int failures = 0;
@@ -417,10 +448,18 @@ TEST(PointIoFuzz, MutatedFilesNeverBreakTheContract) {
     for (int e = 0; e < edits && !f.empty(); ++e) {
       const std::size_t at = rng() % f.size();
       switch (rng() % 4) {
-        case 0: f[at] = static_cast<char>(rng()); break;
-        case 1: f.erase(at, 1 + rng() % 8); break;
-        case 2: f.insert(at, 1, static_cast<char>(rng())); break;
-        default: f[at] = "0123456789 \n-.e"[rng() % 16]; break;
+        case 0:
+          f[at] = static_cast<char>(rng());
+          break;
+        case 1:
+          f.erase(at, 1 + rng() % 8);
+          break;
+        case 2:
+          f.insert(at, 1, static_cast<char>(rng()));
+          break;
+        default:
+          f[at] = "0123456789 \n-.e"[rng() % 16];
+          break;
       }
     }
     const ReadResult r = named(f, "fuzz");

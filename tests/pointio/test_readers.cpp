@@ -40,9 +40,9 @@ TEST(PcdReader, AsciiWithExtraFields) {
 }
 
 TEST(PcdReader, Version5WithoutWidthOrTypes) {
-  const ReadResult r = parse(
-      "VERSION .5\nFIELDS x y z\nSIZE 4 4 4\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n",
-      PointFormat::kPcd);
+  const ReadResult r =
+      parse("VERSION .5\nFIELDS x y z\nSIZE 4 4 4\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n",
+            PointFormat::kPcd);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(r.cloud.xyz, (V{1, 2, 3, 4, 5, 6}));
   const ReadResult cols = parse("VERSION .6\nCOLUMNS x y z\nWIDTH 1\nDATA ascii\n1 2 3\n");
@@ -60,8 +60,8 @@ std::string binary_header(const std::string& fields, const std::string& size,
 
 TEST(PcdReader, BinaryMixedTypesAndCounts) {
   // x F8, rgba U1 x4, y F4, label I2, z F8.
-  std::string f = binary_header("x rgba y label z", "8 1 4 2 8", "F U F I F", "1 4 1 1 1", 3, 1,
-                                "binary");
+  std::string f =
+      binary_header("x rgba y label z", "8 1 4 2 8", "F U F I F", "1 4 1 1 1", 3, 1, "binary");
   for (int i = 0; i < 3; ++i) {
     put(&f, 0.1 * i + 1.0);
     f += "\x01\x02\x03\x04";
@@ -89,8 +89,8 @@ TEST(PcdReader, BinaryCompressedFieldsOneAfterAnother) {
     stream.push_back(static_cast<char>(len - 1));
     stream += soa.substr(at, len);
   }
-  std::string f = binary_header("x i y z", "4 2 8 4", "F U F F", "1 2 1 1", 5, 1,
-                                "binary_compressed");
+  std::string f =
+      binary_header("x i y z", "4 2 8 4", "F U F F", "1 2 1 1", 5, 1, "binary_compressed");
   put(&f, static_cast<std::uint32_t>(stream.size()));
   put(&f, static_cast<std::uint32_t>(soa.size()));
   const ReadResult r = parse(f + stream);
@@ -99,8 +99,8 @@ TEST(PcdReader, BinaryCompressedFieldsOneAfterAnother) {
   // The same with the library's encoder, and zero padding after the block (old PCL pads).
   const std::vector<std::uint8_t> packed =
       lzf::compress(reinterpret_cast<const std::uint8_t*>(soa.data()), soa.size());
-  std::string g = binary_header("x i y z", "4 2 8 4", "F U F F", "1 2 1 1", 5, 1,
-                                "binary_compressed");
+  std::string g =
+      binary_header("x i y z", "4 2 8 4", "F U F F", "1 2 1 1", 5, 1, "binary_compressed");
   put(&g, static_cast<std::uint32_t>(packed.size()));
   put(&g, static_cast<std::uint32_t>(soa.size()));
   g.append(reinterpret_cast<const char*>(packed.data()), packed.size());
@@ -216,10 +216,10 @@ TEST(PlyReader, BinaryBothByteOrdersWithListsInVertexAndFaces) {
 }
 
 TEST(PlyReader, CrlfHeaderAndCentimetres) {
-  const ReadResult r =
-      parse("ply\r\nformat ascii 1.0\r\nelement vertex 1\r\nproperty float x\r\n"
-            "property float y\r\nproperty float z\r\nend_header\r\n100 250 -5\r\n",
-            PointFormat::kAuto, Units::kCentimetres);
+  const ReadResult r = parse(
+      "ply\r\nformat ascii 1.0\r\nelement vertex 1\r\nproperty float x\r\n"
+      "property float y\r\nproperty float z\r\nend_header\r\n100 250 -5\r\n",
+      PointFormat::kAuto, Units::kCentimetres);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(r.cloud.xyz, (V{1.0f, 2.5f, -0.05f}));
 }
@@ -243,7 +243,7 @@ TEST(TextReader, Dialects) {
       {"\"X\";\"Y [m]\";\"Z (m)\"\n1;2;3\n", {1, 2, 3}},
       {"# scan 4\n\n# more\n1 2 3 # trailing\n4 5 6 0.7 label\n", {1, 2, 3, 4, 5, 6}},
       {"+1e2 -2.5E-1 .5\n", {100, -0.25f, 0.5f}},
-      {"1 2 3", {1, 2, 3}},  // no final newline
+      {"1 2 3", {1, 2, 3}},                   // no final newline
       {"east north up\n1 2 3\n", {1, 2, 3}},  // names without x y z: first three columns
   };
   for (const Dialect& d : cases) {

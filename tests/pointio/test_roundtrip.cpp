@@ -11,9 +11,9 @@
 namespace levelscan::sim {
 namespace {
 
-using testing::ScratchDir;
 using testing::random_cloud;
 using testing::same_bits;
+using testing::ScratchDir;
 
 struct Case {
   const char* name;
@@ -22,12 +22,24 @@ struct Case {
   PointFormat format;
 };
 
-WriteResult pcd_ascii(const std::string& p, const CloudView& v) { return write_pcd(p, v, PcdEncoding::kAscii); }
-WriteResult pcd_binary(const std::string& p, const CloudView& v) { return write_pcd(p, v, PcdEncoding::kBinary); }
-WriteResult pcd_lzf(const std::string& p, const CloudView& v) { return write_pcd(p, v, PcdEncoding::kBinaryCompressed); }
-WriteResult ply_ascii(const std::string& p, const CloudView& v) { return write_ply(p, v, PlyEncoding::kAscii); }
-WriteResult ply_le(const std::string& p, const CloudView& v) { return write_ply(p, v, PlyEncoding::kBinaryLittleEndian); }
-WriteResult ply_be(const std::string& p, const CloudView& v) { return write_ply(p, v, PlyEncoding::kBinaryBigEndian); }
+WriteResult pcd_ascii(const std::string& p, const CloudView& v) {
+  return write_pcd(p, v, PcdEncoding::kAscii);
+}
+WriteResult pcd_binary(const std::string& p, const CloudView& v) {
+  return write_pcd(p, v, PcdEncoding::kBinary);
+}
+WriteResult pcd_lzf(const std::string& p, const CloudView& v) {
+  return write_pcd(p, v, PcdEncoding::kBinaryCompressed);
+}
+WriteResult ply_ascii(const std::string& p, const CloudView& v) {
+  return write_ply(p, v, PlyEncoding::kAscii);
+}
+WriteResult ply_le(const std::string& p, const CloudView& v) {
+  return write_ply(p, v, PlyEncoding::kBinaryLittleEndian);
+}
+WriteResult ply_be(const std::string& p, const CloudView& v) {
+  return write_ply(p, v, PlyEncoding::kBinaryBigEndian);
+}
 WriteResult by_ext(const std::string& p, const CloudView& v) { return write_points(p, v); }
 
 std::vector<Case> all_cases() {

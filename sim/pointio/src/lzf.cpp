@@ -28,11 +28,16 @@ void flush_literals(const std::uint8_t* in, std::size_t start, std::size_t end,
 
 const char* to_string(Error e) {
   switch (e) {
-    case Error::kNone: return "ok";
-    case Error::kTruncated: return "run needs more input than the stream has";
-    case Error::kOutputOverflow: return "run writes past the declared uncompressed size";
-    case Error::kBadBackReference: return "back reference before the start of the output";
-    case Error::kShortOutput: return "stream ends before the declared uncompressed size";
+    case Error::kNone:
+      return "ok";
+    case Error::kTruncated:
+      return "run needs more input than the stream has";
+    case Error::kOutputOverflow:
+      return "run writes past the declared uncompressed size";
+    case Error::kBadBackReference:
+      return "back reference before the start of the output";
+    case Error::kShortOutput:
+      return "stream ends before the declared uncompressed size";
   }
   return "unknown";
 }

@@ -188,7 +188,7 @@ bool parse_header(const Input& in, PcdHeader* h, ReadResult* r) {
 
 // Checks the fields and counts, derives the layout; false (with r failed) when unusable.
 bool check_header(const Input& in, PcdHeader* h, ReadResult* r) {
-  const std::string fields_at = at_line(h->fields_line ? h->fields_line : h->data_line);
+  const std::string fields_at = at_line(h->fields_line != 0 ? h->fields_line : h->data_line);
   if (h->fields.empty()) {
     fail(r, in, Status::kInvalidArgument, at_line(h->data_line), "PCD header has no FIELDS");
     return false;
@@ -396,18 +396,18 @@ void read_ascii(const Input& in, const PcdHeader& h, ReadResult* r) {
   std::string_view line;
   std::vector<std::string_view> tok;
   while (lines.next(&line)) {
-    const std::string where = at_line(lines.line_number());
+    const auto where = [&lines] { return at_line(lines.line_number()); };
     const std::string_view t = trim(line);
     if (t.empty()) continue;
     if (sink.records() == h.points) {
-      fail(r, in, Status::kDataLoss, where,
+      fail(r, in, Status::kDataLoss, where(),
            "more point lines than the header's " + std::to_string(h.points) + " points");
       return;
     }
     split_blanks(t, &tok);
     if (tok.size() != h.point_tokens) {
       fail(r, in, tok.size() < h.point_tokens ? Status::kDataLoss : Status::kInvalidArgument,
-           where,
+           where(),
            std::to_string(tok.size()) + " values, the fields need " +
                std::to_string(h.point_tokens));
       return;
@@ -415,7 +415,7 @@ void read_ascii(const Input& in, const PcdHeader& h, ReadResult* r) {
     for (std::size_t i = 0; i < tok.size(); ++i) {
       if (i == tok_index[0] || i == tok_index[1] || i == tok_index[2]) continue;
       if (!is_number(tok[i])) {
-        fail(r, in, Status::kInvalidArgument, where,
+        fail(r, in, Status::kInvalidArgument, where(),
              "bad number '" + std::string(excerpt(tok[i])) + "'");
         return;
       }
@@ -428,7 +428,7 @@ void read_ascii(const Input& in, const PcdHeader& h, ReadResult* r) {
           bad < 0 ? std::string("point out of float range in metres")
                   : (e == NumberError::kOutOfRange ? "number out of range '" : "bad number '") +
                         std::string(excerpt(tok[tok_index[bad]])) + "'";
-      fail(r, in, Status::kInvalidArgument, where, what);
+      fail(r, in, Status::kInvalidArgument, where(), what);
       return;
     }
   }
@@ -445,9 +445,15 @@ void read_pcd(const Input& in, ReadResult* r) {
   PcdHeader h;
   if (!parse_header(in, &h, r) || !check_header(in, &h, r)) return;
   switch (h.data) {
-    case PcdData::kAscii: read_ascii(in, h, r); return;
-    case PcdData::kBinary: read_binary(in, h, r); return;
-    case PcdData::kBinaryCompressed: read_compressed(in, h, r); return;
+    case PcdData::kAscii:
+      read_ascii(in, h, r);
+      return;
+    case PcdData::kBinary:
+      read_binary(in, h, r);
+      return;
+    case PcdData::kBinaryCompressed:
+      read_compressed(in, h, r);
+      return;
   }
 }
 

@@ -10,13 +10,22 @@ namespace {
 
 enum class PlyData : std::uint8_t { kAscii, kLittle, kBig };
 
-enum class PlyType : std::uint8_t { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+enum class PlyType : std::uint8_t {
+  kInt8,
+  kUint8,
+  kInt16,
+  kUint16,
+  kInt32,
+  kUint32,
+  kFloat32,
+  kFloat64
+};
 
 struct PlyProperty {
   std::string_view name;
-  PlyType type = PlyType::kFloat32;        // scalar type, or list item type
+  PlyType type = PlyType::kFloat32;  // scalar type, or list item type
   bool is_list = false;
-  PlyType count_type = PlyType::kUint8;    // list count type
+  PlyType count_type = PlyType::kUint8;  // list count type
 };
 
 struct PlyElement {
@@ -31,18 +40,21 @@ struct PlyHeader {
   std::vector<PlyElement> elements;
   std::size_t data_offset = 0;
   std::size_t end_line = 0;
-  int vertex = -1;              // index of element vertex
-  int xyz[3] = {-1, -1, -1};    // property index of x, y, z in it
+  int vertex = -1;            // index of element vertex
+  int xyz[3] = {-1, -1, -1};  // property index of x, y, z in it
 };
 
 bool parse_type(std::string_view s, PlyType* t) {
-  struct Name { const char* name; PlyType type; };
+  struct Name {
+    const char* name;
+    PlyType type;
+  };
   static const Name kNames[] = {
-      {"char", PlyType::kInt8},     {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
-      {"uint8", PlyType::kUint8},   {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
-      {"ushort", PlyType::kUint16}, {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
-      {"int32", PlyType::kInt32},   {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
-      {"float", PlyType::kFloat32}, {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
       {"float64", PlyType::kFloat64}};
   for (const Name& n : kNames) {
     if (s == n.name) {
@@ -55,10 +67,18 @@ bool parse_type(std::string_view s, PlyType* t) {
 
 std::uint32_t type_size(PlyType t) {
   switch (t) {
-    case PlyType::kInt8: case PlyType::kUint8: return 1;
-    case PlyType::kInt16: case PlyType::kUint16: return 2;
-    case PlyType::kInt32: case PlyType::kUint32: case PlyType::kFloat32: return 4;
-    case PlyType::kFloat64: return 8;
+    case PlyType::kInt8:
+    case PlyType::kUint8:
+      return 1;
+    case PlyType::kInt16:
+    case PlyType::kUint16:
+      return 2;
+    case PlyType::kInt32:
+    case PlyType::kUint32:
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
   }
   return 1;
 }
@@ -107,7 +127,8 @@ bool parse_header(const Input& in, PlyHeader* h, ReadResult* r) {
     } else if (key == "element") {
       PlyElement e;
       if (tok.size() != 3 || !parse_u64(tok[2], &e.count)) {
-        fail(r, in, Status::kInvalidArgument, where, "element line is not 'element <name> <count>'");
+        fail(r, in, Status::kInvalidArgument, where,
+             "element line is not 'element <name> <count>'");
         return false;
       }
       e.name = tok[1];
@@ -195,13 +216,26 @@ bool check_header(const Input& in, PlyHeader* h, ReadResult* r) {
 bool load_count(const std::uint8_t* p, PlyType t, bool big, std::uint64_t* out) {
   std::int64_t v = 0;
   switch (t) {
-    case PlyType::kInt8: v = load<std::int8_t>(p, big); break;
-    case PlyType::kUint8: v = load<std::uint8_t>(p, big); break;
-    case PlyType::kInt16: v = load<std::int16_t>(p, big); break;
-    case PlyType::kUint16: v = load<std::uint16_t>(p, big); break;
-    case PlyType::kInt32: v = load<std::int32_t>(p, big); break;
-    case PlyType::kUint32: v = load<std::uint32_t>(p, big); break;
-    default: return false;
+    case PlyType::kInt8:
+      v = std::int64_t{load<std::int8_t>(p, big)};
+      break;
+    case PlyType::kUint8:
+      v = load<std::uint8_t>(p, big);
+      break;
+    case PlyType::kInt16:
+      v = load<std::int16_t>(p, big);
+      break;
+    case PlyType::kUint16:
+      v = load<std::uint16_t>(p, big);
+      break;
+    case PlyType::kInt32:
+      v = load<std::int32_t>(p, big);
+      break;
+    case PlyType::kUint32:
+      v = load<std::uint32_t>(p, big);
+      break;
+    default:
+      return false;
   }
   if (v < 0) return false;
   *out = static_cast<std::uint64_t>(v);
@@ -237,9 +271,9 @@ class BinaryElements {
 
   void truncated(const PlyElement& el, std::uint64_t index, std::uint64_t need) {
     fail(r_, in_, Status::kDataLoss, at_byte(in_.size),
-         "file ends inside element " + std::string(excerpt(el.name)) + " " +
-             std::to_string(index) + " of " + std::to_string(el.count) + " (" +
-             std::to_string(need) + " bytes needed, " + std::to_string(remaining()) + " left)");
+         "file ends inside element " + std::string(excerpt(el.name)) + " " + std::to_string(index) +
+             " of " + std::to_string(el.count) + " (" + std::to_string(need) + " bytes needed, " +
+             std::to_string(remaining()) + " left)");
   }
 
   bool out_of_range(std::uint64_t index, std::size_t at) {
@@ -293,7 +327,7 @@ class BinaryElements {
     for (const PlyProperty& p : el.props) min_size += type_size(p.is_list ? p.count_type : p.type);
     PointSink sink(r_, in_.metres_per_unit);
     if (is_vertex) {
-      const std::uint64_t room = remaining() / min_size;
+      const std::uint64_t room = min_size > 0 ? remaining() / min_size : el.count;
       sink.reserve(el.count < room ? el.count : room);
     }
     for (std::uint64_t i = 0; i < el.count; ++i) {
@@ -376,7 +410,7 @@ void read_ascii(const Input& in, const PlyHeader& h, ReadResult* r) {
                  std::string(excerpt(el.name)) + " elements");
         return;
       }
-      const std::string where = at_line(lines.line_number());
+      const auto where = [&lines] { return at_line(lines.line_number()); };
       split_blanks(line, &tok);
       std::size_t t = 0;
       std::string_view coord[3];
@@ -385,7 +419,7 @@ void read_ascii(const Input& in, const PlyHeader& h, ReadResult* r) {
         std::uint64_t n = 1;
         if (p.is_list) {
           if (t >= tok.size() || !parse_u64(tok[t], &n)) {
-            fail(r, in, t >= tok.size() ? Status::kDataLoss : Status::kInvalidArgument, where,
+            fail(r, in, t >= tok.size() ? Status::kDataLoss : Status::kInvalidArgument, where(),
                  t >= tok.size() ? "too few values for element " + std::string(excerpt(el.name))
                                  : "bad list count '" + std::string(excerpt(tok[t])) + "'");
             return;
@@ -393,7 +427,7 @@ void read_ascii(const Input& in, const PlyHeader& h, ReadResult* r) {
           ++t;
         }
         if (n > tok.size() - t) {
-          fail(r, in, Status::kDataLoss, where,
+          fail(r, in, Status::kDataLoss, where(),
                "too few values for element " + std::string(excerpt(el.name)));
           return;
         }
@@ -406,17 +440,17 @@ void read_ascii(const Input& in, const PlyHeader& h, ReadResult* r) {
             }
           }
           std::int64_t iv = 0;
-          const bool good = coordinate || (is_integer_type(p.type) ? parse_i64(tok[t], &iv)
-                                                                   : is_number(tok[t]));
+          const bool good =
+              coordinate || (is_integer_type(p.type) ? parse_i64(tok[t], &iv) : is_number(tok[t]));
           if (!good) {
-            fail(r, in, Status::kInvalidArgument, where,
+            fail(r, in, Status::kInvalidArgument, where(),
                  "bad number '" + std::string(excerpt(tok[t])) + "'");
             return;
           }
         }
       }
       if (t != tok.size()) {
-        fail(r, in, Status::kInvalidArgument, where,
+        fail(r, in, Status::kInvalidArgument, where(),
              std::to_string(tok.size() - t) + " values more than element " +
                  std::string(excerpt(el.name)) + " has");
         return;
@@ -425,11 +459,11 @@ void read_ascii(const Input& in, const PlyHeader& h, ReadResult* r) {
         int bad = 0;
         const NumberError err = sink.add_text(coord[0], coord[1], coord[2], &bad);
         if (err != NumberError::kNone) {
-          fail(r, in, Status::kInvalidArgument, where,
-               bad < 0 ? std::string("vertex out of float range in metres")
-                       : (err == NumberError::kOutOfRange ? "number out of range '"
-                                                          : "bad number '") +
-                             std::string(excerpt(coord[bad])) + "'");
+          fail(r, in, Status::kInvalidArgument, where(),
+               bad < 0
+                   ? std::string("vertex out of float range in metres")
+                   : (err == NumberError::kOutOfRange ? "number out of range '" : "bad number '") +
+                         std::string(excerpt(coord[bad])) + "'");
           return;
         }
       }

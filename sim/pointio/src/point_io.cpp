@@ -1,4 +1,6 @@
 // Entry points: units, format sniffing, reading a file whole, and the no-throw boundary.
+#include "levelscan/sim/point_io.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -10,7 +12,7 @@
 #include <new>
 #include <string>
 
-#include "levelscan/sim/point_io.hpp"
+#include "file_names.hpp"
 #include "reader_core.hpp"
 
 namespace levelscan::sim {
@@ -30,45 +32,45 @@ bool parse_units(std::string_view text, Units* out) {
 
 const char* to_string(Units units) {
   switch (units) {
-    case Units::kMetres: return "m";
-    case Units::kCentimetres: return "cm";
-    case Units::kMillimetres: return "mm";
+    case Units::kMetres:
+      return "m";
+    case Units::kCentimetres:
+      return "cm";
+    case Units::kMillimetres:
+      return "mm";
   }
   return "?";
 }
 
 double metres_per_unit(Units units) {
   switch (units) {
-    case Units::kMetres: return 1.0;
-    case Units::kCentimetres: return 0.01;
-    case Units::kMillimetres: return 0.001;
+    case Units::kMetres:
+      return 1.0;
+    case Units::kCentimetres:
+      return 0.01;
+    case Units::kMillimetres:
+      return 0.001;
   }
   return 1.0;
 }
 
 const char* to_string(PointFormat format) {
   switch (format) {
-    case PointFormat::kAuto: return "auto";
-    case PointFormat::kPcd: return "pcd";
-    case PointFormat::kPly: return "ply";
-    case PointFormat::kXyz: return "xyz";
-    case PointFormat::kCsv: return "csv";
+    case PointFormat::kAuto:
+      return "auto";
+    case PointFormat::kPcd:
+      return "pcd";
+    case PointFormat::kPly:
+      return "ply";
+    case PointFormat::kXyz:
+      return "xyz";
+    case PointFormat::kCsv:
+      return "csv";
   }
   return "?";
 }
 
 namespace {
-
-std::string lower_extension(const std::string& name) {
-  const std::size_t slash = name.find_last_of('/');
-  const std::size_t dot = name.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
-  std::string ext = name.substr(dot + 1);
-  for (char& c : ext) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return ext;
-}
 
 bool starts_with(std::string_view s, std::string_view prefix) {
   return s.substr(0, prefix.size()) == prefix;
@@ -90,7 +92,7 @@ PointFormat sniff(const std::uint8_t* data, std::size_t size, const std::string&
     if (key == "VERSION" || key == "FIELDS" || key == "COLUMNS") return PointFormat::kPcd;
     break;
   }
-  const std::string ext = lower_extension(name);
+  const std::string ext = detail::lower_extension(name);
   if (ext == "pcd") return PointFormat::kPcd;
   if (ext == "ply") return PointFormat::kPly;
   return ext == "csv" ? PointFormat::kCsv : PointFormat::kXyz;
@@ -110,11 +112,17 @@ ReadResult parse(const std::uint8_t* data, std::size_t size, PointFormat format,
   }
   if (format == PointFormat::kAuto) format = sniff(data, size, name);
   switch (format) {
-    case PointFormat::kPcd: detail::read_pcd(in, &r); break;
-    case PointFormat::kPly: detail::read_ply(in, &r); break;
+    case PointFormat::kPcd:
+      detail::read_pcd(in, &r);
+      break;
+    case PointFormat::kPly:
+      detail::read_ply(in, &r);
+      break;
     case PointFormat::kAuto:
     case PointFormat::kXyz:
-    case PointFormat::kCsv: detail::read_text(in, &r); break;
+    case PointFormat::kCsv:
+      detail::read_text(in, &r);
+      break;
   }
   return r;
 }

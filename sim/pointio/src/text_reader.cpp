@@ -1,6 +1,7 @@
 // Plain XYZ / CSV text: one point per line, separated by blanks, ',' or ';' (with ';' a decimal
 // comma is accepted: "1,5;2;3"). '#' starts a comment. An optional first line of column names
 // picks x, y, z by name; otherwise the first three columns. Extra columns are ignored.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -9,18 +10,44 @@
 namespace levelscan::sim::detail {
 namespace {
 
-char delimiter_of(std::string_view line) {
-  if (line.find(';') != std::string_view::npos) return ';';
-  if (line.find(',') != std::string_view::npos) return ',';
-  return ' ';
+// One pass over a line: where a binary byte or a comment is, and which delimiter it uses.
+struct LineShape {
+  std::size_t binary = std::string_view::npos;
+  std::string_view content;  // before any '#', trimmed
+  char delim = ' ';          // ';' if any, else ',' if any, else blanks
+};
+
+LineShape shape_of(std::string_view line) {
+  LineShape s;
+  bool semicolon = false;
+  bool comma = false;
+  std::size_t end = line.size();
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if (c == '#') {
+      end = i;
+      break;
+    }
+    if (c == ';') semicolon = true;
+    if (c == ',') comma = true;
+    if ((c < 0x20 && !is_space(line[i])) || c == 0x7f) {
+      s.binary = i;
+      return s;
+    }
+  }
+  // Past a '#' only binary bytes matter.
+  const std::size_t bin = find_binary_byte(line.substr(end));
+  if (bin != std::string_view::npos) s.binary = end + bin;
+  s.content = trim(line.substr(0, end));
+  s.delim = semicolon ? ';' : comma ? ',' : ' ';
+  return s;
 }
 
-void split_fields(std::string_view line, std::vector<std::string_view>* out) {
-  const char d = delimiter_of(line);
-  if (d == ' ') {
+void split_fields(std::string_view line, char delim, std::vector<std::string_view>* out) {
+  if (delim == ' ') {
     split_blanks(line, out);
   } else {
-    split_delimited(line, d, out);
+    split_delimited(line, delim, out);
   }
 }
 
@@ -42,18 +69,11 @@ int axis_of_name(std::string_view name) {
   return c - 'x';
 }
 
-std::string_view strip_comment(std::string_view line) {
-  const std::size_t hash = line.find('#');
-  return trim(hash == std::string_view::npos ? line : line.substr(0, hash));
-}
-
 // With ';' between fields a ',' inside one is a decimal comma.
 std::string_view decimal_point(std::string_view tok, char delim, std::string* scratch) {
   if (delim != ';' || tok.find(',') == std::string_view::npos) return tok;
   scratch->assign(tok.data(), tok.size());
-  for (char& c : *scratch) {
-    if (c == ',') c = '.';
-  }
+  std::replace(scratch->begin(), scratch->end(), ',', '.');
   return *scratch;
 }
 
@@ -68,21 +88,20 @@ void read_text(const Input& in, ReadResult* r) {
   bool seen_data = false;
   std::string scratch[3];
   PointSink sink(r, in.metres_per_unit);
-  sink.reserve(in.size / 6 + 1);  // "0 0 0\n" is the shortest point line
+  sink.reserve(in.size / 24 + 1);  // a guess; "0 0 0\n" lines would grow it 4 times
   while (lines.next(&line)) {
-    const std::string where = at_line(lines.line_number());
-    const std::size_t bin = find_binary_byte(line);
-    if (bin != std::string_view::npos) {
-      fail(r, in, Status::kInvalidArgument, at_byte(lines.line_start() + bin),
+    const LineShape shape = shape_of(line);
+    if (shape.binary != std::string_view::npos) {
+      fail(r, in, Status::kInvalidArgument, at_byte(lines.line_start() + shape.binary),
            "binary byte in a text point file");
       return;
     }
-    const std::string_view t = strip_comment(line);
-    if (t.empty()) continue;
-    split_fields(t, &tok);
+    if (shape.content.empty()) continue;
+    const char delim = shape.delim;
+    split_fields(shape.content, delim, &tok);
     const bool first = !seen_data;
     seen_data = true;
-    const char delim = delimiter_of(t);
+    const auto where = [&lines] { return at_line(lines.line_number()); };
     if (first && !is_number(decimal_point(tok[0], delim, &scratch[0]))) {
       // A header of column names.
       int found[3] = {-1, -1, -1};
@@ -90,9 +109,10 @@ void read_text(const Input& in, ReadResult* r) {
         const int a = axis_of_name(tok[i]);
         if (a >= 0 && found[a] < 0) found[a] = static_cast<int>(i);
       }
-      const int named = (found[0] >= 0) + (found[1] >= 0) + (found[2] >= 0);
+      const int named = static_cast<int>(found[0] >= 0) + static_cast<int>(found[1] >= 0) +
+                        static_cast<int>(found[2] >= 0);
       if (named != 0 && named != 3) {
-        fail(r, in, Status::kInvalidArgument, where, "header names some but not all of x, y, z");
+        fail(r, in, Status::kInvalidArgument, where(), "header names some but not all of x, y, z");
         return;
       }
       if (named == 3) {
@@ -102,14 +122,14 @@ void read_text(const Input& in, ReadResult* r) {
           if (col[a] + 1 > need) need = col[a] + 1;
         }
       } else if (tok.size() < 3) {
-        fail(r, in, Status::kInvalidArgument, where,
+        fail(r, in, Status::kInvalidArgument, where(),
              "bad number '" + std::string(excerpt(tok[0])) + "'");
         return;
       }
       continue;
     }
     if (tok.size() < need) {
-      fail(r, in, Status::kInvalidArgument, where,
+      fail(r, in, Status::kInvalidArgument, where(),
            std::to_string(tok.size()) + " columns, need " + std::to_string(need));
       return;
     }
@@ -120,7 +140,7 @@ void read_text(const Input& in, ReadResult* r) {
     const NumberError e = sink.add_text(cx, cy, cz, &bad);
     if (e != NumberError::kNone) {
       const std::string_view c[3] = {cx, cy, cz};
-      fail(r, in, Status::kInvalidArgument, where,
+      fail(r, in, Status::kInvalidArgument, where(),
            bad < 0 ? std::string("point out of float range in metres")
                    : (e == NumberError::kOutOfRange ? "number out of range '" : "bad number '") +
                          std::string(excerpt(c[bad])) + "'");

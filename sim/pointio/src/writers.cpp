@@ -7,8 +7,10 @@
 #include <limits>
 #include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "file_names.hpp"
 #include "levelscan/sim/lzf.hpp"
 #include "levelscan/sim/point_io.hpp"
 
@@ -34,8 +36,8 @@ WriteResult write_file(const std::string& path, const std::string& bytes) {
   const bool closed = std::fclose(f) == 0;
   if (write_err != 0 || !closed) {
     return failure(Status::kUnavailable, path,
-                   "byte " + std::to_string(put) + ": write failed: " +
-                       std::strerror(write_err != 0 ? write_err : errno));
+                   "byte " + std::to_string(put) +
+                       ": write failed: " + std::strerror(write_err != 0 ? write_err : errno));
   }
   return WriteResult{};
 }
@@ -101,8 +103,9 @@ WriteResult write_pcd(const std::string& path, const CloudView& points, PcdEncod
                                                      : "binary_compressed";
     std::string out;
     out.reserve(256 + n * (enc == PcdEncoding::kAscii ? 40 : 13));
-    out += "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\n"
-           "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH ";
+    out +=
+        "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\n"
+        "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH ";
     out += std::to_string(n);
     out += "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS ";
     out += std::to_string(n);
@@ -170,15 +173,7 @@ WriteResult write_xyz(const std::string& path, const CloudView& points) {
 }
 
 WriteResult write_points(const std::string& path, const CloudView& points) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t dot = path.find_last_of('.');
-  std::string ext;
-  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) {
-    ext = path.substr(dot + 1);
-    for (char& c : ext) {
-      if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-    }
-  }
+  const std::string ext = detail::lower_extension(path);
   if (ext == "pcd") return write_pcd(path, points);
   if (ext == "ply") return write_ply(path, points);
   if (ext == "xyz" || ext == "txt") return write_xyz(path, points);

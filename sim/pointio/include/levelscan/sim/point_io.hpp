@@ -47,7 +47,9 @@ struct PointCloud {
   /// Number of points (xyz.size() / 3).
   std::size_t size() const { return xyz.size() / 3; }
   /// A zero-copy view for the engine; valid while xyz is neither resized nor destroyed.
-  levelscan::CloudView view() const { return levelscan::CloudView::interleaved(xyz.data(), size()); }
+  levelscan::CloudView view() const {
+    return levelscan::CloudView::interleaved(xyz.data(), size());
+  }
 };
 
 /// What a reader saw. cloud.size() == points_read - nan_skipped.
