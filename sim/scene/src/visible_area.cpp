@@ -139,7 +139,7 @@ struct PlaneJob {
 
 class RowSolver {
  public:
-  RowSolver(const ScannerSpec& scanner)
+  explicit RowSolver(const ScannerSpec& scanner)
       : fov_(scanner), rt_(room_from_sensor(scanner).transpose()), s_(scanner.position_m) {
     b_ = rt_.col(1);
     for (int i = 0; i < 2; ++i) {
@@ -454,11 +454,13 @@ double area_by_rays(const std::vector<Surface>& surfaces, const ScannerSpec& sca
   const double cy = (rect.y1 - rect.y0) / ny;
   const double cz = (rect.z1 - rect.z0) / nz;
   detail::SplitMix64 jitter(0x6a09e667f3bcc909ULL);
+  const auto rows = static_cast<std::size_t>(nz);
+  const auto cols = static_cast<std::size_t>(ny);
   std::size_t visible = 0;
-  for (double j = 0.0; j < nz; j += 1.0) {
-    for (double i = 0.0; i < ny; i += 1.0) {
-      const double y = rect.y0 + (i + jitter.uniform(0.0, 1.0)) * cy;
-      const double z = rect.z0 + (j + jitter.uniform(0.0, 1.0)) * cz;
+  for (std::size_t j = 0; j < rows; ++j) {
+    for (std::size_t i = 0; i < cols; ++i) {
+      const double y = rect.y0 + (static_cast<double>(i) + jitter.uniform(0.0, 1.0)) * cy;
+      const double z = rect.z0 + (static_cast<double>(j) + jitter.uniform(0.0, 1.0)) * cz;
       if (!on_surface(y, z)) continue;
       const Eigen::Vector3d d = Eigen::Vector3d(x, y, z) - s;
       if (!fov.contains(rt * d)) continue;

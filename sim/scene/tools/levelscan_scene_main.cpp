@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -98,9 +99,7 @@ std::string default_truth_path(const std::string& out) {
   return (has_ext ? out.substr(0, dot) : out) + ".truth.json";
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{"levelscan-scene: a synthetic forward-view scan with its ground truth"};
   std::uint64_t seed = 1;
   std::string door = "random";
@@ -172,8 +171,12 @@ int main(int argc, char** argv) {
   SceneTruth truth;
   const levelscan::Status st = levelscan::sim::generate(r.scene, r.scanner, seed, xyz, truth, &labels);
   if (st != levelscan::Status::kOk) {
-    std::fprintf(stderr, "levelscan-scene: cannot generate this scene: %s\n",
-                 levelscan::to_string(st));
+    const char* why = st == levelscan::Status::kOutOfRange
+                          ? "more rays than the generator casts at once (spacing too fine?)"
+                          : "inconsistent parameters (noise < 0, dropout outside 0..1, misalignment "
+                            "beyond 45 degrees, or a room the door or boxes do not fit)";
+    std::fprintf(stderr, "levelscan-scene: cannot generate this scene: %s: %s\n",
+                 levelscan::to_string(st), why);
     return 1;
   }
   const auto t1 = std::chrono::steady_clock::now();
@@ -205,4 +208,15 @@ int main(int argc, char** argv) {
                  out.c_str(), truth_path.c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // CLI11, JSON and allocation failures end here
+    std::fprintf(stderr, "levelscan-scene: %s\n", e.what());
+    return 1;
+  }
 }
