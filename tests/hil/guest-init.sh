@@ -254,9 +254,16 @@ loop_stage() {
   pull $TRIGGER_OFFSET down
   candump -L vcan0 > /tmp/bus.log 2>/dev/null &
   dump=$!
+  # Shell builtins only: TCG makes every fork expensive, and a short busy level must not slip
+  # between two samples.
+  st=$GPIO_SYSFS/sim_gpio$STATUS_OFFSET/value
+  rd=$GPIO_SYSFS/sim_gpio$READY_OFFSET/value
   ( while :; do
-      echo "$(cut -d' ' -f1 /proc/uptime) $(sim_value $STATUS_OFFSET) $(sim_value $READY_OFFSET)"
-      sleep 0.02
+      read -r up _ < /proc/uptime
+      read -r vs < "$st"
+      read -r vr < "$rd"
+      echo "$up $vs $vr"
+      usleep 5000
     done ) > /tmp/status.log &
   sampler=$!
   # shellcheck disable=SC2086
@@ -282,7 +289,10 @@ loop_stage() {
   done
   pull $TRIGGER_OFFSET down
   sleep 0.5
-  kill -INT $fwpid
+  # Stopped as a supervisor on the board would (SIGTERM; SIGINT of a background job of this
+  # non-interactive shell may be ignored on entry, which a C program overrides but a test cannot
+  # rely on).
+  kill -TERM $fwpid
   wait_for $fwpid 10
   rc_fw=$?
   kill $dump $sampler 2>/dev/null
@@ -290,16 +300,17 @@ loop_stage() {
   cat /tmp/fw.out
 
   sent=$(wc -l < /tmp/fw.log 2>/dev/null || echo 0)
-  levels=$(cut -d' ' -f2 /tmp/status.log | uniq | tr -d '\n')
-  DETAIL="canplayer rc=$rc_play fw rc=$rc_fw, fw emitted $sent frames, status levels $levels"
+  levels=$(cut -d' ' -f2,3 /tmp/status.log | uniq | tr ' \n' '/ ' | cut -c1-120)
+  DETAIL="canplayer rc=$rc_play fw rc=$rc_fw, fw emitted $sent frames, status/ready levels $levels"
   [ $rc_play -eq 0 ] && [ $rc_fw -eq 0 ] && [ "$sent" -gt 0 ] || return 1
   # Every frame the firmware says it sent was seen on the bus.
   cut -d' ' -f3 /tmp/fw.log | sort > /tmp/a
   grep " vcan0 " /tmp/bus.log | cut -d' ' -f3 | sort > /tmp/b
-  missing=$(comm -23 /tmp/a /tmp/b | wc -l)
+  missing=$(grep -cvxFf /tmp/b /tmp/a)
   [ "$missing" -eq 0 ] || { DETAIL="$DETAIL; $missing emitted frames not on the bus"; return 1; }
-  # The status line moved (busy and/or result ready) while the scan was processed.
-  [ ${#levels} -ge 2 ] || { DETAIL="$DETAIL; status line never changed"; return 1; }
+  # The status (or ready) line moved while the scan was processed.
+  [ "$(cut -d' ' -f2,3 /tmp/status.log | uniq | wc -l)" -ge 2 ] ||
+    { DETAIL="$DETAIL; status and ready lines never changed"; return 1; }
 }
 
 # ---------------------------------------------------------------------------------------------

@@ -12,6 +12,7 @@
 # Environment: LEVELSCAN_HIL_CACHE (default ~/.cache/levelscan-hil), LEVELSCAN_HIL_JOBS (2),
 # LEVELSCAN_HIL_BOOT_TIMEOUT (seconds for the whole guest run, 600), LEVELSCAN_HIL_KEEP=1 (keep
 # the temporary directory), LEVELSCAN_HIL_SCAN_LOG (candump log the loop stage replays),
+# LEVELSCAN_HIL_GUEST_BIN_DIR (more executables for the guest's /hil/bin),
 # LEVELSCAN_HIL_SOURCE=worktree|head (build the working tree, default, or a copy of the committed
 # HEAD kept in the cache: for machines where others edit the tree while this runs).
 set -euo pipefail
@@ -135,6 +136,11 @@ deb_fetch() {
     [ -n "$got" ] || skip "apt-get download $pkg:$arch=$ver failed (no network or archive?)"
     mv "$got" "$file"
     log "downloaded $(basename "$file") ($(du -h "$file" | cut -f1))"
+    # Older versions of the same package and arch are not needed any more.
+    local old
+    for old in "$DEBS/${pkg}_"*"_${arch}.deb"; do
+      [ "$old" = "$file" ] || rm -f "$old"
+    done
   fi
   echo "$file"
 }
@@ -196,51 +202,116 @@ snapshot_head() {
   log "building HEAD $(git -C "$REPO" rev-parse --short HEAD) from $dir"
   SOURCE=$dir
 }
-configure_project() {
-  case "${LEVELSCAN_HIL_SOURCE:-worktree}" in
-    worktree) ;;
-    head) snapshot_head ;;
-    *) die "LEVELSCAN_HIL_SOURCE is worktree or head" ;;
-  esac
-  # A build dir configured from another source tree is started afresh.
-  if [ -f "$BUILD/CMakeCache.txt" ] &&
-    ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$SOURCE" "$BUILD/CMakeCache.txt"; then
-    rm -rf "$BUILD"
+SOURCE_READY=0
+# configure_build DIR CROSS(0|1) LINKFLAGS
+configure_build() {
+  local dir=$1 cross=$2 link=$3
+  if [ "$SOURCE_READY" = 0 ]; then
+    case "${LEVELSCAN_HIL_SOURCE:-worktree}" in
+      worktree) ;;
+      head) snapshot_head ;;
+      *) die "LEVELSCAN_HIL_SOURCE is worktree or head" ;;
+    esac
+    SOURCE_READY=1
   fi
-  local args=(-S "$SOURCE" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release
-    -DCMAKE_EXE_LINKER_FLAGS="$LINK" -DLEVELSCAN_BUILD_BENCH=OFF -DLEVELSCAN_HIL=OFF)
-  if [ "$CROSS_BUILD" = 1 ]; then
+  # A build dir configured from another source tree is started afresh.
+  if [ -f "$dir/CMakeCache.txt" ] &&
+    ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$SOURCE" "$dir/CMakeCache.txt"; then
+    rm -rf "$dir"
+  fi
+  local args=(-S "$SOURCE" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+    -DCMAKE_EXE_LINKER_FLAGS="$link" -DLEVELSCAN_BUILD_BENCH=OFF -DLEVELSCAN_HIL=OFF)
+  if [ "$cross" = 1 ]; then
     prepare_arm64_sysroot
     args+=(-DCMAKE_TOOLCHAIN_FILE="$TOOLCHAIN" -DLEVELSCAN_AARCH64_SYSROOT="$SYSROOT")
   fi
-  stage_begin "configure $ARCH build in $BUILD"
-  cmake "${args[@]}" > "$TMP/configure.log" 2>&1 || { cat "$TMP/configure.log"; die "configure"; }
+  stage_begin "configure $dir"
+  cmake "${args[@]}" > "$TMP/configure.log" 2>&1 || { cat "$TMP/configure.log"; die "configure $dir"; }
   stage_end
+}
+configure_project() { configure_build "$BUILD" "$CROSS_BUILD" "$LINK"; }
+
+# build_targets DIR TARGET...: builds those the project defines; sets BIN[target]=executable.
+declare -A BIN=()
+build_targets() {
+  local dir=$1 have targets=() t f
+  shift
+  have=$(ninja -C "$dir" -t targets all 2> /dev/null | sed -n 's/^\([^:]*\): .*/\1/p')
+  for t in "$@"; do
+    if grep -qx "$t" <<< "$have"; then targets+=("$t"); else log "target $t not defined yet"; fi
+  done
+  BIN=()
+  [ ${#targets[@]} -gt 0 ] || return 0
+  stage_begin "build ${targets[*]} in $dir"
+  cmake --build "$dir" -j "$JOBS" --target "${targets[@]}" > "$TMP/build.log" 2>&1 ||
+    { tail -n 60 "$TMP/build.log"; die "build of ${targets[*]}"; }
+  stage_end
+  for t in "${targets[@]}"; do
+    f=$(find "$dir" -type f -name "$t" -perm -u+x -not -path '*/CMakeFiles/*' | head -n 1)
+    [ -n "$f" ] || die "target $t built but no executable $t found in $dir"
+    BIN[$t]=$f
+  done
 }
 
 # The guest's binaries: those of these targets the project defines today.
 GUEST_TARGETS=(test_can_kernel test_gpio_kernel levelscan-fw)
 BUILT_BINS=()
 build_guest_binaries() {
+  local t
   configure_project
-  local have targets=() t f
-  have=$(ninja -C "$BUILD" -t targets all 2> /dev/null | sed -n 's/^\([^:]*\): .*/\1/p')
+  build_targets "$BUILD" "${GUEST_TARGETS[@]}"
   for t in "${GUEST_TARGETS[@]}"; do
-    if grep -qx "$t" <<< "$have"; then targets+=("$t"); else log "target $t not defined yet: its stage is skipped"; fi
-  done
-  [ ${#targets[@]} -gt 0 ] || return 0
-  stage_begin "build ${targets[*]} (static, $ARCH)"
-  cmake --build "$BUILD" -j "$JOBS" --target "${targets[@]}" > "$TMP/build.log" 2>&1 ||
-    { tail -n 60 "$TMP/build.log"; die "build of ${targets[*]}"; }
-  stage_end
-  for t in "${targets[@]}"; do
-    f=$(find "$BUILD" -type f -name "$t" -perm -u+x -not -path '*/CMakeFiles/*' | head -n 1)
-    [ -n "$f" ] || die "target $t built but no executable $t found in $BUILD"
-    if readelf -l "$f" | grep -q 'program interpreter'; then
+    [ -n "${BIN[$t]:-}" ] || continue
+    if readelf -l "${BIN[$t]}" | grep -q 'program interpreter'; then
       die "$t is not static (the guest has only what the initramfs carries)"
     fi
-    BUILT_BINS+=("$f")
+    BUILT_BINS+=("${BIN[$t]}")
   done
+}
+
+# The loop stage's input and reference, made on the host: the recorded scan as a candump log
+# (LEVELSCAN_HIL_SCAN_LOG, else `levelscan record POINTS --out scan.log --fd`, else the first *.log
+# under sim/), the offline firmware's answer (`levelscan-fw --replay scan.log --emit`) and the
+# offline `levelscan scan POINTS`, both kept in $OUT.
+LOOP_SCAN=${LEVELSCAN_HIL_SCAN_LOG:-}
+prepare_loop() {
+  local f hostdir points ls= fwh=
+  for f in "${BUILT_BINS[@]}"; do [ "$(basename "$f")" = levelscan-fw ] && LOOP_WANTED=1; done
+  [ "${LOOP_WANTED:-0}" = 1 ] || return 0
+  hostdir=$BUILD
+  if [ "$CROSS_BUILD" = 1 ]; then
+    hostdir=$CACHE/build-$HOST_ARCH
+    configure_build "$hostdir" 0 -static
+  fi
+  build_targets "$hostdir" levelscan levelscan-fw
+  ls=${BIN[levelscan]:-}
+  fwh=${BIN[levelscan-fw]:-}
+  points=${LEVELSCAN_HIL_SCAN_POINTS:-$SOURCE/sim/data/office_door_flush.pcd}
+  stage_begin "loop: recorded scan and offline reference"
+  if [ -n "${LEVELSCAN_HIL_SCAN_LOG:-}" ]; then
+    LOOP_SCAN=$LEVELSCAN_HIL_SCAN_LOG
+  elif [ -n "$ls" ] && [ -f "$points" ]; then
+    LOOP_SCAN=$TMP/$(basename "${points%.*}").log
+    "$ls" record "$points" --out "$LOOP_SCAN" --fd > "$OUT/record.out" 2>&1 ||
+      { cat "$OUT/record.out"; die "levelscan record $points failed"; }
+  else
+    LOOP_SCAN=$(find "$SOURCE/sim" -name '*.log' -type f 2> /dev/null | sort | head -n 1)
+  fi
+  if [ -z "$LOOP_SCAN" ]; then
+    log "no recorded scan: the loop stage will be skipped (and so fail: levelscan-fw is built)"
+    stage_end
+    return 0
+  fi
+  cp "$LOOP_SCAN" "$OUT/scan.log"
+  log "scan $(basename "$LOOP_SCAN"): $(wc -l < "$LOOP_SCAN") frames"
+  if [ -n "$fwh" ]; then
+    timeout 300 "$fwh" --replay "$LOOP_SCAN" --emit "$OUT/expected.log" > "$OUT/offline-fw.out" 2>&1 ||
+      { cat "$OUT/offline-fw.out"; die "offline levelscan-fw --replay failed"; }
+  fi
+  if [ -n "$ls" ] && [ -f "$points" ]; then
+    "$ls" scan "$points" > "$OUT/offline-scan.txt" 2>&1 || log "levelscan scan $points failed (see $OUT/offline-scan.txt)"
+  fi
+  stage_end
 }
 
 # --------------------------------------------------------------------------------------------
@@ -410,7 +481,10 @@ fi
 # --------------------------------------------------------------------------------------------
 # The project's binaries for the guest.
 
+OUT=$CACHE/out-$ARCH
+rm -rf "$OUT" && mkdir -p "$OUT"
 build_guest_binaries
+prepare_loop
 
 # --------------------------------------------------------------------------------------------
 # Initramfs.
@@ -462,20 +536,25 @@ for t in gpiodetect gpioinfo gpioget gpioset gpiomon gpiofind; do
   copy_needed "$ROOT/usr/bin/$t"
 done
 for f in "${BUILT_BINS[@]}"; do cp "$f" "$ROOT/hil/bin/"; done
-# The loop stage's recorded scan: LEVELSCAN_HIL_SCAN_LOG, else the first candump log under sim/.
-SCAN_LOG=${LEVELSCAN_HIL_SCAN_LOG:-$(find "$SOURCE/sim" -name '*.log' -type f 2> /dev/null | sort | head -n 1)}
-if [ -n "$SCAN_LOG" ]; then cp "$SCAN_LOG" "$ROOT/hil/data/"; fi
+# More guest executables for trying things by hand (static, or dynamic on the guest's libc).
+if [ -n "${LEVELSCAN_HIL_GUEST_BIN_DIR:-}" ]; then
+  for f in "$LEVELSCAN_HIL_GUEST_BIN_DIR"/*; do
+    [ -f "$f" ] || continue
+    cp "$f" "$ROOT/hil/bin/"
+    if readelf -h "$f" > /dev/null 2>&1; then copy_needed "$f"; fi
+    log "extra guest binary $(basename "$f")"
+  done
+fi
+if [ -n "$LOOP_SCAN" ]; then cp "$LOOP_SCAN" "$ROOT/hil/data/"; fi
 INITRD=$TMP/initrd.cpio.gz
 (cd "$ROOT" && find . | LC_ALL=C sort | "${CPIO[@]}" -o -H newc 2> /dev/null) | gzip -1 > "$INITRD"
-log "initramfs $(du -h "$INITRD" | cut -f1): busybox, can-utils, gpiod tools, $(wc -l < "$ROOT/lib/modules/hil/load-order") modules, ${#BUILT_BINS[@]} project binaries${SCAN_LOG:+, scan $(basename "$SCAN_LOG")}"
+log "initramfs $(du -h "$INITRD" | cut -f1): busybox, can-utils, gpiod tools, $(wc -l < "$ROOT/lib/modules/hil/load-order") modules, ${#BUILT_BINS[@]} project binaries${LOOP_SCAN:+, scan $(basename "$LOOP_SCAN")}"
 rm -rf "$ROOT" "$LIBROOT" "$TMP/busybox"
 stage_end
 
 # --------------------------------------------------------------------------------------------
 # Boot.
 
-OUT=$CACHE/out-$ARCH
-rm -rf "$OUT" && mkdir -p "$OUT"
 CMDLINE="console=$CONSOLE quiet panic=-1 hil_result=$RESULT_DEV hil_arch=$ARCH"
 case "$ARCH" in
   amd64)
@@ -527,6 +606,14 @@ for f in "${BUILT_BINS[@]}"; do
   grep -q "^HIL-STAGE $s PASS" "$OUT/verdict.txt" ||
     { log "stage $s did not pass although $(basename "$f") was built"; fail=1; }
 done
+# The loop's answers, decoded with the DBC, against the offline replay of the same scan.
+if grep -q '^HIL-STAGE loop PASS' "$OUT/verdict.txt"; then
+  check=(python3 "$HERE/check_loop.py" --dbc "$SOURCE/drivers/protocol/levelscan.dbc" --got "$OUT/fw.log")
+  [ -f "$OUT/expected.log" ] && check+=(--expected "$OUT/expected.log")
+  [ -f "$OUT/offline-scan.txt" ] && { echo "----- offline levelscan scan"; cat "$OUT/offline-scan.txt"; }
+  echo "----- loop check"
+  "${check[@]}" || { log "loop: the guest's results do not match the offline reference"; fail=1; }
+fi
 for s in vcan gpio-sim rig-can rig-gpio; do
   grep -q "^HIL-STAGE $s PASS" "$OUT/verdict.txt" || { log "rig stage $s did not pass"; fail=1; }
 done
