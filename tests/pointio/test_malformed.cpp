@@ -388,6 +388,7 @@ TEST(PointIoBadInput, BadNumbersNameLineAndToken) {
       {"1,2,,4\n", "n.csv", "n.csv: line 1: bad number ''"},
       {"1 2 3\n1 2 1e400\n", "n.xyz", "n.xyz: line 2: number out of range '1e400'"},
       {"hello world\n", "n.xyz", "n.xyz: line 1: bad number 'hello'"},
+      {"a 2 3\n4 5 6\n", "n.xyz", "n.xyz: line 1: bad number 'a'"},  // not a header
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.file);

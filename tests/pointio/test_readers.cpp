@@ -243,8 +243,12 @@ TEST(TextReader, Dialects) {
       {"\"X\";\"Y [m]\";\"Z (m)\"\n1;2;3\n", {1, 2, 3}},
       {"# scan 4\n\n# more\n1 2 3 # trailing\n4 5 6 0.7 label\n", {1, 2, 3, 4, 5, 6}},
       {"+1e2 -2.5E-1 .5\n", {100, -0.25f, 0.5f}},
-      {"1 2 3", {1, 2, 3}},                   // no final newline
-      {"east north up\n1 2 3\n", {1, 2, 3}},  // names without x y z: first three columns
+      {"1 2 3", {1, 2, 3}},                       // no final newline
+      {"east north up\n1 2 3\n", {1, 2, 3}},      // names without x y z: first three columns
+      {"\xEF\xBB\xBFx,y,z\n1,2,3\n", {1, 2, 3}},  // UTF-8 byte order mark
+      {"\xEF\xBB\xBF"
+       "1 2 3\n",
+       {1, 2, 3}},
   };
   for (const Dialect& d : cases) {
     SCOPED_TRACE(d.text);

@@ -80,7 +80,9 @@ std::string_view decimal_point(std::string_view tok, char delim, std::string* sc
 }  // namespace
 
 void read_text(const Input& in, ReadResult* r) {
-  LineReader lines(in.data, in.size, 0, 1);
+  // A UTF-8 byte order mark (spreadsheet exports) is not part of the first value.
+  const bool bom = in.size >= 3 && in.data[0] == 0xEF && in.data[1] == 0xBB && in.data[2] == 0xBF;
+  LineReader lines(in.data, in.size, bom ? 3 : 0, 1);
   std::string_view line;
   std::vector<std::string_view> tok;
   std::size_t col[3] = {0, 1, 2};
@@ -121,10 +123,16 @@ void read_text(const Input& in, ReadResult* r) {
           col[a] = static_cast<std::size_t>(found[a]);
           if (col[a] + 1 > need) need = col[a] + 1;
         }
-      } else if (tok.size() < 3) {
-        fail(r, in, Status::kInvalidArgument, where(),
-             "bad number '" + std::string(excerpt(tok[0])) + "'");
-        return;
+      } else {
+        // Names without x, y, z ("east north up"): the first three columns. A line that mixes
+        // words and numbers is a bad data line, not a header.
+        const auto numeric =
+            std::find_if(tok.begin(), tok.end(), [](std::string_view v) { return is_number(v); });
+        if (tok.size() < 3 || numeric != tok.end()) {
+          fail(r, in, Status::kInvalidArgument, where(),
+               "bad number '" + std::string(excerpt(tok[0])) + "'");
+          return;
+        }
       }
       continue;
     }

@@ -100,7 +100,8 @@ WriteResult write_pcd(const std::string& path, const levelscan::CloudView& point
 /// Writes PLY 1.0 with one element vertex of float x y z.
 WriteResult write_ply(const std::string& path, const levelscan::CloudView& points,
                       PlyEncoding enc = PlyEncoding::kBinaryLittleEndian);
-/// Writes "x y z" per line, shortest exact float text, no header.
+/// Writes "x y z" per line, shortest exact float text, no header. Text carries no point count, so
+/// an empty cloud makes an empty file, which the reader rejects ("empty file").
 WriteResult write_xyz(const std::string& path, const levelscan::CloudView& points);
 /// Picks the writer by extension (case-insensitive): .pcd (binary), .ply (binary little endian),
 /// .xyz and .txt ("x y z"), .csv ("x,y,z" header line, then comma-separated values).
