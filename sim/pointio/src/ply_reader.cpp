@@ -269,12 +269,15 @@ class BinaryElements {
  private:
   std::size_t remaining() const { return in_.size - pos_; }
 
-  void truncated(const PlyElement& el, std::uint64_t index, std::uint64_t need) {
+  // `need` describes what the next read wanted, e.g. "4 bytes" or "200000 x 12 bytes".
+  void truncated(const PlyElement& el, std::uint64_t index, const std::string& need) {
     fail(r_, in_, Status::kDataLoss, at_byte(in_.size),
          "file ends inside element " + std::string(excerpt(el.name)) + " " + std::to_string(index) +
-             " of " + std::to_string(el.count) + " (" + std::to_string(need) + " bytes needed, " +
-             std::to_string(remaining()) + " left)");
+             " of " + std::to_string(el.count) + " (" + need + " needed from byte " +
+             std::to_string(pos_) + ", " + std::to_string(remaining()) + " left)");
   }
+
+  static std::string bytes(std::uint64_t n) { return std::to_string(n) + " bytes"; }
 
   bool out_of_range(std::uint64_t index, std::size_t at) {
     fail(r_, in_, Status::kInvalidArgument, at_byte(at),
@@ -285,7 +288,7 @@ class BinaryElements {
   // Records of constant size: bounded against the file before anything is allocated.
   bool fixed_records(const PlyElement& el, std::uint64_t size, bool is_vertex) {
     if (size != 0 && el.count > remaining() / size) {
-      truncated(el, remaining() / size, size);
+      truncated(el, remaining() / size, std::to_string(el.count) + " x " + bytes(size));
       return false;
     }
     const std::size_t total = static_cast<std::size_t>(el.count * size);
@@ -338,7 +341,7 @@ class BinaryElements {
         if (!p.is_list) {
           const std::uint32_t s = type_size(p.type);
           if (s > remaining()) {
-            truncated(el, i, s);
+            truncated(el, i, bytes(s));
             return false;
           }
           for (int a = 0; a < 3; ++a) {
@@ -351,7 +354,7 @@ class BinaryElements {
         }
         const std::uint32_t cs = type_size(p.count_type);
         if (cs > remaining()) {
-          truncated(el, i, cs);
+          truncated(el, i, bytes(cs));
           return false;
         }
         std::uint64_t n = 0;
@@ -364,7 +367,7 @@ class BinaryElements {
         pos_ += cs;
         const std::uint32_t is = type_size(p.type);
         if (n > remaining() / is) {
-          truncated(el, i, n * is);
+          truncated(el, i, std::to_string(n) + " x " + bytes(is));
           return false;
         }
         pos_ += static_cast<std::size_t>(n * is);
