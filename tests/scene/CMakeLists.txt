@@ -15,7 +15,7 @@ if(TARGET levelscan-scene AND TARGET levelscan::pointio AND nlohmann_json_FOUND)
     nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/recorded_scratch)
   target_compile_definitions(levelscan_scene_recorded_tests PRIVATE
-    LEVELSCAN_DATA_DIR="${PROJECT_SOURCE_DIR}/sim/data"
+    LEVELSCAN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../sim/data"
     LEVELSCAN_SCENE_TOOL="$<TARGET_FILE:levelscan-scene>"
     LEVELSCAN_SCRATCH_DIR="${CMAKE_CURRENT_BINARY_DIR}/recorded_scratch")
   add_dependencies(levelscan_scene_recorded_tests levelscan-scene)

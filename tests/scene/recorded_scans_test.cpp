@@ -90,4 +90,41 @@ TEST(RecordedScans, RegenerateBitForBit) {
   }
 }
 
+int run_tool(const std::string& args) {
+  const std::string cmd = std::string("'") + LEVELSCAN_SCENE_TOOL + "' --quiet " + args +
+                          " 2>/dev/null";
+  return std::system(cmd.c_str());
+}
+
+TEST(SceneTool, RejectsBadInputWithNonZeroExit) {
+  const std::string out = std::string(LEVELSCAN_SCRATCH_DIR) + "/bad.pcd";
+  EXPECT_NE(run_tool("--door bogus --out " + out), 0);
+  EXPECT_NE(run_tool("--spacing-mm abc --out " + out), 0);
+  EXPECT_NE(run_tool("--noise-mm -3 --out " + out), 0);
+  EXPECT_NE(run_tool("--dropout 1.5 --out " + out), 0);
+  EXPECT_NE(run_tool("--yaw-deg 90 --out " + out), 0);
+  EXPECT_NE(run_tool("--spacing-mm 0.0001 --out " + out), 0);
+  EXPECT_NE(run_tool("--boxes 9 --out " + out), 0);
+  EXPECT_NE(run_tool("--seed 1"), 0) << "--out is required";
+  EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/no/such/dir/x.pcd"), 0);
+  EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/x.unknown"), 0);
+}
+
+TEST(SceneTool, WritesCloudAndTruthInEveryFormat) {
+  for (const char* ext : {".pcd", ".ply", ".xyz"}) {
+    const std::string base = std::string(LEVELSCAN_SCRATCH_DIR) + "/fmt";
+    ASSERT_EQ(run_tool("--seed 5 --door opening --spacing-mm 25 --out " + base + ext), 0) << ext;
+    const levelscan::sim::ReadResult r = levelscan::sim::read_points(base + ext);
+    ASSERT_TRUE(r.ok()) << r.error;
+    const nlohmann::json t = truth_of(base + ".truth.json");
+    ASSERT_FALSE(t.is_discarded());
+    EXPECT_EQ(r.cloud.size(), t["counts"]["points"].get<std::size_t>()) << ext;
+    EXPECT_EQ(t["door"]["kind"], "opening");
+    EXPECT_NEAR(t["scanner"]["spacing_m"].get<double>(), 0.025, 1e-12);
+    for (const char* key : {"wall", "door", "scanner", "scene", "counts", "points_per_surface"}) {
+      EXPECT_TRUE(t.contains(key)) << key;
+    }
+  }
+}
+
 }  // namespace
