@@ -18,6 +18,8 @@ set_tests_properties(${hil_tests} PROPERTIES
   TIMEOUT 900
   SKIP_RETURN_CODE 77
   RESOURCE_LOCK levelscan_hil_cache)
+# The whole aarch64 build plus every unit test under emulation: about 7 min on 2 busy cores today.
+set_tests_properties(hil_qemu_user_arm64 PROPERTIES TIMEOUT 1800)
 
 foreach(tool qemu-system-x86_64 qemu-system-aarch64 qemu-aarch64-static aarch64-linux-gnu-g++)
   string(MAKE_C_IDENTIFIER "LEVELSCAN_HIL_${tool}" var)

@@ -23,3 +23,10 @@ apt-get install -y --no-install-recommends \
   qemu-system-x86 qemu-system-arm qemu-user-static \
   busybox-static xz-utils zstd gzip dpkg-dev binutils util-linux \
   libelf1 zlib1g  # objtool of linux-kbuild (x86 module build)
+
+# cantools (PyPI) decodes the loop stage's result frames with the DBC (tests/hil/check_loop.py).
+if ! python3 -c 'import cantools' 2> /dev/null; then
+  apt-get install -y --no-install-recommends python3 python3-pip
+  python3 -m pip install --quiet cantools ||
+    python3 -m pip install --quiet --break-system-packages cantools
+fi

@@ -195,13 +195,24 @@ if [ "$MODE" = arm64-user ]; then BUILD=$CACHE/build-arm64-user LINK=; else BUIL
 SOURCE=$REPO
 # A copy of HEAD with its own index: only changed files are rewritten, so ninja stays incremental.
 snapshot_head() {
-  local dir=$CACHE/src-head
-  mkdir -p "$dir"
-  GIT_INDEX_FILE=$CACHE/src-head.index git -C "$REPO" --work-tree="$dir" read-tree HEAD
-  GIT_INDEX_FILE=$CACHE/src-head.index git -C "$REPO" --work-tree="$dir" checkout-index -a -f -q
+  local dir=$CACHE/src-head idx=$CACHE/src-head.index
+  export GIT_INDEX_FILE=$idx
+  if [ -f "$idx" ] && [ -d "$dir" ]; then
+    # One-tree merge: rewrites only the files that differ from the last snapshot.
+    git -C "$REPO" --work-tree="$dir" update-index -q --refresh > /dev/null 2>&1 || true
+    git -C "$REPO" --work-tree="$dir" read-tree -m -u HEAD 2> /dev/null || rm -rf "$dir" "$idx"
+  fi
+  if [ ! -f "$idx" ] || [ ! -d "$dir" ]; then
+    rm -rf "$dir" "$idx"
+    mkdir -p "$dir"
+    git -C "$REPO" --work-tree="$dir" read-tree HEAD
+    git -C "$REPO" --work-tree="$dir" checkout-index -a -f -q
+  fi
+  unset GIT_INDEX_FILE
   log "building HEAD $(git -C "$REPO" rev-parse --short HEAD) from $dir"
   SOURCE=$dir
 }
+
 SOURCE_READY=0
 # configure_build DIR CROSS(0|1) LINKFLAGS
 configure_build() {
