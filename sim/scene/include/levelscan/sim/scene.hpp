@@ -48,6 +48,8 @@ struct Box {
 
 /// The door in the front wall. Its bottom is on the floor; width/height are the leaf's (or the
 /// opening's). The wall's hole is the leaf, grown by frame_gap_m left, right and top for kLeafFlush.
+/// The wall itself is infinitely thin: an opening and a flush leaf's gap have no jambs (rays pass
+/// straight to the back room); only a recessed leaf has a reveal, whose depth is leaf_offset_m.
 struct DoorSpec {
   DoorKind kind = DoorKind::kLeafFlush;
   double width_m = 0.9;
