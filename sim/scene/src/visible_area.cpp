@@ -214,7 +214,13 @@ struct RowScratch {
   Intervals fov;
   Intervals tmp;
   std::vector<double> cuts;
+  /// How the FOV met the last row: kFovFull, kFovEmpty or kFovPartial.
+  int fov_state = 0;
 };
+
+constexpr int kFovFull = 0;
+constexpr int kFovEmpty = 1;
+constexpr int kFovPartial = 2;
 
 double row_length(const PlaneJob& job, const RowSolver& solver, double z, RowScratch& w) {
   w.set.clear();
@@ -222,8 +228,15 @@ double row_length(const PlaneJob& job, const RowSolver& solver, double z, RowScr
   if (job.has_hole && z > job.hole.z0 && z < job.hole.z1) {
     subtract(w.set, Interval{job.hole.y0, job.hole.y1}, w.tmp);
   }
-  if (w.set.empty()) return 0.0;
   solver.fov_intervals(job.x, z, job.rect.y0, job.rect.y1, w.fov, w.cuts);
+  if (w.fov.empty()) {
+    w.fov_state = kFovEmpty;
+  } else if (w.fov.size() == 1 && w.fov[0].a == job.rect.y0 && w.fov[0].b == job.rect.y1) {
+    w.fov_state = kFovFull;
+  } else {
+    w.fov_state = kFovPartial;
+  }
+  if (w.set.empty()) return 0.0;
   intersect(w.set, w.fov, w.tmp);
   for (const Polygon& poly : job.shadows) {
     Interval iv{0.0, 0.0};
@@ -276,13 +289,24 @@ std::vector<double> breakpoints(const PlaneJob& job) {
   return inside;
 }
 
-// 2-point Gauss on [a, b].
-double gauss2(const PlaneJob& job, const RowSolver& solver, double a, double b, RowScratch& w) {
+// 2-point Gauss on [a, b]; *uniform tells whether the FOV met both rows the same way without
+// cutting them (full or empty).
+double gauss2(const PlaneJob& job, const RowSolver& solver, double a, double b, RowScratch& w,
+              int* state = nullptr) {
   const double g = 0.5 / std::sqrt(3.0);
   const double h = b - a;
   const double mid = a + 0.5 * h;
-  return 0.5 * h *
-         (row_length(job, solver, mid - g * h, w) + row_length(job, solver, mid + g * h, w));
+  const double lo = row_length(job, solver, mid - g * h, w);
+  const int lo_state = w.fov_state;
+  const double hi = row_length(job, solver, mid + g * h, w);
+  if (state != nullptr) *state = lo_state == w.fov_state ? lo_state : kFovPartial;
+  return 0.5 * h * (lo + hi);
+}
+
+// The FOV state of the row at z (its length is not needed).
+int fov_state_at(const PlaneJob& job, const RowSolver& solver, double z, RowScratch& w) {
+  (void)row_length(job, solver, z, w);
+  return w.fov_state;
 }
 
 // Adaptive bisection: where the FOV boundary is tangent to a row, L(z) behaves like sqrt(z - z0)
@@ -304,6 +328,9 @@ double integrate(const PlaneJob& job, const RowSolver& solver, double max_slice)
   RowScratch w;
   // Per-slice tolerance: about 1e-7 m^2 summed over a 3 m tall surface at the default slice.
   const double tol_per_m = 1e-7 / 3.0;
+  // Between breakpoints, where the FOV covers (or misses) the whole of the slice's edge rows and
+  // both Gauss rows, L(z) is linear and the 2-point rule is exact: no bisection needed. A FOV
+  // boundary inside the slice makes at least one of those rows partial.
   double area = 0.0;
   for (std::size_t i = 0; i + 1 < zs.size(); ++i) {
     const double span = zs[i + 1] - zs[i];
@@ -311,10 +338,17 @@ double integrate(const PlaneJob& job, const RowSolver& solver, double max_slice)
     const double n = std::max(1.0, std::ceil(span / max_slice));
     const double h = span / n;
     const auto slices = static_cast<std::size_t>(n);
+    int edge_state = fov_state_at(job, solver, zs[i], w);
     for (std::size_t k = 0; k < slices; ++k) {
       const double a = zs[i] + static_cast<double>(k) * h;
       const double b = (k + 1 == slices) ? zs[i + 1] : a + h;
-      area += integrate_slice(job, solver, a, b, gauss2(job, solver, a, b, w), tol_per_m * h, 0, w);
+      int inner_state = kFovPartial;
+      const double whole = gauss2(job, solver, a, b, w, &inner_state);
+      const int top_state = fov_state_at(job, solver, b, w);
+      const bool smooth =
+          inner_state != kFovPartial && inner_state == edge_state && inner_state == top_state;
+      edge_state = top_state;
+      area += smooth ? whole : integrate_slice(job, solver, a, b, whole, tol_per_m * h, 0, w);
     }
   }
   return area;
