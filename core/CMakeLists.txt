@@ -3,6 +3,7 @@ add_library(levelscan_core
   src/level_scanner.cpp
   src/bit_image.cpp
   src/forward_view.cpp
+  src/decompose.cpp
 
 )
 add_library(levelscan::core ALIAS levelscan_core)

@@ -119,9 +119,12 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
   out.spacing_m = out.step_rad > 0 ? out.step_rad * wall->mean_m.x() : wall->spacing_m;
 
   // The wall's mask, clipped at its corner lines, with the floor strip's slivers opened away.
-  find_corners(cloud, *wall, out);
+  const Corners wc = find_corners(cloud, *wall, out.spacing_m, wall->level_m - 4.0f * lvls_,
+                                  wall->level_m - 1.5f * lvls_);
+  out.wall_corners = wc.sides;
+  for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
-  clip_to_corners(mask_, *wall, out, out.wall_corners);
+  clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(scratch_words_.data(), mask_.width(), mask_.height()), 1);
   // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's
   // plane those points rise a little above the floor line and bridge the gap's foot. Parts are
@@ -194,22 +197,20 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
 
   // Leaves among the other parts of the wall's level (flush) are judged on the mask labelling,
   // which find_leaf reads before anything relabels.
-  find_leaf(params, body, out);
-  if (out.door.kind == DoorKind::kLeaf && out.door.plane == wall->id) {
-    out.wall.area_m2 -= out.door.area_m2;  // the flush leaf was part of the wall's mask
-  }
+  find_leaf(cloud, params, body, out);
   if (out.door.kind == DoorKind::kNone) LEVELSCAN_TRY(find_opening(cloud, params, body, out));
   return s;
 }
 
 // Where a plane meets a perpendicular surface, that surface shows as points just in front of
-// the plane along that side (the floor in front of the wall's foot, say): their mean is the
-// corner line.
-void ForwardView::find_corners(const CloudView& cloud, const PlaneStats& p,
-                               ForwardResult& out) const {
-  const float s = out.spacing_m > 0 ? out.spacing_m : p.spacing_m;
+// the plane along that side (the floor in front of the wall's foot, a jamb in front of a
+// recessed leaf): their mean is the corner line. Points with x in [x_near, x_far] are looked at.
+ForwardView::Corners ForwardView::find_corners(const CloudView& cloud, const PlaneStats& p,
+                                               float spacing_m, float x_near, float x_far) const {
+  Corners c;
+  const float s = spacing_m > 0 ? spacing_m : p.spacing_m;
+  if (!(x_near < x_far) || s <= 0) return c;
   const float tol = std::max(3.0f * qd_, s) + 0.01f;
-  const float x_near = p.level_m - 4.0f * lvls_, x_far = p.level_m - 1.5f * lvls_;
   const float y0 = p.bbox_min_m.y(), y1 = p.bbox_max_m.y(), z0 = p.bbox_min_m.z(), z1 = p.bbox_max_m.z();
   std::uint32_t count[4] = {0, 0, 0, 0};
   double sum[4] = {0, 0, 0, 0};
@@ -226,15 +227,16 @@ void ForwardView::find_corners(const CloudView& cloud, const PlaneStats& p,
   // A real surface along the side: at least a fifth of a sample per spacing of its length.
   const float len[4] = {y1 - y0, y1 - y0, z1 - z0, z1 - z0};
   for (std::uint32_t k = 0; k < 4; ++k) {
-    if (s > 0 && static_cast<float>(count[k]) >= 0.2f * len[k] / s) {
-      out.wall_corners |= 1u << k;
-      out.corner_line_m[k] = static_cast<float>(sum[k] / count[k]);
+    if (static_cast<float>(count[k]) >= 0.2f * len[k] / s) {
+      c.sides |= 1u << k;
+      c.line_m[k] = static_cast<float>(sum[k] / count[k]);
     }
   }
+  return c;
 }
 
 void ForwardView::clip_to_corners(const BitImage& img, const PlaneStats& frame,
-                                  const ForwardResult& r, std::uint32_t sides) const {
+                                  const Corners& r, std::uint32_t sides) const {
   // Pixel i's centre is at origin + (i + 0.5) qD; pixels whose centre lies beyond a corner line
   // are not wall.
   const float inv_q = 1.0f / qd_;
@@ -247,10 +249,10 @@ void ForwardView::clip_to_corners(const BitImage& img, const PlaneStats& frame,
   const auto w = static_cast<std::int64_t>(img.width()), h = static_cast<std::int64_t>(img.height());
   const float u0 = frame.origin_m.x(), v0 = frame.origin_m.y();
   std::int64_t ya = 0, yb = h - 1, xa = 0, xb = w - 1;
-  if (sides & kCornerBottom) ya = std::max<std::int64_t>(ya, first_inside(r.corner_line_m[0], v0));
-  if (sides & kCornerTop) yb = std::min<std::int64_t>(yb, last_inside(r.corner_line_m[1], v0));
-  if (sides & kCornerLeft) xa = std::max<std::int64_t>(xa, first_inside(r.corner_line_m[2], u0));
-  if (sides & kCornerRight) xb = std::min<std::int64_t>(xb, last_inside(r.corner_line_m[3], u0));
+  if (sides & kCornerBottom) ya = std::max<std::int64_t>(ya, first_inside(r.line_m[0], v0));
+  if (sides & kCornerTop) yb = std::min<std::int64_t>(yb, last_inside(r.line_m[1], v0));
+  if (sides & kCornerLeft) xa = std::max<std::int64_t>(xa, first_inside(r.line_m[2], u0));
+  if (sides & kCornerRight) xb = std::min<std::int64_t>(xb, last_inside(r.line_m[3], u0));
   for (std::int64_t y = 0; y < h; ++y) {
     std::uint64_t* row = img.row(static_cast<std::uint32_t>(y));
     if (y < ya || y > yb) {
@@ -277,7 +279,8 @@ float ForwardView::region_area(const Region& g, float spacing_m) const {
   return static_cast<float>(raster - 0.5 * static_cast<double>(qd_ - spacing_m) * g.edges * static_cast<double>(qd_));
 }
 
-void ForwardView::find_leaf(const ForwardParams& params, const Region& body, ForwardResult& out) {
+void ForwardView::find_leaf(const CloudView& cloud, const ForwardParams& params, const Region& body,
+                            ForwardResult& out) {
   const DoorLimits& lim = params.door;
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats& wall = planes[out.wall.plane];
@@ -285,16 +288,18 @@ void ForwardView::find_leaf(const ForwardParams& params, const Region& body, For
   const float body_y0 = u0 + static_cast<float>(body.min_x) * qd_, body_y1 = u0 + static_cast<float>(body.max_x + 1) * qd_;
   const float body_z0 = v0 + static_cast<float>(body.min_y) * qd_, body_z1 = v0 + static_cast<float>(body.max_y + 1) * qd_;
   float best_area = 0;
+  // Judges a door-sized part; true when it is a door candidate (the best one is kept in out).
   auto consider = [&](const Region& g, float gu0, float gv0, std::uint16_t plane, float level_m) {
     const float w = static_cast<float>(g.max_x - g.min_x + 1) * qd_;
     const float h = static_cast<float>(g.max_y - g.min_y + 1) * qd_;
-    if (w < lim.min_width_m || w > lim.max_width_m || h < lim.min_height_m || h > lim.max_height_m) return;
+    if (w < lim.min_width_m || w > lim.max_width_m || h < lim.min_height_m || h > lim.max_height_m) return false;
     const float y0 = gu0 + static_cast<float>(g.min_x) * qd_, y1 = gu0 + static_cast<float>(g.max_x + 1) * qd_;
     const float z0 = gv0 + static_cast<float>(g.min_y) * qd_, z1 = gv0 + static_cast<float>(g.max_y + 1) * qd_;
     const bool inside = y0 >= body_y0 - lim.margin_m && y1 <= body_y1 + lim.margin_m && z1 <= body_z1 + lim.margin_m;
     const bool on_floor = z0 <= body_z0 + lim.floor_tolerance_m;
     const float area = region_area(g, out.spacing_m);
-    if (!inside || !on_floor || area <= best_area) return;
+    if (!inside || !on_floor) return false;
+    if (area <= best_area) return true;
     best_area = area;
     out.door.kind = DoorKind::kLeaf;
     out.door.plane = plane;
@@ -303,13 +308,15 @@ void ForwardView::find_leaf(const ForwardParams& params, const Region& body, For
     out.door.width_m = w;
     out.door.height_m = h;
     out.door.center_m = Eigen::Vector2f(0.5f * (y0 + y1), 0.5f * (z0 + z1));
+    return true;
   };
   // Flush: other parts of the wall's own clipped mask (still labelled from analyse()).
   for (std::uint32_t c = 0; c < mask_regions_; ++c) {
     const ComponentShape& sh = shapes_[c];
     if (sh.min_x == body.min_x && sh.min_y == body.min_y && sh.pixels == body.pixels) continue;
-    consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y}, u0, v0,
-             wall.id, wall.mean_m.x());
+    const Region g{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y};
+    // A door-sized part of the wall's mask is a door, not wall, whichever plane is reported.
+    if (consider(g, u0, v0, wall.id, wall.mean_m.x())) out.wall.area_m2 -= region_area(g, out.spacing_m);
   }
   // Recessed: planes a little behind the wall, clipped at the floor line like the wall.
   for (const PlaneStats& p : planes) {
@@ -317,7 +324,16 @@ void ForwardView::find_leaf(const ForwardParams& params, const Region& body, For
     if (p.mean_m.x() < wall.mean_m.x() - lvls_ || p.mean_m.x() > wall.mean_m.x() + lim.max_recess_m) continue;
     BitImage img;
     if (scanner_.render_plane(p.id, Span<std::uint64_t>(other_words_), img) != Status::kOk) continue;
-    clip_to_corners(img, p, out, out.wall_corners & kCornerBottom);
+    // Its own corners (jambs, lintel, the recess's floor) are looked for in the recess in front
+    // of it; the floor line is the wall's where the recess shows none.
+    Corners lc = find_corners(cloud, p, out.spacing_m,
+                              std::max(wall.mean_m.x() + 1.5f * lvls_, p.mean_m.x() - 4.0f * lvls_),
+                              p.mean_m.x() - 1.5f * lvls_);
+    if (!(lc.sides & kCornerBottom) && (out.wall_corners & kCornerBottom)) {
+      lc.sides |= kCornerBottom;
+      lc.line_m[0] = out.corner_line_m[0];
+    }
+    clip_to_corners(img, p, lc, lc.sides);
     open_image(img, BitImage(scratch_words_.data(), img.width(), img.height()), 1);
     std::uint32_t n = 0;
     if (label(img, n) != Status::kOk || n == 0) continue;
@@ -326,8 +342,8 @@ void ForwardView::find_leaf(const ForwardParams& params, const Region& body, For
       if (shapes_[c].pixels > shapes_[big].pixels) big = c;
     }
     const ComponentShape& sh = shapes_[big];
-    consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y},
-             p.origin_m.x(), p.origin_m.y(), p.id, p.mean_m.x());
+    (void)consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y},
+                   p.origin_m.x(), p.origin_m.y(), p.id, p.mean_m.x());
   }
 }
 

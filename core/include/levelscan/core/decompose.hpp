@@ -91,12 +91,15 @@ struct DecomposedPlane {
   /// raster area, mean/var/std/mode per axis (x', y', z'), bbox, points, pixels; level_m is the
   /// dL it was found at; origin_m is Iphys, the corner of its own image's first pixel.
   PlaneStats stats;
-  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();  ///< unit, input frame, along R e_z
+  /// Unit, input frame, from a fit of all its points; facing the origin (the sensor), or along
+  /// R e_z for a plane through the origin.
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
   Eigen::Vector3f centroid_m = Eigen::Vector3f::Zero();  ///< input frame
   float rms_m = 0;               ///< rms distance of its points from their fitted plane
   std::uint16_t candidates = 1;  ///< orientation-planes merged into it (itself included)
-  /// Convex outline of its pixel mask (pixel corners) on the fitted plane, input frame, CCW
-  /// seen from the normal; outline_count vertices, the polygon closing on the first.
+  /// Convex outline of its pixel mask (pixel corners, so up to a pixel outside its points) on
+  /// the fitted plane, input frame, counter-clockwise seen from the side the normal points to;
+  /// outline_count vertices, the polygon closing on the first.
   std::uint16_t outline_count = 0;
   Eigen::Vector3f outline_m[kMaxOutlinePoints];
 };
@@ -179,6 +182,7 @@ class Decomposer {
     std::uint16_t plane = 0;
     float area_m2 = 0;
     float level_m = 0;
+    std::uint32_t level_index = 0;
   };
   struct Fit {
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -204,8 +208,12 @@ class Decomposer {
   template <typename F>
   void for_each_root_point(std::uint32_t root, F&& f) const;
   Fit fit_points(std::uint32_t root, const Eigen::Vector3f& dir) const;
-  Status raster_points(std::uint32_t root, const Eigen::Matrix3f& r, bool only_root, Raster& out);
+  Status raster_points(std::uint32_t root, const Eigen::Matrix3f& r, bool only_root, Raster& out,
+                       float dx = 0, float dy = 0);
+  double corrected_area(std::uint64_t pixels, std::uint64_t edges, std::uint32_t points,
+                        double& spacing) const;
   void fill_small_holes(const BitImage& img, const BitImage& inverted);
+  void build_roots(std::uint32_t nroots);
   bool on_plane(std::uint32_t cand, std::uint32_t root) const;
   Status make_plane(std::uint32_t root, DecomposedPlane& out);
   void make_outline(const BitImage& img, const Raster& ras, const Eigen::Matrix3f& r,
@@ -246,7 +254,8 @@ class Decomposer {
   std::vector<std::int32_t> hull_x_, hull_y_, line_x_, line_y_;
   std::vector<std::uint32_t> mode_bins_;
 
-  std::vector<DecomposedPlane> planes_;
+  std::vector<DecomposedPlane> planes_, staging_;
+  std::vector<std::uint32_t> staging_root_;
 };
 
 }  // namespace levelscan

@@ -85,12 +85,18 @@ class ForwardView {
 
   Status auto_params(const CloudView& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad);
-  void find_corners(const CloudView& cloud, const PlaneStats& wall, ForwardResult& out) const;
-  void clip_to_corners(const BitImage& img, const PlaneStats& frame, const ForwardResult& r,
+  struct Corners {
+    std::uint32_t sides = 0;             // CornerSide bits
+    float line_m[4] = {0, 0, 0, 0};      // z bottom, z top, y left, y right
+  };
+  Corners find_corners(const CloudView& cloud, const PlaneStats& p, float spacing_m, float x_near,
+                       float x_far) const;
+  void clip_to_corners(const BitImage& img, const PlaneStats& frame, const Corners& c,
                        std::uint32_t sides) const;
   Status label(const BitImage& img, std::uint32_t& count);
   float region_area(const Region& g, float spacing_m) const;
-  void find_leaf(const ForwardParams& params, const Region& body, ForwardResult& out);
+  void find_leaf(const CloudView& cloud, const ForwardParams& params, const Region& body,
+                 ForwardResult& out);
   Status find_opening(const CloudView& cloud, const ForwardParams& params, const Region& body,
                       ForwardResult& out);
   bool find_notch(const Region& body, float floor_px, const DoorLimits& lim, float spacing_m,

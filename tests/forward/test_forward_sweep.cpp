@@ -1,0 +1,105 @@
+// The forward view against the scene generator's truth over sweeps of generated scenes: every
+// door kind, occluders, 5-25 mm spacing, up to 1 cm range noise, dropouts. Prints the error
+// distribution (the numbers in the issue notes come from here) and holds the goals.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "sweep.hpp"
+
+namespace levelscan {
+namespace {
+
+struct Dist {
+  std::vector<double> abs_err;
+  void add(double e) { abs_err.push_back(std::fabs(e)); }
+  double quantile(double q) {
+    std::sort(abs_err.begin(), abs_err.end());
+    if (abs_err.empty()) return 0;
+    return abs_err[std::min(abs_err.size() - 1, static_cast<std::size_t>(q * static_cast<double>(abs_err.size())))];
+  }
+  double within(double t) const {
+    if (abs_err.empty()) return 1;
+    return static_cast<double>(std::count_if(abs_err.begin(), abs_err.end(), [&](double e) { return e <= t; })) /
+           static_cast<double>(abs_err.size());
+  }
+  void print(const char* what) {
+    std::printf("%-6s n=%3zu median %.2f%%  p90 %.2f%%  p95 %.2f%%  max %.2f%%  within 0.5%%: %.0f%%  within 1.5%%: %.0f%%\n",
+                what, abs_err.size(), 100 * quantile(0.5), 100 * quantile(0.9), 100 * quantile(0.95),
+                100 * quantile(1.0), 100 * within(0.005), 100 * within(0.015));
+  }
+};
+
+struct SweepResult {
+  Dist wall, door;
+  int scenes = 0, kind_errors = 0, false_doors = 0;
+};
+
+SweepResult sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt) {
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  SweepResult r;
+  for (int i = 0; i < count; ++i) {
+    const testing::SweepCase c = testing::run_case(fv, first + static_cast<std::uint64_t>(i), opt);
+    ++r.scenes;
+    if (!c.kind_ok()) {
+      ++r.kind_errors;
+      if (c.truth_kind == sim::DoorKind::kNone) ++r.false_doors;
+      std::printf("  kind miss: seed %llu truth %s found %s spacing %.1f mm\n",
+                  static_cast<unsigned long long>(c.seed), sim::to_string(c.truth_kind),
+                  to_string(c.found_kind), 1000 * c.spacing_m);
+      continue;
+    }
+    r.wall.add(c.wall_err());
+    if (c.door_true_m2 > 0) r.door.add(c.door_err());
+  }
+  std::printf("scenes %d, door kind wrong %d, doors where there is none %d\n", r.scenes,
+              r.kind_errors, r.false_doors);
+  r.wall.print("wall");
+  r.door.print("door");
+  return r;
+}
+
+sim::RandomSceneOptions square_view() {
+  sim::RandomSceneOptions opt;
+  opt.max_yaw_deg = 0;
+  opt.max_pitch_deg = 0;
+  return opt;
+}
+
+TEST(ForwardSweep, AllDoorKindsAtEveryDensity) {
+  SweepResult r = sweep(1, 120, square_view());
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, r.scenes / 20);
+  EXPECT_GE(r.wall.within(0.005), 0.85);
+  EXPECT_GE(r.wall.within(0.015), 0.95);
+  EXPECT_GE(r.door.within(0.015), 0.80);
+  EXPECT_LE(r.wall.quantile(0.5), 0.002);
+  EXPECT_LE(r.door.quantile(0.5), 0.008);
+}
+
+TEST(ForwardSweep, BlankWallsNeverHaveADoor) {
+  sim::RandomSceneOptions opt = square_view();
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kNone;
+  opt.occluders_max = 3;  // shadows reach the floor and look like doorways
+  SweepResult r = sweep(1000, 40, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_GE(r.wall.within(0.005), 0.85);
+}
+
+TEST(ForwardSweep, DenseScansAreTighter) {
+  sim::RandomSceneOptions opt = square_view();
+  opt.spacing_max_m = 0.012;
+  SweepResult r = sweep(2000, 40, opt);
+  EXPECT_LE(r.kind_errors, 1);
+  EXPECT_GE(r.wall.within(0.005), 0.9);
+  EXPECT_GE(r.door.within(0.015), 0.9);
+}
+
+}  // namespace
+}  // namespace levelscan
