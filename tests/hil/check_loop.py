@@ -2,12 +2,16 @@
 """Checks the loop stage's result frames against an offline reference, decoded with the DBC.
 
     check_loop.py --dbc drivers/protocol/levelscan.dbc --got fw.log [--expected expected.log]
+                  [--offline-json scan.json]
 
 GOT is the candump log levelscan-fw emitted (or candump recorded) in the guest; EXPECTED is what the
 same firmware emitted on the host for the same recorded scan (levelscan-fw --replay ... --emit).
 Result frames (every message the DBC says the Levelscan node sends, except Heartbeat) are decoded
 with cantools and compared signal by signal, scan by scan; time-dependent signals
-(Summary.processing_time) are left out. Prints the decoded wall and door of every scan.
+(Summary.processing_time) are left out. OFFLINE_JSON is `levelscan scan --json` of the point file
+the scan was recorded from: the guest's last scan must report the same wall and door (kind exact;
+area within 1 % + 0.002 m2 and level within 5 mm, since the bus carries millimetre-quantised
+points). Prints the decoded wall and door of every scan.
 Exit 0 when they agree, 1 when not, 2 on bad input.
 """
 
@@ -80,11 +84,44 @@ def describe(scan):
     return text
 
 
+DOOR_KINDS = {0: None, 1: "leaf", 2: "opening"}
+
+
+def compare_offline(scan, offline):
+    """Messages where the guest's wall/door differ from `levelscan scan --json`; [] if they agree."""
+    bad = []
+    wall = next((s for n, s in scan if n == "WallResult"), None)
+    door = next((s for n, s in scan if n == "DoorResult" and s.get("door_page") == 0), None)
+
+    def close(what, got, want, rel, abs_tol):
+        if abs(got - want) > rel * abs(want) + abs_tol:
+            bad.append(f"{what}: guest {got:.4f}, offline {want:.4f}")
+
+    ow, od = offline.get("wall"), offline.get("door")
+    if ow is None:
+        if wall is not None and wall.get("wall_found"):
+            bad.append("wall: found in the guest, not offline")
+    elif wall is None or not wall.get("wall_found"):
+        bad.append("wall: found offline, not in the guest")
+    else:
+        close("wall area m2", wall["wall_area"], ow["area_m2"], 0.01, 0.002)
+        close("wall level m", wall["wall_level"], ow["level_m"], 0.0, 0.005)
+    guest_kind = DOOR_KINDS.get(door["door_kind"]) if door else None
+    offline_kind = od.get("kind") if od else None
+    if guest_kind != offline_kind:
+        bad.append(f"door kind: guest {guest_kind}, offline {offline_kind}")
+    elif od is not None:
+        close("door area m2", door["door_area"], od["area_m2"], 0.01, 0.002)
+        close("door level m", door["door_level"], od["level_m"], 0.0, 0.005)
+    return bad
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dbc", required=True)
     ap.add_argument("--got", required=True, help="candump log from the guest")
     ap.add_argument("--expected", help="candump log of the offline replay")
+    ap.add_argument("--offline-json", help="levelscan scan --json of the recorded point file")
     ap.add_argument("--base-offset", type=lambda s: int(s, 0), default=0,
                     help="id offset of the node (base_id + 0x20 * node_id - 0x300)")
     args = ap.parse_args()
@@ -97,9 +134,14 @@ def main():
         db = cantools.database.load_file(args.dbc)
         got = split_scans(decode_results(db, read_log(args.got), args.base_offset))
         exp = None
+        offline = None
+        if args.offline_json:
+            import json  # noqa: PLC0415
+            with open(args.offline_json, encoding="utf-8") as f:
+                offline = json.load(f)
         if args.expected:
             exp = split_scans(decode_results(db, read_log(args.expected), args.base_offset))
-    except (OSError, ValueError, cantools.database.errors.Error) as e:
+    except (OSError, ValueError, cantools.database.errors.Error) as e:  # JSONDecodeError is one
         print(f"check_loop: {e}", file=sys.stderr)
         return 2
 
@@ -108,12 +150,21 @@ def main():
         return 1
     for scan in got:
         print("guest:   " + describe(scan))
+    ok = True
+    if offline is not None:
+        w, d = offline.get("wall"), offline.get("door")
+        print("levelscan scan: " + (f"wall {w['area_m2']:.3f} m2 at {w['level_m']:.3f} m" if w else "no wall")
+              + (f"; door {d['kind']} {d['area_m2']:.3f} m2" if d else "; no door"))
+        for msg in compare_offline(got[-1], offline):
+            print("check_loop: against levelscan scan: " + msg)
+            ok = False
     if exp is None:
-        return 0
+        print("check_loop: " + ("agrees with levelscan scan" if ok else "MISMATCH"))
+        return 0 if ok else 1
     for scan in exp:
         print("offline: " + describe(scan))
-    ok = len(got) == len(exp)
-    if not ok:
+    if len(got) != len(exp):
+        ok = False
         print(f"check_loop: {len(got)} scans answered in the guest, {len(exp)} offline")
     for i, (g, e) in enumerate(zip(got, exp)):
         if len(g) != len(e):
@@ -123,7 +174,7 @@ def main():
             if gn != en or gs != es:
                 print(f"check_loop: scan {i} frame {j}: guest {gn} {gs} != offline {en} {es}")
                 ok = False
-    print("check_loop: " + ("guest and offline results agree" if ok else "MISMATCH"))
+    print("check_loop: " + ("guest, offline replay and levelscan scan agree" if ok else "MISMATCH"))
     return 0 if ok else 1
 
 

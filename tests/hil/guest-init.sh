@@ -267,8 +267,9 @@ loop_stage() {
     done ) > /tmp/status.log &
   sampler=$!
   # shellcheck disable=SC2086
-  "$fw" --can vcan0 --gpio-chip "$GPIO_LABEL" --trigger-line "$TRIGGER_LINE" \
-    --status-line "$STATUS_LINE" --emit /tmp/fw.log ${hil_fw_args:-} > /tmp/fw.out 2>&1 &
+  "$fw" --can vcan0 --fd --gpio-chip "$GPIO_LABEL" --trigger-line "$TRIGGER_LINE" \
+    --status-line "$STATUS_LINE" --ready-line "$READY_LINE" --deterministic \
+    --emit /tmp/fw.log ${hil_fw_args:-} > /tmp/fw.out 2>&1 &
   fwpid=$!
   sleep 1
   kill -0 $fwpid 2>/dev/null || { wait $fwpid; DETAIL="levelscan-fw exited early (rc $?)";
@@ -308,9 +309,10 @@ loop_stage() {
   grep " vcan0 " /tmp/bus.log | cut -d' ' -f3 | sort > /tmp/b
   missing=$(grep -cvxFf /tmp/b /tmp/a)
   [ "$missing" -eq 0 ] || { DETAIL="$DETAIL; $missing emitted frames not on the bus"; return 1; }
-  # The status (or ready) line moved while the scan was processed.
-  [ "$(cut -d' ' -f2,3 /tmp/status.log | uniq | wc -l)" -ge 2 ] ||
-    { DETAIL="$DETAIL; status and ready lines never changed"; return 1; }
+  # Busy (status) went high for the scan, and later busy low with ready high: the results are out.
+  awk '$2 == 1 { busy = NR } $2 == 0 && $3 == 1 && busy { ready = NR }
+       END { exit !(busy && ready > busy) }' /tmp/status.log ||
+    { DETAIL="$DETAIL; status never went busy then ready"; return 1; }
 }
 
 # ---------------------------------------------------------------------------------------------

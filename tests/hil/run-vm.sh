@@ -16,6 +16,9 @@
 # LEVELSCAN_HIL_SOURCE=worktree|head (build the working tree, default, or a copy of the committed
 # HEAD kept in the cache: for machines where others edit the tree while this runs).
 set -euo pipefail
+# The whole script is one { } group: bash parses it all before running any of it, so editing
+# this file meanwhile cannot derail a run in progress.
+{
 
 SKIP=77
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -283,17 +286,15 @@ build_guest_binaries() {
 # The loop stage's input and reference, made on the host: the recorded scan as a candump log
 # (LEVELSCAN_HIL_SCAN_LOG, else `levelscan record POINTS --out scan.log --fd`, else the first *.log
 # under sim/), the offline firmware's answer (`levelscan-fw --replay scan.log --emit`) and the
-# offline `levelscan scan POINTS`, both kept in $OUT.
+# offline `levelscan scan --json POINTS`, all kept in $OUT.
 LOOP_SCAN=${LEVELSCAN_HIL_SCAN_LOG:-}
 prepare_loop() {
   local f hostdir points ls= fwh=
   for f in "${BUILT_BINS[@]}"; do [ "$(basename "$f")" = levelscan-fw ] && LOOP_WANTED=1; done
   [ "${LOOP_WANTED:-0}" = 1 ] || return 0
-  hostdir=$BUILD
-  if [ "$CROSS_BUILD" = 1 ]; then
-    hostdir=$CACHE/build-$HOST_ARCH
-    configure_build "$hostdir" 0 -static
-  fi
+  # Host tools, built normally (the offline levelscan links libpng etc., no static need here).
+  hostdir=$CACHE/build-host
+  configure_build "$hostdir" 0 ""
   build_targets "$hostdir" levelscan levelscan-fw
   ls=${BIN[levelscan]:-}
   fwh=${BIN[levelscan-fw]:-}
@@ -316,11 +317,13 @@ prepare_loop() {
   cp "$LOOP_SCAN" "$OUT/scan.log"
   log "scan $(basename "$LOOP_SCAN"): $(wc -l < "$LOOP_SCAN") frames"
   if [ -n "$fwh" ]; then
-    timeout 300 "$fwh" --replay "$LOOP_SCAN" --emit "$OUT/expected.log" > "$OUT/offline-fw.out" 2>&1 ||
+    timeout 300 "$fwh" --replay "$LOOP_SCAN" --deterministic --emit "$OUT/expected.log" \
+      > "$OUT/offline-fw.out" 2>&1 ||
       { cat "$OUT/offline-fw.out"; die "offline levelscan-fw --replay failed"; }
   fi
   if [ -n "$ls" ] && [ -f "$points" ]; then
-    "$ls" scan "$points" > "$OUT/offline-scan.txt" 2>&1 || log "levelscan scan $points failed (see $OUT/offline-scan.txt)"
+    "$ls" scan --json --quiet "$points" > "$OUT/offline-scan.json" 2> "$OUT/offline-scan.err" ||
+      { cat "$OUT/offline-scan.err"; die "levelscan scan --json $points failed"; }
   fi
   stage_end
 }
@@ -621,7 +624,7 @@ done
 if grep -q '^HIL-STAGE loop PASS' "$OUT/verdict.txt"; then
   check=(python3 "$HERE/check_loop.py" --dbc "$SOURCE/drivers/protocol/levelscan.dbc" --got "$OUT/fw.log")
   [ -f "$OUT/expected.log" ] && check+=(--expected "$OUT/expected.log")
-  [ -f "$OUT/offline-scan.txt" ] && { echo "----- offline levelscan scan"; cat "$OUT/offline-scan.txt"; }
+  [ -f "$OUT/offline-scan.json" ] && check+=(--offline-json "$OUT/offline-scan.json")
   echo "----- loop check"
   "${check[@]}" || { log "loop: the guest's results do not match the offline reference"; fail=1; }
 fi
@@ -635,3 +638,4 @@ if [ "$fail" -eq 0 ]; then
 fi
 log "FAIL: $ARCH guest (qemu rc $qrc), ${total} s in all; logs in $OUT"
 exit 1
+}
