@@ -1,0 +1,41 @@
+#pragma once
+/// Loading a point file for a subcommand, and sizing the core's workspace from what was loaded.
+#include <string>
+
+#include "levelscan/core/cloud_view.hpp"
+#include "levelscan/core/config.hpp"
+#include "levelscan/core/scan_params.hpp"
+#include "levelscan/sim/point_io.hpp"
+#include "progress.hpp"
+
+namespace levelscan::tools {
+
+/// A loaded cloud with what the reader saw and how long it took.
+struct LoadedCloud {
+  std::string path;
+  sim::Units units = sim::Units::kMetres;
+  sim::PointCloud cloud;
+  sim::ReadStats stats;
+  double load_ms = 0;
+};
+
+/// Reads `path` (any format pointio knows) in `units`. False with pointio's one-line message
+/// ("FILE: line N: ..." / "FILE: byte N: ...") in `error`; also false for a file with no points.
+bool load_cloud(const std::string& path, sim::Units units, const Progress& progress,
+                LoadedCloud& out, std::string& error);
+
+/// Bounding box of a cloud (all points finite).
+struct CloudBox {
+  Eigen::Vector3f min_m = Eigen::Vector3f::Zero(), max_m = Eigen::Vector3f::Zero();
+};
+CloudBox bounding_box(const CloudView& cloud);
+
+/// Capacities for scanning `cloud` with `params`: points = the cloud's size, levels enough for
+/// its extent at lvlS, level images large enough for its extent at qD, or, with `auto_qd` (the
+/// forward view chooses qD and fits it to the image capacity), the default image capacity. False
+/// with a message naming the file or the parameter when the core's limits (config.hpp) are
+/// exceeded.
+bool capacities_for(const LoadedCloud& in, const ScanParams& params, bool auto_qd,
+                    Capacities& out, std::string& error);
+
+}  // namespace levelscan::tools

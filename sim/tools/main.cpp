@@ -1,0 +1,25 @@
+// levelscan: the offline command. Each subcommand registers itself (commands.hpp).
+//
+//   levelscan scan sim/data/office_door_flush.pcd            wall, door and the plane table
+//   levelscan record sim/data/blank_wall.pcd --out scan.log  the CAN traffic of that scan
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"levelscan: 3D level scanning of point clouds (planes, wall and door areas)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "levelscan 0.1.0");
+  // One line per error, naming the option; usage stays with --help.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("levelscan: ") + e.what() + " (see --help)\n";
+  });
+
+  levelscan::tools::add_scan_command(app);
+  levelscan::tools::add_record_command(app);
+
+  CLI11_PARSE(app, argc, argv);
+  return 0;
+}

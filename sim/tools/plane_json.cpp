@@ -1,0 +1,127 @@
+#include "plane_json.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace levelscan::tools {
+
+using nlohmann::json;
+
+json json_number(float v) {
+  if (!std::isfinite(v)) return nullptr;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.7g", static_cast<double>(v));
+  return std::strtod(buf, nullptr);
+}
+
+namespace {
+
+json vec3(const Eigen::Vector3f& v) {
+  return json::array({json_number(v.x()), json_number(v.y()), json_number(v.z())});
+}
+json vec2(const Eigen::Vector2f& v) { return json::array({json_number(v.x()), json_number(v.y())}); }
+
+}  // namespace
+
+json plane_json(const PlaneStats& p, RotationDeg rotation) {
+  return {
+      {"id", p.id},
+      {"axis", to_string(p.axis)},
+      {"level_index", p.level_index},
+      {"level_m", json_number(p.level_m)},
+      {"area_m2", json_number(p.area_m2)},
+      {"raster_area_m2", json_number(p.raster_area_m2)},
+      {"perimeter_m", json_number(p.perimeter_m)},
+      {"spacing_m", json_number(p.spacing_m)},
+      {"origin_m", vec2(p.origin_m)},
+      {"mean_m", vec3(p.mean_m)},
+      {"var_m2", vec3(p.var_m2)},
+      {"std_m", vec3(p.std_m)},
+      {"mode_m", vec3(p.mode_m)},
+      {"points", p.points},
+      {"pixels", p.pixels},
+      {"bbox_min_m", vec3(p.bbox_min_m)},
+      {"bbox_max_m", vec3(p.bbox_max_m)},
+      {"rotation_deg", {{"h", json_number(rotation.h_deg)}, {"v", json_number(rotation.v_deg)}}},
+      {"image",
+       {{"width", p.image_width},
+        {"height", p.image_height},
+        {"px_min", json::array({p.px_min_u, p.px_min_v})},
+        {"px_max", json::array({p.px_max_u, p.px_max_v})}}},
+  };
+}
+
+json summary_json(const ScanSummary& s) {
+  return {
+      {"status", to_string(s.status)},
+      {"points_in", s.points_in},
+      {"points_rejected", s.points_rejected},
+      {"points_over_capacity", s.points_over_capacity},
+      {"points_outside_range", s.points_outside_range},
+      {"points_unscanned", s.points_unscanned},
+      {"points_scanned", s.points_scanned},
+      {"points_in_planes", s.points_in_planes},
+      {"levels", s.levels},
+      {"components", s.components},
+      {"planes", s.planes},
+      {"planes_dropped", s.planes_dropped},
+      {"range_m", json::array({json_number(s.range_lo_m), json_number(s.range_hi_m)})},
+  };
+}
+
+json scan_params_json(const ScanParams& p) {
+  json j = {
+      {"axis", to_string(p.axis)},
+      {"lvlS", json_number(p.lvlS_m)},
+      {"lvlRS", json_number(p.lvlRS)},
+      {"qD", json_number(p.qD_m)},
+      {"close", p.close_px},
+      {"open", p.open_px},
+      {"fill_holes_m2", json_number(p.fill_holes_max_m2)},
+      {"min_area_m2", json_number(p.min_area_m2)},
+      {"min_points", p.min_points},
+      {"spacing_m", json_number(p.spacing_m)},
+      {"project_from_origin", p.project_from_origin},
+  };
+  j["range_m"] = p.has_range ? json::array({json_number(p.range_lo_m), json_number(p.range_hi_m)})
+                             : json(nullptr);
+  return j;
+}
+
+json wall_json(const WallReport& w) {
+  if (!w.found) return nullptr;
+  return {
+      {"plane", w.plane},
+      {"area_m2", json_number(w.area_m2)},
+      {"level_m", json_number(w.level_m)},
+      {"width_m", json_number(w.width_m)},
+      {"height_m", json_number(w.height_m)},
+  };
+}
+
+json door_json(const DoorReport& d) {
+  if (d.kind == DoorKind::kNone) return nullptr;
+  return {
+      {"kind", to_string(d.kind)},
+      {"plane", d.plane == kNoPlane ? json(nullptr) : json(d.plane)},
+      {"area_m2", json_number(d.area_m2)},
+      {"width_m", json_number(d.width_m)},
+      {"height_m", json_number(d.height_m)},
+      {"level_m", json_number(d.level_m)},
+      {"center_m", vec2(d.center_m)},
+  };
+}
+
+json capacities_json(const Capacities& c) {
+  return {
+      {"max_points", c.max_points},
+      {"max_image_pixels", c.max_image_pixels},
+      {"max_image_side", c.max_image_side},
+      {"max_planes", c.max_planes},
+      {"max_levels", c.max_levels},
+      {"max_components_per_level", c.max_components_per_level},
+  };
+}
+
+}  // namespace levelscan::tools

@@ -1,0 +1,360 @@
+// `levelscan scan FILE`: one level scan of a point file. Along X (the forward view) it reports the
+// wall and the door; along Y or Z it is a plain scan. Prints the plane table (paper Table 1) and
+// the wall and door lines, or one JSON object with --json; --images DIR writes PNGs.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cloud_input.hpp"
+#include "commands.hpp"
+#include "levelscan/core/forward_view.hpp"
+#include "levelscan/core/level_scanner.hpp"
+#include "plane_json.hpp"
+#include "plane_table.hpp"
+#include "progress.hpp"
+#include "scan_images.hpp"
+
+namespace levelscan::tools {
+
+namespace {
+
+using nlohmann::json;
+
+struct ScanOptions {
+  std::string file;
+  std::string axis = "x";
+  float lvlS_m = ScanParams{}.lvlS_m;
+  float lvlRS = ScanParams{}.lvlRS;
+  float qD_m = ScanParams{}.qD_m;
+  int close_px = ScanParams{}.close_px;
+  int open_px = ScanParams{}.open_px;
+  float fill_holes_m2 = ScanParams{}.fill_holes_max_m2;
+  float min_area_m2 = ScanParams{}.min_area_m2;
+  std::uint32_t min_points = ScanParams{}.min_points;
+  std::vector<float> range_m;
+  std::string units = "m";
+  bool json = false;
+  std::string images_dir;
+  bool progress = false, quiet = false;
+  // Which of the tuning options the user gave (they switch the forward view's auto-tuning off).
+  CLI::Option* qd_opt = nullptr;
+  CLI::Option* close_opt = nullptr;
+  CLI::Option* open_opt = nullptr;
+  CLI::Option* fill_opt = nullptr;
+};
+
+[[noreturn]] void fail(const std::string& message, int code = 1) {
+  std::fprintf(stderr, "levelscan scan: %s\n", message.c_str());
+  throw CLI::RuntimeError(code);
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// Parameters out of their domain, named as the user typed them.
+void check_options(const ScanOptions& o) {
+  const auto positive = [](const char* name, float v) {
+    if (!(v > 0) || !std::isfinite(v)) fail(std::string(name) + " must be a number > 0 (got " + num(v) + ")");
+  };
+  const auto non_negative = [](const char* name, float v) {
+    if (!(v >= 0) || !std::isfinite(v)) fail(std::string(name) + " must be a number >= 0 (got " + num(v) + ")");
+  };
+  positive("--lvlS", o.lvlS_m);
+  if (!(o.lvlRS >= 1) || !std::isfinite(o.lvlRS)) {
+    fail("--lvlRS must be a number >= 1 (got " + num(o.lvlRS) + ")");
+  }
+  positive("--qD", o.qD_m);
+  if (o.close_px < 0 || o.close_px > kMaxKernelRadius) {
+    fail("--close must be 0.." + std::to_string(kMaxKernelRadius) + " pixels (got " +
+         std::to_string(o.close_px) + ")");
+  }
+  if (o.open_px < 0 || o.open_px > kMaxKernelRadius) {
+    fail("--open must be 0.." + std::to_string(kMaxKernelRadius) + " pixels (got " +
+         std::to_string(o.open_px) + ")");
+  }
+  non_negative("--fill-holes", o.fill_holes_m2);
+  non_negative("--min-area", o.min_area_m2);
+  if (!o.range_m.empty()) {
+    if (!std::isfinite(o.range_m[0]) || !std::isfinite(o.range_m[1]) || !(o.range_m[0] < o.range_m[1])) {
+      fail("--range must be two finite numbers LO < HI (got " + num(o.range_m[0]) + " " +
+           num(o.range_m[1]) + ")");
+    }
+  }
+}
+
+Axis parse_axis(const std::string& a) {
+  return a == "y" ? Axis::kY : a == "z" ? Axis::kZ : Axis::kX;
+}
+
+ScanParams params_from(const ScanOptions& o) {
+  ScanParams p;
+  p.axis = parse_axis(o.axis);
+  p.lvlS_m = o.lvlS_m;
+  p.lvlRS = o.lvlRS;
+  p.qD_m = o.qD_m;
+  p.close_px = o.close_px;
+  p.open_px = o.open_px;
+  p.fill_holes_max_m2 = o.fill_holes_m2;
+  p.min_area_m2 = o.min_area_m2;
+  p.min_points = o.min_points;
+  if (!o.range_m.empty()) {
+    p.has_range = true;
+    p.range_lo_m = o.range_m[0];
+    p.range_hi_m = o.range_m[1];
+  }
+  return p;
+}
+
+/// What one run produced, whichever engine ran.
+struct ScanRun {
+  Status status = Status::kOk;
+  bool forward = false;
+  bool auto_tune = false;
+  ForwardResult fwd;
+  LevelScanner* scanner = nullptr;
+  std::size_t workspace_bytes = 0;
+  double scan_ms = 0, images_ms = 0;
+  std::vector<std::string> images;
+};
+
+void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s) {
+  const ScanParams& p = run.scanner->params();
+  std::printf("%s: %zu points (%llu rejected), scan along %s\n", in.path.c_str(), in.cloud.size(),
+              static_cast<unsigned long long>(in.stats.nan_skipped + s.points_rejected +
+                                              s.points_over_capacity),
+              to_string(p.axis));
+  std::printf("params: lvlS %g m, lvlRS %g, qD %g m%s, close %d px, open %d px, fill holes %g m2, "
+              "min area %g m2, min points %u\n",
+              static_cast<double>(p.lvlS_m), static_cast<double>(p.lvlRS),
+              static_cast<double>(p.qD_m), run.auto_tune ? " (auto)" : "", p.close_px, p.open_px,
+              static_cast<double>(p.fill_holes_max_m2), static_cast<double>(p.min_area_m2),
+              static_cast<unsigned>(p.min_points));
+  std::printf("levels %u, components %u, planes %u; load %.1f ms, scan %.1f ms\n", s.levels,
+              s.components, s.planes, in.load_ms, run.scan_ms);
+  print_plane_table(stdout, run.scanner->planes());
+  if (!run.forward) {
+    std::printf("wall: - (the forward view is scanned along x)\ndoor: -\n");
+    return;
+  }
+  const WallReport& w = run.fwd.wall;
+  if (w.found) {
+    std::printf("wall: plane %u, area %.4f m2, level %.3f m, width %.3f m, height %.3f m\n",
+                static_cast<unsigned>(w.plane), static_cast<double>(w.area_m2),
+                static_cast<double>(w.level_m), static_cast<double>(w.width_m),
+                static_cast<double>(w.height_m));
+  } else {
+    std::printf("wall: none\n");
+  }
+  const DoorReport& d = run.fwd.door;
+  if (d.kind == DoorKind::kNone) {
+    std::printf("door: none\n");
+    return;
+  }
+  char plane[32] = "";
+  if (d.plane != kNoPlane) std::snprintf(plane, sizeof plane, ", plane %u", static_cast<unsigned>(d.plane));
+  std::printf("door: %s%s, area %.4f m2, width %.3f m, height %.3f m, level %.3f m, "
+              "centre (y;z) %.3f;%.3f m\n",
+              to_string(d.kind), plane, static_cast<double>(d.area_m2),
+              static_cast<double>(d.width_m), static_cast<double>(d.height_m),
+              static_cast<double>(d.level_m), static_cast<double>(d.center_m.x()),
+              static_cast<double>(d.center_m.y()));
+}
+
+json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
+               const Capacities& caps, const ScanSummary& s, double total_ms) {
+  json j;
+  j["command"] = "scan";
+  j["input"] = {
+      {"path", in.path},
+      {"units", sim::to_string(in.units)},
+      {"points", in.cloud.size()},
+      {"rejected", in.stats.nan_skipped + s.points_rejected + s.points_over_capacity},
+      {"records_read", in.stats.points_read},
+      {"nan_skipped", in.stats.nan_skipped},
+  };
+  json params = scan_params_json(run.scanner->params());
+  params["auto_tune"] = run.auto_tune;
+  params["requested"] = scan_params_json(params_from(o));
+  j["params"] = params;
+  j["status"] = to_string(run.status);
+  j["summary"] = summary_json(s);
+  j["capacities"] = capacities_json(caps);
+  j["workspace_bytes"] = run.workspace_bytes;
+  j["timing_ms"] = {{"load", in.load_ms}, {"scan", run.scan_ms}, {"images", run.images_ms},
+                    {"total", total_ms}};
+  json planes = json::array();
+  for (const PlaneStats& p : run.scanner->planes()) planes.push_back(plane_json(p));
+  j["planes"] = planes;
+  if (run.forward) {
+    j["wall"] = wall_json(run.fwd.wall);
+    json door = door_json(run.fwd.door);
+    if (!door.is_null()) {
+      door["position_m"] = json::array({json_number(run.fwd.door.level_m),
+                                        json_number(run.fwd.door.center_m.x()),
+                                        json_number(run.fwd.door.center_m.y())});
+    }
+    j["door"] = door;
+    j["forward"] = {{"spacing_m", json_number(run.fwd.spacing_m)},
+                    {"notches", run.fwd.notches},
+                    {"shadowed", run.fwd.shadowed},
+                    {"wall_corners", run.fwd.wall_corners}};
+  } else {
+    j["wall"] = nullptr;
+    j["door"] = nullptr;
+    j["forward"] = nullptr;
+  }
+  if (!o.images_dir.empty()) j["images"] = run.images;
+  return j;
+}
+
+void write_images(const ScanOptions& o, const LoadedCloud& in, ScanRun& run,
+                  const Progress& progress) {
+  const Stopwatch clock;
+  std::error_code ec;
+  std::filesystem::create_directories(o.images_dir, ec);
+  if (ec) fail("--images " + o.images_dir + ": cannot create the directory: " + ec.message());
+  progress.note("writing images to %s", o.images_dir.c_str());
+  std::string error;
+  if (!write_plane_images(*run.scanner, o.images_dir, run.images, error)) fail(error);
+  OverviewMarks marks;
+  if (run.forward) {
+    marks.wall = &run.fwd.wall;
+    marks.door = &run.fwd.door;
+  }
+  const std::string name = std::filesystem::path(in.path).filename().string();
+  char title[160];
+  std::snprintf(title, sizeof title, "%s  %s SCAN  QD %.4g m  %u PLANES", name.c_str(),
+                to_string(run.scanner->params().axis), static_cast<double>(run.scanner->params().qD_m),
+                run.scanner->summary().planes);
+  marks.title = title;
+  const std::string overview = o.images_dir + "/overview.png";
+  if (!write_overview(*run.scanner, in.cloud.view(), marks, overview, error)) fail(error);
+  run.images.push_back(overview);
+  run.images_ms = clock.ms();
+}
+
+void run_scan(const ScanOptions& o) {
+  const Stopwatch total;
+  check_options(o);
+  sim::Units units = sim::Units::kMetres;
+  if (!sim::parse_units(o.units, &units)) fail("--units must be m, cm or mm (got " + o.units + ")");
+  const Progress progress(o.quiet ? -1 : o.progress ? 1 : 0);
+
+  LoadedCloud in;
+  std::string error;
+  if (!load_cloud(o.file, units, progress, in, error)) fail(error);
+
+  const ScanParams params = params_from(o);
+  ScanRun run;
+  run.forward = params.axis == Axis::kX;
+  const bool manual = o.qd_opt->count() > 0 || o.close_opt->count() > 0 ||
+                      o.open_opt->count() > 0 || o.fill_opt->count() > 0;
+  run.auto_tune = run.forward && !manual;
+  Capacities caps;
+  if (!capacities_for(in, params, run.auto_tune, caps, error)) fail(error);
+
+  progress.note("scanning %zu points along %s%s", in.cloud.size(), to_string(params.axis),
+                run.auto_tune ? " (auto-tuned)" : "");
+  std::unique_ptr<ForwardView> fv;
+  std::unique_ptr<LevelScanner> plain;
+  if (run.forward) {
+    fv = std::make_unique<ForwardView>(caps);
+  } else {
+    plain = std::make_unique<LevelScanner>(caps);
+  }
+  const Stopwatch scan_clock;  // the workspace is made: time the scan alone
+  if (run.forward) {
+    ForwardParams fp;
+    fp.scan = params;
+    fp.auto_tune = run.auto_tune;
+    run.status = fv->analyse(in.cloud.view(), fp, run.fwd);
+    run.scanner = &fv->scanner();
+    run.workspace_bytes = fv->workspace_bytes();
+  } else {
+    run.status = plain->scan(in.cloud.view(), params);
+    run.scanner = plain.get();
+    run.workspace_bytes = plain->workspace_bytes();
+  }
+  run.scan_ms = scan_clock.ms();
+  const ScanSummary& s = run.scanner->summary();
+  if (run.status != Status::kOk && run.status != Status::kResourceExhausted) {
+    fail(in.path + ": scan failed: " + to_string(run.status) +
+         (run.status == Status::kInvalidArgument ? " (parameters out of range for this cloud)" : ""));
+  }
+  progress.note("%u planes in %.1f ms", s.planes, run.scan_ms);
+  if (run.status == Status::kResourceExhausted) {
+    std::fprintf(stderr,
+                 "levelscan scan: warning: %s: a capacity ran out (points over capacity %u, "
+                 "unscanned %u, planes dropped %u); results are partial\n",
+                 in.path.c_str(), s.points_over_capacity, s.points_unscanned, s.planes_dropped);
+  }
+  if (!o.images_dir.empty()) write_images(o, in, run, progress);
+
+  if (o.json) {
+    std::printf("%s\n", make_json(in, o, run, caps, s, total.ms()).dump(2).c_str());
+  } else {
+    print_text(in, run, s);
+  }
+  if (std::fflush(stdout) != 0) fail("cannot write the output");
+}
+
+}  // namespace
+
+void add_scan_command(CLI::App& app) {
+  auto o = std::make_shared<ScanOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "scan", "Level-scan a point file: plane table (paper Table 1); along x also wall and door");
+  cmd->footer(
+      "Along x (the forward view: +X forward, Y left, Z up, scanner at the origin) qD, the\n"
+      "morphology kernels and hole filling are derived from the wall's point spacing, unless\n"
+      "any of --qD/--close/--open/--fill-holes is given: then no auto-tuning, the given values\n"
+      "are used and the others keep their defaults. Along y or z it is a plain scan (no wall or\n"
+      "door). Output is metres and m2 whatever --units. Exit status 0 on success, non-zero with\n"
+      "a one-line message on stderr otherwise.");
+  cmd->add_option("FILE", o->file, "point file: PCD, PLY, XYZ or CSV (format sniffed)")->required();
+  cmd->add_option("--axis", o->axis, "scan axis")
+      ->check(CLI::IsMember({"x", "y", "z"}, CLI::ignore_case))
+      ->default_str("x");
+  cmd->add_option("--lvlS", o->lvlS_m, "level step lvlS, m: half-width of a level, max std along the axis")
+      ->default_val(o->lvlS_m);
+  cmd->add_option("--lvlRS", o->lvlRS, "level range step lvlRS (>= 1): estimation window lvlS*lvlRS")
+      ->default_val(o->lvlRS);
+  o->qd_opt = cmd->add_option("--qD", o->qD_m, "pixel size of the level images, m (x: auto)")
+                  ->default_val(o->qD_m);
+  o->close_opt = cmd->add_option("--close", o->close_px, "close radius, pixels (kernel 2r+1; x: auto)")
+                     ->default_val(o->close_px);
+  o->open_opt = cmd->add_option("--open", o->open_px, "open radius, pixels (kernel 2r+1; x: auto)")
+                    ->default_val(o->open_px);
+  o->fill_opt = cmd->add_option("--fill-holes", o->fill_holes_m2,
+                                "fill enclosed holes up to this area, m2 (0 off; x: auto)")
+                    ->default_val(o->fill_holes_m2);
+  cmd->add_option("--min-area", o->min_area_m2, "smallest accepted plane, m2")->default_val(o->min_area_m2);
+  cmd->add_option("--min-points", o->min_points, "fewest points of an accepted plane")
+      ->default_val(o->min_points);
+  cmd->add_option("--range", o->range_m, "scan range LO HI along the axis, m (default: the cloud's)")
+      ->expected(2);
+  cmd->add_option("--units", o->units, "length unit of the file's coordinates")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
+      ->default_str("m");
+  cmd->add_flag("--json", o->json, "print one JSON object instead of the table");
+  cmd->add_option("--images", o->images_dir, "write plane_NNN.png and overview.png into DIR")
+      ->type_name("DIR");
+  cmd->add_flag("--progress", o->progress, "progress notes on stderr (default: when a terminal)");
+  cmd->add_flag("--quiet", o->quiet, "no progress notes");
+  cmd->callback([o] {
+    for (char& c : o->axis) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    run_scan(*o);
+  });
+}
+
+}  // namespace levelscan::tools
