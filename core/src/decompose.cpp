@@ -6,9 +6,6 @@
 #include <limits>
 
 #include <Eigen/Eigenvalues>
-#ifdef LEVELSCAN_DECOMPOSE_DEBUG
-#include <cstdio>
-#endif
 
 namespace levelscan {
 
@@ -367,8 +364,9 @@ Decomposer::Fit Decomposer::fit_points(std::uint32_t root, const Eigen::Vector3f
   if (nrm.dot(dir.cast<double>()) < 0) nrm = -nrm;
   fit.normal = nrm.normalized();
   fit.rms = std::sqrt(std::max(ev[0], 0.0));
-  // In-plane spread well above the thickness in both directions: the normal is meaningful.
-  fit.planar = n >= 6 && ev[1] >= 9.0 * std::max(ev[0], 1e-12);
+  // Enough points to be a plane of its own, spread well beyond its thickness both ways: its
+  // normal means something. Smaller fragments cannot stand alone and may join any plane.
+  fit.planar = n >= std::max<std::uint32_t>(scan_.min_points, 6) && ev[1] >= 9.0 * std::max(ev[0], 1e-12);
   return fit;
 }
 
@@ -498,7 +496,7 @@ bool Decomposer::on_plane(std::uint32_t cand, std::uint32_t root) const {
   const Orientation ori = grid_.at(rc.orientation);
   const Eigen::Matrix3f r = decompose_rotation(ori.h_deg, ori.v_deg);
   const double slab = params_.merge_slab_m > 0 ? static_cast<double>(params_.merge_slab_m)
-                                               : 2.0 * static_cast<double>(scan_.lvlS_m);
+                                               : static_cast<double>(scan_.lvlS_m);
   const float inv_q = 1.0f / scan_.qD_m;
   const BitImage img(const_cast<std::uint64_t*>(mask_words_.data()) + mk.word0, mk.width, mk.height);
   // Most of its points on the root's plane, and a few of them on (or next to) its mask.
@@ -848,18 +846,6 @@ Status Decomposer::finish() {
     nroots = kept;
     if (!changed) break;
   }
-#ifdef LEVELSCAN_DECOMPOSE_DEBUG
-  build_roots(nroots);
-  for (std::uint32_t j = 0; j < nroots; ++j) {
-    const std::uint32_t r = members_[j];
-    std::uint32_t pts = 0;
-    for_each_root_point(r, [&](std::uint32_t) { ++pts; });
-    const Candidate& c = pool_[order_[r]];
-    const Orientation o = grid_.at(c.orientation);
-    std::fprintf(stderr, "root %u (%g;%g) area %.4f pts %u n (%.3f %.3f %.3f) c (%.3f %.3f %.3f) rms %.4f planar %d mask %d\n", r, o.h_deg, o.v_deg, c.area_m2, pts,
-                 fits_[r].normal.x(), fits_[r].normal.y(), fits_[r].normal.z(), fits_[r].centroid.x(), fits_[r].centroid.y(), fits_[r].centroid.z(), fits_[r].rms, fits_[r].planar, masks_[r].valid);
-  }
-#endif
 
   // 4. Final planes: statistics recomputed from all their points, in the frame they were found.
   std::uint32_t nstage = 0;

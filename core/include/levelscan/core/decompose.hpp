@@ -54,8 +54,8 @@ struct DecomposeParams {
   /// range and origin projection off (they mean nothing in a rotated frame).
   ScanParams scan;
   float merge_angle_deg = 10.0f;  ///< normals further apart than this never merge, [0, 90]
-  float merge_overlap = 0.5f;     ///< share of a candidate's points on the larger plane, (0, 1]
-  float merge_slab_m = 0;         ///< half-width of that plane's slab; 0 = 2 * lvlS
+  float merge_overlap = 0.8f;     ///< share of a candidate's points on the larger plane, (0, 1]
+  float merge_slab_m = 0;         ///< half-width of that plane's slab; 0 = lvlS
 };
 
 /// kInvalidArgument for steps <= 0, NaN or beyond a half/full turn, a grid of more than

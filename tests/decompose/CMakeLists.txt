@@ -1,0 +1,24 @@
+# The decomposition over orientations (core/decompose) and its threaded driver (sim/decompose_mt).
+if(NOT TARGET levelscan::decompose_mt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/sim/decompose_mt ${CMAKE_BINARY_DIR}/sim/decompose_mt)
+endif()
+
+add_executable(test_decompose test_decompose.cpp test_decompose_scenes.cpp)
+target_link_libraries(test_decompose PRIVATE levelscan::core levelscan::decompose_mt GTest::gtest_main)
+if(TARGET levelscan::pointio)
+  target_link_libraries(test_decompose PRIVATE levelscan::pointio)
+  target_compile_definitions(test_decompose PRIVATE LEVELSCAN_HAVE_POINTIO=1)
+endif()
+target_compile_definitions(test_decompose PRIVATE
+  LEVELSCAN_DECOMPOSE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+levelscan_warnings(test_decompose)
+gtest_discover_tests(test_decompose TEST_PREFIX "decompose." DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS decompose TIMEOUT 300)
+
+# Replaces the global allocator to prove a whole decomposition allocates nothing after the
+# workspace exists.
+add_executable(test_decompose_alloc test_decompose_no_alloc.cpp)
+target_link_libraries(test_decompose_alloc PRIVATE levelscan::core GTest::gtest)
+levelscan_warnings(test_decompose_alloc)
+add_test(NAME decompose.no_allocation COMMAND test_decompose_alloc)
+set_tests_properties(decompose.no_allocation PROPERTIES LABELS decompose TIMEOUT 300)
