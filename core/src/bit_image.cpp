@@ -225,6 +225,12 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
 
 std::int32_t component_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
                           std::uint32_t x, std::uint32_t y) {
+  const std::int32_t r = run_at(runs, row_first_run, x, y);
+  return r < 0 ? -1 : static_cast<std::int32_t>(runs[static_cast<std::size_t>(r)].label);
+}
+
+std::int32_t run_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
+                    std::uint32_t x, std::uint32_t y) {
   if (static_cast<std::size_t>(y) + 1 >= row_first_run.size()) return -1;
   std::uint32_t lo = row_first_run[y], hi = row_first_run[y + 1];
   // Last run with begin <= x.
@@ -233,8 +239,7 @@ std::int32_t component_at(Span<const Run> runs, Span<const std::uint32_t> row_fi
     if (runs[mid].begin <= x) lo = mid + 1; else hi = mid;
   }
   if (lo == row_first_run[y]) return -1;
-  const Run& r = runs[lo - 1];
-  return x < r.end ? static_cast<std::int32_t>(r.label) : -1;
+  return x < runs[lo - 1].end ? static_cast<std::int32_t>(lo - 1) : -1;
 }
 
 }  // namespace levelscan

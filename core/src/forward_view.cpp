@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 namespace levelscan {
 namespace {
 
@@ -16,10 +18,15 @@ constexpr float kMinQd_m = 0.0025f, kMaxQd_m = 0.05f;
 constexpr float kQdPerSpacing = 0.33f;
 /// A run of wall pixels this thin at the bottom of a column is a strip of the floor, not wall.
 constexpr float kFloorStripMax_m = 0.15f;
+/// The alignment search scans a subsample of about this many points; it stops stepping at
+/// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
+constexpr std::size_t kAlignPoints = 30000;
+constexpr float kAlignSearchStop_deg = 0.5f;
 
 }  // namespace
 
 ForwardView::ForwardView(const Capacities& caps) : scanner_(caps) {
+  rotated_xyz_.resize(3u * static_cast<std::size_t>(scanner_.capacities().max_points));
   const std::size_t words = caps.max_image_pixels / 64u + caps.max_image_side + 1u;
   for (auto* w : {&mask_words_, &body_words_, &other_words_, &scratch_words_, &occluder_words_}) w->resize(words);
   const std::size_t max_runs = caps.max_image_pixels / 8u + caps.max_image_side;
@@ -34,7 +41,7 @@ ForwardView::ForwardView(const Capacities& caps) : scanner_(caps) {
 ForwardView::~ForwardView() = default;
 
 std::size_t ForwardView::workspace_bytes() const {
-  return scanner_.workspace_bytes() +
+  return scanner_.workspace_bytes() + rotated_xyz_.capacity() * sizeof(float) +
          (mask_words_.capacity() * 5) * sizeof(std::uint64_t) + runs_.capacity() * sizeof(Run) +
          (parent_.capacity() + row_first_run_.capacity() + column_bottom_.capacity() +
           heights_.capacity()) * sizeof(std::uint32_t) +
@@ -99,6 +106,162 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
                             ForwardResult& out) {
   out = ForwardResult{};
   if (const Status v = validate(params.scan); v != Status::kOk) return v;
+  const bool limits_ok = std::isfinite(params.max_yaw_deg) && std::isfinite(params.max_pitch_deg) &&
+                         std::isfinite(params.align_resolution_deg) && params.max_yaw_deg >= 0 &&
+                         params.max_pitch_deg >= 0 && params.max_yaw_deg <= 45 &&
+                         params.max_pitch_deg <= 45 && params.align_resolution_deg > 0.001f;
+  if (params.self_align && !limits_ok) return Status::kInvalidArgument;
+  // Over capacity the rotated copy could not hold every point: scan as given, so that the
+  // points beyond capacity are counted and reported.
+  if (!params.self_align || (params.max_yaw_deg == 0 && params.max_pitch_deg == 0) ||
+      cloud.size() > rotated_xyz_.size() / 3) {
+    return analyse_view(cloud, params, out);
+  }
+  CloudView aligned;
+  LEVELSCAN_TRY(align(cloud, params, out, aligned));
+  const float yaw = out.yaw_deg, pitch = out.pitch_deg;
+  const std::uint32_t scans = out.align_scans;
+  const Status s = analyse_view(aligned, params, out);
+  out.yaw_deg = yaw;
+  out.pitch_deg = pitch;
+  out.align_scans = scans;
+  return s;
+}
+
+std::size_t ForwardView::rotate_into(const CloudView& cloud, float yaw_deg, float pitch_deg,
+                                    std::size_t stride) {
+  const float kDeg = 3.14159265358979f / 180.0f;
+  const Eigen::Matrix3f r = (Eigen::AngleAxisf(yaw_deg * kDeg, Eigen::Vector3f::UnitZ()) *
+                             Eigen::AngleAxisf(pitch_deg * kDeg, Eigen::Vector3f::UnitY()))
+                                .toRotationMatrix();
+  const std::size_t n = std::min(cloud.size(), rotated_xyz_.size() / 3);
+  float* out = rotated_xyz_.data();
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n; i += stride, ++m) {
+    const Eigen::Vector3f p = r * cloud.point(i);  // NaN stays NaN: the scan counts it
+    out[3 * m] = p.x();
+    out[3 * m + 1] = p.y();
+    out[3 * m + 2] = p.z();
+  }
+  return m;
+}
+
+float ForwardView::wall_area_at(const CloudView& cloud, const ScanParams& coarse, float yaw_deg,
+                                float pitch_deg, std::size_t stride) {
+  const std::size_t m = rotate_into(cloud, yaw_deg, pitch_deg, stride);
+  const Status s = scanner_.scan(CloudView::interleaved(rotated_xyz_.data(), m), coarse);
+  if (s != Status::kOk && s != Status::kResourceExhausted) return 0;
+  float best = 0;
+  for (const PlaneStats& p : scanner_.planes()) best = std::max(best, p.area_m2);
+  return best;
+}
+
+// The wall's normal from its points (least squares x = a + b y + c z, refitted without the
+// points beyond 2.5 sigma: strips of floor and side walls), in the frame of rotated_xyz_.
+bool ForwardView::fit_wall_normal(std::size_t m, Eigen::Vector3f& normal) const {
+  const Span<const PlaneStats> planes = scanner_.planes();
+  if (planes.empty()) return false;
+  std::uint16_t wall = 0;
+  for (const PlaneStats& p : planes) {
+    if (p.area_m2 > planes[wall].area_m2) wall = p.id;
+  }
+  const Span<const std::int16_t> labels = scanner_.labels();
+  double cut = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d coef = Eigen::Vector3d::Zero();
+  for (int pass = 0; pass < 2; ++pass) {
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+    double sse = 0;
+    std::size_t used = 0;
+    for (std::size_t i = 0; i < m && i < labels.size(); ++i) {
+      if (labels[i] != static_cast<std::int16_t>(wall)) continue;
+      const Eigen::Vector3d q(rotated_xyz_[3 * i], rotated_xyz_[3 * i + 1], rotated_xyz_[3 * i + 2]);
+      const Eigen::Vector3d a(1.0, q.y(), q.z());
+      const double r = q.x() - a.dot(coef);
+      if (pass > 0 && std::fabs(r) > cut) continue;
+      ata += a * a.transpose();
+      atb += a * q.x();
+      sse += r * r;
+      ++used;
+    }
+    if (used < 10) return false;
+    coef = ata.ldlt().solve(atb);
+    cut = 2.5 * std::sqrt(sse / static_cast<double>(used));
+    if (pass == 0) cut = std::max(cut, 1e-4);
+  }
+  normal = Eigen::Vector3f(1.0f, static_cast<float>(-coef.y()), static_cast<float>(-coef.z())).normalized();
+  return true;
+}
+
+// Pattern search over (yaw, pitch) on a subsample: a wall turned by a few degrees spreads over
+// several levels and its largest level strip grows steadily as the turn shrinks, so the
+// largest plane's area rises towards the square view. Then the wall's points give its normal
+// exactly, and the angles that turn that normal onto +X.
+Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
+                          CloudView& aligned) {
+  ScanParams coarse = params.scan;
+  coarse.axis = Axis::kX;
+  coarse.qD_m = kCoarseQd_m;
+  coarse.close_px = 1;
+  coarse.open_px = 1;
+  coarse.fill_holes_max_m2 = 0;
+  coarse.footprint_rad = 0;
+  coarse.project_from_origin = true;
+  coarse.label_points = false;
+  coarse.min_points = std::max<std::uint32_t>(1, coarse.min_points / 4);
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kAlignPoints);
+  float yaw = 0, pitch = 0;
+  float best = wall_area_at(cloud, coarse, yaw, pitch, stride);
+  std::uint32_t scans = 1;
+  float step = std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f;
+  const float stop = std::max(params.align_resolution_deg, kAlignSearchStop_deg);
+  while (step >= stop) {
+    bool moved = false;
+    const float cand[4][2] = {{step, 0}, {-step, 0}, {0, step}, {0, -step}};
+    for (const auto& d : cand) {
+      const float y = yaw + d[0], p = pitch + d[1];
+      if (std::fabs(y) > params.max_yaw_deg || std::fabs(p) > params.max_pitch_deg) continue;
+      const float a = wall_area_at(cloud, coarse, y, p, stride);
+      ++scans;
+      if (a > best * 1.0005f) {
+        best = a;
+        yaw = y;
+        pitch = p;
+        moved = true;
+      }
+    }
+    if (!moved) step *= 0.5f;
+  }
+  // Refine from the wall's own points, twice (the second fit sees the whole wall in one level).
+  const float kDeg = 3.14159265358979f / 180.0f;
+  coarse.label_points = true;
+  for (int it = 0; it < 2; ++it) {
+    const std::size_t m = rotate_into(cloud, yaw, pitch, stride);
+    const Status s = scanner_.scan(CloudView::interleaved(rotated_xyz_.data(), m), coarse);
+    ++scans;
+    Eigen::Vector3f n_rot;
+    if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(m, n_rot)) break;
+    const Eigen::Matrix3f r = (Eigen::AngleAxisf(yaw * kDeg, Eigen::Vector3f::UnitZ()) *
+                               Eigen::AngleAxisf(pitch * kDeg, Eigen::Vector3f::UnitY()))
+                                  .toRotationMatrix();
+    // Rz(yaw) Ry(pitch) n = +X  <=>  n = (cos p cos y, -sin y, sin p cos y).
+    const Eigen::Vector3f n = r.transpose() * n_rot;
+    const float ny = std::clamp(n.y(), -1.0f, 1.0f);
+    const float y = -std::asin(ny) / kDeg, p = std::atan2(n.z(), n.x()) / kDeg;
+    if (std::fabs(y) > params.max_yaw_deg + 1.0f || std::fabs(p) > params.max_pitch_deg + 1.0f) break;
+    yaw = y;
+    pitch = p;
+  }
+  out.yaw_deg = yaw;
+  out.pitch_deg = pitch;
+  out.align_scans = scans;
+  rotate_into(cloud, yaw, pitch, 1);
+  aligned = CloudView::interleaved(rotated_xyz_.data(), std::min(cloud.size(), rotated_xyz_.size() / 3));
+  return Status::kOk;
+}
+
+Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& params,
+                                 ForwardResult& out) {
   ScanParams sp;
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad));
   out.used = sp;
@@ -135,6 +298,7 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
     for (std::uint32_t i = 0; i < mask_.stride(); ++i) sep.row(y)[i] = mask_.row(y)[i];
   }
   std::uint32_t band0 = 0, band1 = 0;  // rows [band0, band1) cleared in sep
+  band_px_ = 0;
   if (out.wall_corners & kCornerBottom) {
     const float rise_m = std::fabs(out.corner_line_m[0]) * 1.5f * lvls_ / std::max(wall->mean_m.x(), lvls_) +
                          out.spacing_m;
@@ -144,6 +308,7 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
     for (std::uint32_t y = band0; y < band1; ++y) {
       for (std::uint32_t i = 0; i < sep.stride(); ++i) sep.row(y)[i] = 0;
     }
+    band_px_ = band1 - band0;
   }
   std::uint32_t regions = 0;
   LEVELSCAN_TRY(label(sep, regions));
@@ -355,16 +520,18 @@ bool ForwardView::find_notch(const Region& body, float floor_px, const DoorLimit
   // Lowest wall pixel of every column above the floor line, past a thin strip of floor if any.
   for (std::uint32_t x = x0; x <= x1; ++x) {
     std::uint32_t y = ystart, b = kNone;
-    while (y <= y1 && !body_.get(x, y)) ++y;
-    if (y <= y1) {
+    while (y <= y1) {
+      while (y <= y1 && !body_.get(x, y)) ++y;
+      if (y > y1) break;
       std::uint32_t top = y;
       while (top <= y1 && body_.get(x, top)) ++top;
-      b = y;
-      if (top - y <= strip_px && y <= ystart + 1 && top <= y1) {  // a floor strip: look above it
-        std::uint32_t above = top;
-        while (above <= y1 && !body_.get(x, above)) ++above;
-        b = above <= y1 ? above : kNone;
+      // Thin runs starting near the floor line are floor seen through the doorway: look above.
+      if (top - y <= strip_px && y <= ystart + band_px_ + 1 && top <= y1) {
+        y = top;
+        continue;
       }
+      b = y;
+      break;
     }
     column_bottom_[x] = b;
   }
@@ -444,6 +611,27 @@ float ForwardView::shadowed_fraction(const CloudView& cloud, const PlaneStats& w
   return total == 0 ? 0.0f : static_cast<float>(covered) / static_cast<float>(total);
 }
 
+// Pixels of column x from the floor line up to row `top` that are not wall: unset, or a thin
+// run of floor seen through the doorway (the same rule as find_notch).
+double ForwardView::hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const {
+  const auto ystart = static_cast<std::uint32_t>(std::max(0.0f, std::floor(floor_px)));
+  const auto strip_px = static_cast<std::uint32_t>(kFloorStripMax_m / qd_);
+  double count = std::max(0.0f, std::ceil(floor_px) - floor_px);  // the floor line's own row
+  std::uint32_t y = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px)));
+  while (y < top) {
+    if (!body_.get(x, y)) {
+      ++count;
+      ++y;
+      continue;
+    }
+    std::uint32_t end = y;
+    while (end < top && body_.get(x, end)) ++end;
+    if (end - y <= strip_px && y <= ystart + band_px_ + 1 && end < top) count += end - y;
+    y = end;
+  }
+  return count;
+}
+
 Status ForwardView::find_opening(const CloudView& cloud, const ForwardParams& params,
                                  const Region& body, ForwardResult& out) {
   const PlaneStats& wall = scanner_.planes()[out.wall.plane];
@@ -463,12 +651,23 @@ Status ForwardView::find_opening(const CloudView& cloud, const ForwardParams& pa
   }
   // Sample cells reach half a spacing into the hole from its sides and top, so the hole's pixels
   // are its area; with point pixels, the sides sit (qD - s)/2 further out than the pixels.
+  // The hole is counted pixel by pixel over the notch's columns and a few beyond: a scan whose
+  // columns are not quite vertical (a pitched scanner) leaves its sides ragged.
   const float corr = footprint_ > 0 ? 0.0f : qd_ - out.spacing_m;
+  const std::uint32_t margin = 4;
+  const std::uint32_t xa = n.col0 > body.min_x + margin ? n.col0 - margin : body.min_x;
+  const std::uint32_t xb = std::min(n.col1 + margin, body.max_x);
+  std::uint32_t top = 0;
+  for (std::uint32_t x = n.col0; x <= n.col1; ++x) top = std::max(top, column_bottom_[x]);
+  top = std::min(top + margin, body.max_y);
+  double hole_px = 0;
+  for (std::uint32_t x = xa; x <= xb; ++x) hole_px += hole_pixels_in_column(x, floor_px, top);
+  n.pixels = hole_px;
   const float height = n.height_px * qd_;
   out.door.kind = DoorKind::kOpening;
   out.door.plane = kNoPlane;
   out.door.level_m = wall.mean_m.x();
-  out.door.width_m = static_cast<float>(n.col1 - n.col0 + 1) * qd_ + corr;
+  out.door.width_m = static_cast<float>(hole_px / static_cast<double>(std::max(n.height_px, 1.0f))) * qd_ + corr;
   out.door.height_m = height;
   out.door.area_m2 = static_cast<float>(n.pixels * qd2()) + corr * height;
   out.door.center_m = Eigen::Vector2f(

@@ -19,6 +19,15 @@ static_assert((1 << kBaseBucketShift) == kModeBinTicks, "a bucket is one mode bi
 
 bool finite(float f) { return std::isfinite(f); }
 
+/// floor() as an integer, without the libm call that baseline x86-64 needs for std::floor;
+/// identical to std::floor for every value it is used on (clamped far beyond any image).
+inline std::int64_t floor_i64(double x) {
+  x = std::min(std::max(x, -4.0e18), 4.0e18);
+  const auto t = static_cast<std::int64_t>(x);
+  return t - (x < static_cast<double>(t) ? 1 : 0);
+}
+inline std::int64_t floor_i64(float x) { return floor_i64(static_cast<double>(x)); }
+
 void other_axes(Axis k, Axis& u, Axis& v) {
   if (k == Axis::kX) {
     u = Axis::kY;
@@ -253,9 +262,8 @@ Status LevelScanner::prepare(const CloudView& cloud) {
       scratch_[i] = kInvalid;
       continue;
     }
-    double td = std::floor((static_cast<double>(k) - lo) * inv_tick);
-    td = std::min(std::max(td, 0.0), static_cast<double>(max_tick_));
-    const auto t = static_cast<std::uint32_t>(td);
+    const auto t = static_cast<std::uint32_t>(
+        std::min<std::int64_t>(std::max<std::int64_t>(floor_i64((static_cast<double>(k) - lo) * inv_tick), 0), max_tick_));
     scratch_[i] = t;
     Bucket& bk = buckets_[t >> bucket_shift_];
     ++bk.count;
@@ -472,8 +480,8 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
       pu *= k;
       pv *= k;
     }
-    const auto cx = static_cast<std::int64_t>(std::floor(pu * inv_q)) - gu;
-    const auto cy = static_cast<std::int64_t>(std::floor(pv * inv_q)) - gv;
+    const std::int64_t cx = floor_i64(pu * inv_q) - gu;
+    const std::int64_t cy = floor_i64(pv * inv_q) - gv;
     const auto x = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cx, 0), wmax));
     const auto y = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cy, 0), hmax));
     img.set(x, y);
@@ -571,10 +579,21 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   const auto base = std::max(w.lo_tick, 0);
   const double sub = kSubPixelTicks / qd;
   const double u0 = f.u0, v0 = f.v0;
+  std::uint32_t last_run = 0;
   for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
     const std::uint32_t pix = scratch_[p];
     const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
-    const std::int32_t c = component_at(runs, rows, x, y);
+    // Points of a bucket come in input order, which for a scanner is scan order: most points
+    // fall in the run of the point before.
+    std::int32_t c;
+    const Run& lr = runs_[last_run];
+    if (lr.row == y && x >= lr.begin && x < lr.end) {
+      c = static_cast<std::int32_t>(lr.label);
+    } else {
+      const std::int32_t r = run_at(runs, rows, x, y);
+      c = r < 0 ? -1 : static_cast<std::int32_t>(runs_[static_cast<std::uint32_t>(r)].label);
+      if (r >= 0) last_run = static_cast<std::uint32_t>(r);
+    }
     if (c < 0 || accums_[static_cast<std::uint32_t>(c)].plane == -2) {
       scratch_[p] = kInvalid;
       return;

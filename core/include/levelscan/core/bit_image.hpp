@@ -93,4 +93,8 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
 std::int32_t component_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
                           std::uint32_t x, std::uint32_t y);
 
+/// The index of the run holding pixel (x, y), or -1 when the pixel is unset.
+std::int32_t run_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
+                    std::uint32_t x, std::uint32_t y);
+
 }  // namespace levelscan

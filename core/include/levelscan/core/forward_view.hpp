@@ -37,6 +37,12 @@ struct ForwardParams {
   /// Derive qD, kernels, hole filling and the sample footprint from the scan itself (a coarse
   /// first pass); false uses scan.* exactly as given.
   bool auto_tune = true;
+  /// Self-alignment: a scanner is rarely square to the wall. Before the scan, search yaw and
+  /// pitch within these limits (coarse to fine) for the rotation of the cloud about the scanner
+  /// that maximises the wall's area, and analyse the rotated cloud.
+  bool self_align = true;
+  float max_yaw_deg = 12.0f, max_pitch_deg = 6.0f;
+  float align_resolution_deg = 0.5f;  ///< the search's last step; a plane fit does the rest
   DoorLimits door;
 };
 
@@ -51,6 +57,11 @@ struct ForwardResult {
   ScanParams used;                 ///< the parameters of the final scan
   std::uint32_t wall_corners = 0;  ///< sides where the wall meets a perpendicular surface
   float corner_line_m[4] = {0, 0, 0, 0};  ///< z bottom, z top, y left, y right of those sides
+  /// Self-alignment: the cloud was rotated by Rz(yaw) * Ry(pitch) (standard right-handed
+  /// matrices, about the scanner) before the analysis; planes and the door centre are in that
+  /// rotated frame. Zero when self_align is off.
+  float yaw_deg = 0, pitch_deg = 0;
+  std::uint32_t align_scans = 0;   ///< coarse scans the search ran
   std::uint32_t notches = 0;       ///< door-sized notches examined
   std::uint32_t shadowed = 0;      ///< of which rejected as shadows
 };
@@ -83,6 +94,13 @@ class ForwardView {
     double pixels = 0;
   };
 
+  Status analyse_view(const CloudView& cloud, const ForwardParams& params, ForwardResult& out);
+  Status align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
+               CloudView& aligned);
+  float wall_area_at(const CloudView& cloud, const ScanParams& coarse, float yaw_deg,
+                     float pitch_deg, std::size_t stride);
+  std::size_t rotate_into(const CloudView& cloud, float yaw_deg, float pitch_deg, std::size_t stride);
+  bool fit_wall_normal(std::size_t m, Eigen::Vector3f& normal) const;
   Status auto_params(const CloudView& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad);
   struct Corners {
@@ -101,10 +119,12 @@ class ForwardView {
                       ForwardResult& out);
   bool find_notch(const Region& body, float floor_px, const DoorLimits& lim, float spacing_m,
                   Notch& n);
+  double hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const;
   float shadowed_fraction(const CloudView& cloud, const PlaneStats& wall, const Notch& n,
                           float floor_px);
 
   LevelScanner scanner_;
+  std::vector<float> rotated_xyz_;  // the cloud turned by the alignment, interleaved
   std::vector<std::uint64_t> mask_words_, body_words_, other_words_, scratch_words_, occluder_words_;
   std::vector<Run> runs_;
   std::vector<std::uint32_t> parent_, row_first_run_, column_bottom_, heights_;
@@ -113,7 +133,8 @@ class ForwardView {
   float qd_ = 0, lvls_ = 0, footprint_ = 0;  // of the current analysis
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;
-  std::uint32_t mask_regions_ = 0;  // parts of the wall's clipped mask, labelled in shapes_
+  std::uint32_t mask_regions_ = 0;
+  std::uint32_t band_px_ = 0;  // height of the floor band above the floor line  // parts of the wall's clipped mask, labelled in shapes_
 };
 
 }  // namespace levelscan
