@@ -12,14 +12,17 @@ set(hil_tests hil_vm_amd64 hil_vm_arm64 hil_qemu_user_arm64)
 add_test(NAME hil_vm_amd64 COMMAND ${hil_script} amd64)
 add_test(NAME hil_vm_arm64 COMMAND ${hil_script} arm64)
 add_test(NAME hil_qemu_user_arm64 COMMAND ${hil_script} arm64-user)
-# The three share one download cache and the arm64 build dir: run them one after the other.
+# The three share the download cache, the arm64 sysroot and the host-tools build: one at a time.
 set_tests_properties(${hil_tests} PROPERTIES
   LABELS hil
-  TIMEOUT 900
+  TIMEOUT 1800
   SKIP_RETURN_CODE 77
-  RESOURCE_LOCK levelscan_hil_cache)
-# The whole aarch64 build plus every unit test under emulation: about 7 min on 2 busy cores today.
-set_tests_properties(hil_qemu_user_arm64 PROPERTIES TIMEOUT 1800)
+  RESOURCE_LOCK levelscan_hil_cache
+  # The loop stage's host tools (levelscan, levelscan-fw) come from this build when it has them.
+  ENVIRONMENT LEVELSCAN_HIL_HOST_BUILD=${CMAKE_BINARY_DIR})
+# Generous: from an empty cache a VM test builds the guest's binaries and the host tools and
+# replays a 200k-point scan under TCG (about 10 min on 2 cores shared with other builds); the
+# user-mode test builds everything for aarch64 and runs every unit test under emulation.
 
 foreach(tool qemu-system-x86_64 qemu-system-aarch64 qemu-aarch64-static aarch64-linux-gnu-g++)
   string(MAKE_C_IDENTIFIER "LEVELSCAN_HIL_${tool}" var)

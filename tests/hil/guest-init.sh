@@ -251,6 +251,14 @@ loop_stage() {
   [ -n "$scan" ] || { DETAIL="no recorded scan log in /hil/data"; return 77; }
   src_if=$(sed -n '1s/^([^)]*) \([^ ]*\) .*/\1/p' "$scan")
 
+  # Under TCG the firmware and candump read far slower than canplayer writes: socket buffers
+  # big enough for the whole scan (about 1 KB per FD frame) keep the comparison about the code,
+  # not about the emulator's speed. Only for this stage: the kernel tests ran with the defaults.
+  rmem_default=$(cat /proc/sys/net/core/rmem_default)
+  rmem_max=$(cat /proc/sys/net/core/rmem_max)
+  echo 67108864 > /proc/sys/net/core/rmem_max
+  echo 67108864 > /proc/sys/net/core/rmem_default
+
   pull $TRIGGER_OFFSET down
   candump -L vcan0 > /tmp/bus.log 2>/dev/null &
   dump=$!
@@ -266,28 +274,36 @@ loop_stage() {
       usleep 5000
     done ) > /tmp/status.log &
   sampler=$!
+  # The firmware is up when its first heartbeat (base 0x300 + 0x1F) is on the bus.
+  candump -n 1 vcan0,31F:7FF > /dev/null 2>&1 &
+  hb=$!
   # shellcheck disable=SC2086
   "$fw" --can vcan0 --fd --gpio-chip "$GPIO_LABEL" --trigger-line "$TRIGGER_LINE" \
     --status-line "$STATUS_LINE" --ready-line "$READY_LINE" --deterministic \
     --emit /tmp/fw.log ${hil_fw_args:-} > /tmp/fw.out 2>&1 &
   fwpid=$!
-  sleep 1
-  kill -0 $fwpid 2>/dev/null || { wait $fwpid; DETAIL="levelscan-fw exited early (rc $?)";
-    cat /tmp/fw.out; kill $dump $sampler; return 1; }
+  wait_for $hb 60
+  rc_hb=$?
+  if ! kill -0 $fwpid 2>/dev/null || [ $rc_hb -ne 0 ]; then
+    kill -TERM $fwpid 2>/dev/null
+    wait $fwpid
+    DETAIL="levelscan-fw not up (rc $?, heartbeat wait rc $rc_hb)"
+    cat /tmp/fw.out
+    kill $dump $sampler
+    return 1
+  fi
 
   pull $TRIGGER_OFFSET up
   canplayer -I "$scan" "vcan0=${src_if:-can0}"
   rc_play=$?
-  # Results: wait until the firmware's emitted log stops growing.
-  last=-1
+  # Results: the firmware raises the ready line once they are on the bus.
   t=0
-  while [ $t -lt 100 ]; do
-    now=$(wc -l < /tmp/fw.log 2>/dev/null || echo 0)
-    [ "$now" -gt 0 ] && [ "$now" = "$last" ] && break
-    last=$now
+  limit=$((${hil_loop_timeout:-300} * 5))
+  while [ $t -lt $limit ] && [ "$(sim_value $READY_OFFSET)" != 1 ]; do
     sleep 0.2
     t=$((t + 1))
   done
+  waited=$((t / 5))
   pull $TRIGGER_OFFSET down
   sleep 0.5
   # Stopped as a supervisor on the board would (SIGTERM; SIGINT of a background job of this
@@ -299,10 +315,12 @@ loop_stage() {
   kill $dump $sampler 2>/dev/null
   wait $dump $sampler 2>/dev/null
   cat /tmp/fw.out
+  echo "$rmem_max" > /proc/sys/net/core/rmem_max
+  echo "$rmem_default" > /proc/sys/net/core/rmem_default
 
   sent=$(wc -l < /tmp/fw.log 2>/dev/null || echo 0)
   levels=$(cut -d' ' -f2,3 /tmp/status.log | uniq | tr ' \n' '/ ' | cut -c1-120)
-  DETAIL="canplayer rc=$rc_play fw rc=$rc_fw, fw emitted $sent frames, status/ready levels $levels"
+  DETAIL="canplayer rc=$rc_play fw rc=$rc_fw, ready after ${waited}s, fw emitted $sent frames, status/ready levels $levels"
   [ $rc_play -eq 0 ] && [ $rc_fw -eq 0 ] && [ "$sent" -gt 0 ] || return 1
   # Every frame the firmware says it sent was seen on the bus.
   cut -d' ' -f3 /tmp/fw.log | sort > /tmp/a

@@ -10,9 +10,10 @@
 #
 # Exit code: 0 pass, 1 fail, 77 skipped (qemu, a compiler or the Debian archive not usable here).
 # Environment: LEVELSCAN_HIL_CACHE (default ~/.cache/levelscan-hil), LEVELSCAN_HIL_JOBS (2),
-# LEVELSCAN_HIL_BOOT_TIMEOUT (seconds for the whole guest run, 600), LEVELSCAN_HIL_KEEP=1 (keep
+# LEVELSCAN_HIL_BOOT_TIMEOUT (seconds for the whole guest run, 1200), LEVELSCAN_HIL_KEEP=1 (keep
 # the temporary directory), LEVELSCAN_HIL_SCAN_LOG (candump log the loop stage replays),
-# LEVELSCAN_HIL_GUEST_BIN_DIR (more executables for the guest's /hil/bin),
+# LEVELSCAN_HIL_GUEST_BIN_DIR (more executables for the guest's /hil/bin), LEVELSCAN_HIL_HOST_BUILD
+# (a configured build dir of this project whose levelscan and levelscan-fw the loop stage may use),
 # LEVELSCAN_HIL_SOURCE=worktree|head (build the working tree, default, or a copy of the committed
 # HEAD kept in the cache: for machines where others edit the tree while this runs).
 set -euo pipefail
@@ -25,7 +26,7 @@ HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 REPO=$(cd "$HERE/../.." && pwd)
 CACHE=${LEVELSCAN_HIL_CACHE:-$HOME/.cache/levelscan-hil}
 JOBS=${LEVELSCAN_HIL_JOBS:-2}
-BOOT_TIMEOUT=${LEVELSCAN_HIL_BOOT_TIMEOUT:-600}
+BOOT_TIMEOUT=${LEVELSCAN_HIL_BOOT_TIMEOUT:-1200}
 MODE=${1:-}
 
 usage() {
@@ -276,7 +277,7 @@ build_guest_binaries() {
   build_targets "$BUILD" "${GUEST_TARGETS[@]}"
   for t in "${GUEST_TARGETS[@]}"; do
     [ -n "${BIN[$t]:-}" ] || continue
-    if readelf -l "${BIN[$t]}" | grep -q 'program interpreter'; then
+    if grep -q 'program interpreter' <<< "$(readelf -l "${BIN[$t]}")"; then
       die "$t is not static (the guest has only what the initramfs carries)"
     fi
     BUILT_BINS+=("${BIN[$t]}")
@@ -292,9 +293,22 @@ prepare_loop() {
   local f hostdir points ls= fwh=
   for f in "${BUILT_BINS[@]}"; do [ "$(basename "$f")" = levelscan-fw ] && LOOP_WANTED=1; done
   [ "${LOOP_WANTED:-0}" = 1 ] || return 0
-  # Host tools, built normally (the offline levelscan links libpng etc., no static need here).
-  hostdir=$CACHE/build-host
-  configure_build "$hostdir" 0 ""
+  # Host tools, built normally (the offline levelscan links libpng etc., no static need here):
+  # in LEVELSCAN_HIL_HOST_BUILD (CTest passes its own build dir) when that defines both, else in
+  # $CACHE/build-host.
+  hostdir=${LEVELSCAN_HIL_HOST_BUILD:-}
+  local host_targets=
+  if [ -n "$hostdir" ] && [ -f "$hostdir/CMakeCache.txt" ]; then
+    host_targets=$(ninja -C "$hostdir" -t targets all 2> /dev/null || true)
+  fi
+  if [ -n "$host_targets" ] &&
+    grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$SOURCE" "$hostdir/CMakeCache.txt" &&
+    grep -q '^levelscan: ' <<< "$host_targets" && grep -q '^levelscan-fw: ' <<< "$host_targets"; then
+    log "host tools from $hostdir"
+  else
+    hostdir=$CACHE/build-host
+    configure_build "$hostdir" 0 ""
+  fi
   build_targets "$hostdir" levelscan levelscan-fw
   ls=${BIN[levelscan]:-}
   fwh=${BIN[levelscan-fw]:-}
