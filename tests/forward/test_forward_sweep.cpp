@@ -101,5 +101,56 @@ TEST(ForwardSweep, DenseScansAreTighter) {
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
+TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
+  // Up to 10 degrees of yaw and 5 of pitch: unaligned, the wall smears over several levels.
+  sim::RandomSceneOptions opt;
+  opt.max_yaw_deg = 10;
+  opt.max_pitch_deg = 5;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  int angle_ok = 0, n = 0;
+  for (std::uint64_t seed = 3000; seed < 3040; ++seed) {
+    const sim::RandomScene rs = sim::draw_scene(seed, opt);
+    std::vector<float> xyz;
+    sim::SceneTruth truth;
+    ASSERT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
+    ForwardResult r;
+    ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, r), Status::kOk);
+    // The correction undoes the misalignment: yaw alike, pitch opposite (the scene's pitch
+    // looks up; the correction turns the cloud down).
+    const bool ok = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
+                    std::fabs(static_cast<double>(r.pitch_deg) + rs.scanner.pitch_deg) < 0.2;
+    angle_ok += ok ? 1 : 0;
+    ++n;
+  }
+  std::printf("alignment within 0.2 deg: %d of %d\n", angle_ok, n);
+  EXPECT_GE(angle_ok, n * 9 / 10);
+  SweepResult r = sweep(3000, 40, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 6);  // flush leaves at coarse spacing merge more often when turned
+  EXPECT_GE(r.wall.within(0.005), 0.8);
+  EXPECT_GE(r.door.within(0.015), 0.75);
+}
+
+TEST(ForwardSweep, UnalignedViewsNeedTheAlignment) {
+  // The same turned scenes without self-alignment lose much of the wall: the test above is
+  // not vacuous.
+  sim::RandomSceneOptions opt;
+  opt.max_yaw_deg = 10;
+  opt.max_pitch_deg = 5;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  ForwardParams off;
+  off.self_align = false;
+  int bad = 0;
+  for (std::uint64_t seed = 3000; seed < 3010; ++seed) {
+    const testing::SweepCase c = testing::run_case(fv, seed, opt, off);
+    bad += std::fabs(c.wall_err()) > 0.05 ? 1 : 0;
+  }
+  EXPECT_GE(bad, 5);
+}
+
 }  // namespace
 }  // namespace levelscan
