@@ -1,0 +1,59 @@
+// Bytes -> ForwardParams and points -> ForwardView::analyse (auto-tuned or not). Invariants: a
+// known status, the scan's own invariants, a wall and door that refer to real planes, and finite
+// reports.
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "cloud_source.hpp"
+#include "core_checks.hpp"
+#include "levelscan/core/forward_view.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace levelscan;
+  FuzzedDataProvider in(data, size);
+  static ForwardView view(Capacities{2048, 1u << 16, 512, 16, 64, 64});
+  static std::vector<float> xyz;
+  ForwardParams params;
+  params.scan = fuzz::take_params(in);
+  params.auto_tune = in.ConsumeBool();
+  params.door.min_width_m = fuzz::take_float(in, {0.6f, 0.3f, 0.0f});
+  params.door.max_width_m = fuzz::take_float(in, {2.6f, 1.0f, 0.5f});
+  params.door.min_height_m = fuzz::take_float(in, {1.6f, 0.5f, 0.0f});
+  params.door.max_height_m = fuzz::take_float(in, {3.2f, 1.0f});
+  params.door.max_recess_m = fuzz::take_float(in, {0.4f, 0.0f, 1.0f});
+  fuzz::take_points(in, 2300, xyz);
+  const std::size_t n = xyz.size() / 3;
+  ForwardResult out;
+  const Status s = view.analyse(CloudView::interleaved(xyz.data(), n), params, out);
+  FUZZ_CHECK(fuzz::known_status(s), "status is a known value");
+  const LevelScanner& sc = view.scanner();
+  if (s != Status::kOk) return 0;
+  FUZZ_CHECK(out.used.axis == Axis::kX, "forward view scans along X");
+  fuzz::check_scan(sc, sc.summary().status, n, out.used, true);
+  const std::size_t planes = sc.planes().size();
+  if (out.wall.found) {
+    FUZZ_CHECK(out.wall.plane < planes, "the wall is a plane of the table");
+    FUZZ_CHECK(std::isfinite(out.wall.area_m2) && std::isfinite(out.wall.level_m) &&
+                   std::isfinite(out.wall.width_m) && std::isfinite(out.wall.height_m),
+               "finite wall report");
+    FUZZ_CHECK(out.wall.area_m2 >= 0 && out.wall.width_m >= 0 && out.wall.height_m >= 0,
+               "wall sizes are not negative");
+  } else {
+    FUZZ_CHECK(out.door.kind == DoorKind::kNone, "no door without a wall");
+  }
+  if (out.door.kind == DoorKind::kLeaf) {
+    FUZZ_CHECK(out.door.plane < planes || out.door.plane == kNoPlane, "leaf plane in the table");
+  }
+  if (out.door.kind == DoorKind::kOpening) {
+    FUZZ_CHECK(out.door.plane == kNoPlane, "an opening has no plane");
+  }
+  FUZZ_CHECK(std::isfinite(out.door.area_m2) && std::isfinite(out.door.width_m) &&
+                 std::isfinite(out.door.height_m) && std::isfinite(out.door.level_m) &&
+                 out.door.center_m.allFinite(),
+             "finite door report");
+  FUZZ_CHECK(out.shadowed <= out.notches, "shadowed notches are among those examined");
+  return 0;
+}
