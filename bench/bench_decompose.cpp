@@ -1,0 +1,131 @@
+// The decomposition (issue 6, issue 7 goal: the 12,500-point paper-like cloud at 5 degree steps,
+// 2,592 orientations, in <= 1 s on one core): Decomposer::run on one thread, and
+// sim::ParallelDecomposer on two, against one plain pass over the same points.
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "levelscan/core/decompose.hpp"
+#include "levelscan/sim/parallel_decomposer.hpp"
+#include "paper_cloud.hpp"  // tests/decompose: the paper-like cloud (section 3, Table 1)
+#include "support/bench_report.hpp"
+#include "support/plain_pass.hpp"
+
+namespace levelscan::bench {
+namespace {
+
+/// The cloud in metres, as `levelscan decompose --units cm` hands it to the engine.
+const std::vector<float>& paper_cloud_m() {
+  static const std::vector<float> xyz = testing::to_metres(testing::make_paper_cloud().xyz_cm);
+  return xyz;
+}
+
+CloudView paper_view() {
+  const std::vector<float>& xyz = paper_cloud_m();
+  return CloudView::interleaved(xyz.data(), xyz.size() / 3);
+}
+
+/// The decomposition tests' parameters for this cloud (tests/decompose/decompose_fixtures.hpp):
+/// lvlS 3 cm, qD 4 cm, kernels of one pixel, planes from 0.02 m2 and 20 points.
+DecomposeParams paper_params(float step_deg) {
+  DecomposeParams p;
+  p.step_h_deg = step_deg;
+  p.step_v_deg = step_deg;
+  p.scan.lvlS_m = 0.03f;
+  p.scan.qD_m = 0.04f;
+  p.scan.close_px = 1;
+  p.scan.open_px = 1;
+  p.scan.min_area_m2 = 0.02f;
+  p.scan.min_points = 20;
+  return p;
+}
+
+DecomposeCapacities paper_caps(std::size_t points) {
+  DecomposeCapacities c;
+  c.scan.max_points = static_cast<std::uint32_t>(points);
+  c.scan.max_image_pixels = 1u << 20;
+  c.scan.max_image_side = 2048;
+  c.scan.max_levels = 8192;
+  c.scan.max_planes = 1024;
+  return c;
+}
+
+void plain(benchmark::State& state, const std::string& name) {
+  const CloudView cloud = paper_view();
+  IterationTimes times(name);
+  for (auto _ : state) {
+    times.start();
+    CoordinateSums s = plain_pass(cloud);
+    benchmark::DoNotOptimize(s);
+    times.stop();
+  }
+  times.publish(state, cloud.size());
+}
+
+void decompose(benchmark::State& state, const std::string& name, float step_deg) {
+  const CloudView cloud = paper_view();
+  Decomposer d(paper_caps(cloud.size()));
+  const DecomposeParams params = paper_params(step_deg);
+  if (d.run(cloud, params) != Status::kOk) {
+    state.SkipWithError(("decompose failed: " + std::string(to_string(d.summary().status))).c_str());
+    return;
+  }
+  IterationTimes times(name);
+  for (auto _ : state) {
+    times.start();
+    const Status s = d.run(cloud, params);
+    benchmark::DoNotOptimize(s);
+    times.stop();
+  }
+  state.counters["planes"] = static_cast<double>(d.summary().planes);
+  state.counters["orientations"] = static_cast<double>(d.summary().orientations);
+  state.counters["ws_MiB"] = static_cast<double>(d.workspace_bytes()) / (1024.0 * 1024.0);
+  times.publish(state, cloud.size());
+}
+
+/// Two threads: the CPU time of the calling thread misses the workers', so wall time is what
+/// this one reports in its "median" column (see the note).
+void decompose_mt(benchmark::State& state, const std::string& name, float step_deg) {
+  const CloudView cloud = paper_view();
+  sim::ParallelDecomposer pd(paper_caps(cloud.size()), 2);
+  const DecomposeParams params = paper_params(step_deg);
+  if (pd.run(cloud, params) != Status::kOk) {
+    state.SkipWithError("parallel decompose failed");
+    return;
+  }
+  IterationTimes times(name, IterationTimes::Clock::kWall);
+  for (auto _ : state) {
+    times.start();
+    const Status s = pd.run(cloud, params);
+    benchmark::DoNotOptimize(s);
+    times.stop();
+  }
+  state.counters["planes"] = static_cast<double>(pd.result().summary().planes);
+  times.publish(state, cloud.size());
+}
+
+void register_all() {
+  add("plain/paper_cloud", "", [](benchmark::State& st) { plain(st, "plain/paper_cloud"); });
+  for (float step : {10.0f, 5.0f}) {
+    const std::string s = "decompose/paper_cloud:step" + std::to_string(static_cast<int>(step));
+    add(s, "plain/paper_cloud", [s, step](benchmark::State& st) { decompose(st, s, step); })
+        ->Iterations(step < 6 ? 3 : 10);
+  }
+  set_goal("decompose/paper_cloud:step5", 1000.0, 0);
+  const std::string mt = "decompose_2threads/paper_cloud:step5";
+  add(mt, "plain/paper_cloud", [mt](benchmark::State& st) { decompose_mt(st, mt, 5.0f); })
+      ->Iterations(3)
+      ->UseRealTime();
+  add_note("decompose: Decomposer::run (begin, every orientation, finish) of the paper-like cloud "
+           "(tests/decompose/paper_cloud.hpp, 12,4xx points); decompose_2threads: "
+           "sim::ParallelDecomposer with 2 threads, its times are wall-clock.");
+}
+
+}  // namespace
+}  // namespace levelscan::bench
+
+int main(int argc, char** argv) {
+  levelscan::bench::register_all();
+  return levelscan::bench::run_main(argc, argv, "bench_decompose");
+}
