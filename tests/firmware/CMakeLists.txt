@@ -61,21 +61,21 @@ if(TARGET levelscan-fw AND TARGET levelscan::candump)
   set_tests_properties(firmware.cli.malformed_log_names_the_line PROPERTIES
     WILL_FAIL TRUE)
   add_test(NAME firmware.cli.malformed_log_message
-    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--replay;${fw_dir}/bad.log
+    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--replay|${fw_dir}/bad.log
       -DEXPECT_RC=1 -DEXPECT_ERR=bad.log:\ line\ 2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
   add_test(NAME firmware.cli.missing_log
-    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--replay;${fw_dir}/none.log
+    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--replay|${fw_dir}/none.log
       -DEXPECT_RC=1 -DEXPECT_ERR=none.log:\ cannot\ open -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
   add_test(NAME firmware.cli.can_interface_unavailable
-    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--can;nosuchcan7
+    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--can|nosuchcan7
       -DEXPECT_RC=1 -DEXPECT_ERR=cannot\ open\ CAN\ interface\ nosuchcan7
       -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
   add_test(NAME firmware.cli.bad_flag
-    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--replay;x.log;--node;99
+    COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw> -DARGS=--replay|x.log|--node|99
       -DEXPECT_RC=2 -DEXPECT_ERR=--node -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
   add_test(NAME firmware.cli.bad_fault_spec
     COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw>
-      -DARGS=--replay;${fw_dir}/scan.log;--faults;drop=2 -DEXPECT_RC=2 -DEXPECT_ERR=outside
+      -DARGS=--replay|${fw_dir}/scan.log|--faults|drop=2 -DEXPECT_RC=2 -DEXPECT_ERR=outside
       -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
   set_tests_properties(firmware.cli.bad_fault_spec PROPERTIES FIXTURES_REQUIRED fw_vectors)
   add_test(NAME firmware.cli.help COMMAND levelscan-fw --help)

@@ -1,5 +1,7 @@
-# Runs CMD ARGS; passes when the exit code is EXPECT_RC and stderr holds EXPECT_ERR on one line.
-execute_process(COMMAND ${CMD} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+# Runs CMD ARGS ('|'-separated); passes when the exit code is EXPECT_RC and stderr holds
+# EXPECT_ERR in a short message.
+string(REPLACE "|" ";" args "${ARGS}")
+execute_process(COMMAND ${CMD} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL EXPECT_RC)
   message(FATAL_ERROR "exit code ${rc}, expected ${EXPECT_RC}\nstdout: ${out}\nstderr: ${err}")
 endif()
