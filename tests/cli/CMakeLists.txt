@@ -31,39 +31,48 @@ set(cli_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${cli_work})
 set(cli_dbc ${PROJECT_SOURCE_DIR}/drivers/protocol/levelscan.dbc)
 
-# One chain per log: name, log file (made by `record` when RECORD_ARGS are given), point file.
+# One chain per log: python-can reads it, the protocol codec decodes what python-can read and
+# must give back the point file's points within 1 mm.
 function(cli_log_chain name log points)
-  set(record_args ${ARGN})
   set(fixture cli_log_${name})
-  if(record_args)
-    add_test(NAME cli.record_${name}
-      COMMAND levelscan record ${points} --out ${log} ${record_args})
-    set_tests_properties(cli.record_${name} PROPERTIES FIXTURES_SETUP ${fixture}_log)
-  endif()
   add_test(NAME cli.python_can_reads_${name}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_log_python_can.py
       ${log} ${cli_work}/${name}.frames.json)
   set_tests_properties(cli.python_can_reads_${name} PROPERTIES
-    FIXTURES_SETUP ${fixture}_frames SKIP_RETURN_CODE 77
-    ENVIRONMENT "LEVELSCAN_DBC=${cli_dbc}")
-  if(record_args)
-    set_tests_properties(cli.python_can_reads_${name} PROPERTIES FIXTURES_REQUIRED ${fixture}_log)
-  endif()
+    FIXTURES_SETUP ${fixture} SKIP_RETURN_CODE 77 ENVIRONMENT "LEVELSCAN_DBC=${cli_dbc}")
   add_test(NAME cli.codec_decodes_${name}
     COMMAND cli_decode_frames ${cli_work}/${name}.frames.json ${points})
-  set_tests_properties(cli.codec_decodes_${name} PROPERTIES FIXTURES_REQUIRED ${fixture}_frames)
+  set_tests_properties(cli.codec_decodes_${name} PROPERTIES FIXTURES_REQUIRED ${fixture})
 endfunction()
 
+# The logs shipped in sim/data: `levelscan record` with the README's arguments (classic, or
+# --fd for <name>.fd.log) must write them byte for byte, and they must read back as above.
 set(data ${PROJECT_SOURCE_DIR}/sim/data)
-cli_log_chain(recorded_classic ${cli_work}/office_door_flush.log ${data}/office_door_flush.pcd --quiet)
-cli_log_chain(recorded_fd ${cli_work}/office_door_flush.fd.log ${data}/office_door_flush.pcd --fd --quiet)
-# The logs shipped in sim/data must still be the recordings of the scans beside them.
 file(GLOB cli_shipped_logs ${data}/*.log)
 foreach(log ${cli_shipped_logs})
   get_filename_component(base ${log} NAME)
   string(REGEX REPLACE "(\\.fd)?\\.log$" "" stem ${base})
   string(REPLACE "." "_" tag ${base})
-  if(EXISTS ${data}/${stem}.pcd)
-    cli_log_chain(shipped_${tag} ${log} ${data}/${stem}.pcd)
+  if(NOT EXISTS ${data}/${stem}.pcd)
+    continue()
   endif()
+  set(args)
+  if(base MATCHES "\\.fd\\.log$")
+    set(args --fd)
+  endif()
+  add_test(NAME cli.record_reproduces_${tag}
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:levelscan> -DPOINTS=${data}/${stem}.pcd
+      -DWANT=${log} -DOUT=${cli_work}/${base} "-DARGS=${args}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/record_and_compare.cmake)
+  cli_log_chain(shipped_${tag} ${log} ${data}/${stem}.pcd)
 endforeach()
+# A log with another node and base id, FD without BRS, read back the same way.
+add_test(NAME cli.record_node5_fd
+  COMMAND levelscan record ${data}/blank_wall.pcd --out ${cli_work}/node5.fd.log --fd --no-brs
+    --node 5 --base-id 0x200 --iface vcan1 --quiet)
+set_tests_properties(cli.record_node5_fd PROPERTIES FIXTURES_SETUP cli_node5_log)
+add_test(NAME cli.python_can_reads_node5_fd
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_log_python_can.py
+    ${cli_work}/node5.fd.log ${cli_work}/node5.frames.json --base-id 0x2A0)
+set_tests_properties(cli.python_can_reads_node5_fd PROPERTIES
+  FIXTURES_REQUIRED cli_node5_log SKIP_RETURN_CODE 77)
