@@ -39,6 +39,11 @@ if(TARGET levelscan::decompose_mt AND EXISTS ${PROJECT_SOURCE_DIR}/tests/decompo
   target_link_libraries(bench_decompose PRIVATE levelscan::decompose_mt)
 endif()
 
+if(TARGET levelscan::firmware)
+  levelscan_bench(bench_firmware bench_firmware.cpp)
+  target_link_libraries(bench_firmware PRIVATE levelscan::firmware levelscan::protocol)
+endif()
+
 # Smoke: every binary once with a tiny minimum time and one repetition; the scaling sets are
 # cut to the small sizes so a loaded CI machine gets through.
 foreach(b IN LISTS levelscan_bench_binaries)
