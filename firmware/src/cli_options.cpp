@@ -22,6 +22,8 @@ const char kUsage[] =
     "  --realtime            with --replay: deliver frames with their recorded timing\n"
     "  --emit FILE.log       write every frame sent as a candump -l log\n"
     "  --fd                  CAN FD: require it on --can (PointsFd frames; replay accepts both)\n"
+    "  --rx-buffer-kb KB     socket receive buffer, default 4096: frames wait there while a scan\n"
+    "                        is analysed (capped by net.core.rmem_max); 0: kernel default\n"
     "  --node N              node id 0..63 (ids = base + 0x20 * N + offset), default 0\n"
     "  --base-id ID          base id (decimal or 0x hex), default 0x300\n"
     "  --extended-ids        29-bit ids\n"
@@ -116,7 +118,7 @@ Status parse_cli(int argc, const char* const* argv, CliOptions& out, char* error
                is("--faults") || is("--trigger-edge") || is("--trigger-action") ||
                is("--node") || is("--base-id") || is("--heartbeat-ms") ||
                is("--scan-timeout-ms") || is("--max-points") || is("--max-planes") ||
-               is("--fault-seed")) {
+               is("--fault-seed") || is("--rx-buffer-kb")) {
       if (!take(value)) return fail(error, error_cap, "%s needs a value", flag);
       if (is("--can")) {
         out.can_iface = value;
@@ -184,6 +186,11 @@ Status parse_cli(int argc, const char* const* argv, CliOptions& out, char* error
           return fail(error, error_cap, "--max-planes: '%s' is not 0..4095", value);
         }
         cfg.max_published_planes = static_cast<std::uint16_t>(n);
+      } else if (is("--rx-buffer-kb")) {
+        if (!parse_u64(value, 0, 1024 * 1024, n)) {
+          return fail(error, error_cap, "--rx-buffer-kb: '%s' is not 0..1048576", value);
+        }
+        out.rx_buffer_kb = static_cast<std::uint32_t>(n);
       } else if (is("--fault-seed")) {
         if (!parse_u64(value, 0, UINT64_MAX, n)) {
           return fail(error, error_cap, "--fault-seed: '%s' is not a number", value);

@@ -6,6 +6,7 @@
 #include <sys/timerfd.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
@@ -207,6 +208,8 @@ int main(int argc, char** argv) {
     so.enable_fd = true;
     so.require_fd = opt.fd;
     so.clock = &mono;
+    so.rcvbuf_bytes = static_cast<int>(std::min<std::uint64_t>(
+        std::uint64_t{opt.rx_buffer_kb} * 1024u, 0x7FFFFFFF));
     can::OpenError why;
     Result<can::SocketCan> r = can::SocketCan::open(opt.can_iface, so, &why);
     if (!r.ok()) {

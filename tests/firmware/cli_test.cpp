@@ -69,6 +69,8 @@ TEST(Cli, CanWithDefaults) {
   EXPECT_EQ(p.opt.config.heartbeat_period_us, 1'000'000u);
   EXPECT_EQ(p.opt.config.scan_timeout_us, 250'000u);
   EXPECT_FALSE(p.opt.fd);
+  EXPECT_EQ(p.opt.rx_buffer_kb, 4096u);
+  EXPECT_EQ(parse({"--can", "c", "--rx-buffer-kb", "0"}).opt.rx_buffer_kb, 0u);
   EXPECT_TRUE(p.opt.config.plane_details);
   EXPECT_EQ(parse({"--can", "can0", "--fd"}).opt.fd, true);
   EXPECT_EQ(parse({"--help"}).status, Status::kOk);
@@ -104,6 +106,7 @@ TEST(Cli, RefusesBadUsageWithAMessageNamingIt) {
       {{"--can", "c", "--gpio-chip", "g", "--trigger-line", "t", "--ready-line", "r"},
        "--ready-line needs --status-line"},
       {{"--replay", "x", "--fault-seed", "-3"}, "--fault-seed"},
+      {{"--can", "c", "--rx-buffer-kb", "lots"}, "--rx-buffer-kb"},
   };
   for (const auto& c : cases) {
     const Parsed p = parse(c.args);

@@ -24,6 +24,9 @@ struct CliOptions {
   gpio::EdgeSelect trigger_edge = gpio::EdgeSelect::kRising;  ///< --trigger-edge
   const char* faults = nullptr;        ///< --faults SPEC (replay only; parsed by sim/replay)
   std::uint64_t fault_seed = 1;        ///< --fault-seed N
+  /// --rx-buffer-kb: the socket's receive buffer, so frames wait in the kernel while a scan is
+  /// analysed (capped by net.core.rmem_max); 0 keeps the kernel default.
+  std::uint32_t rx_buffer_kb = 4096;
   bool quiet = false;                  ///< --quiet: no per-scan lines
   bool help = false;                   ///< --help / -h
   FirmwareConfig config{};             ///< --node, --base-id, timers, capacities, ...
