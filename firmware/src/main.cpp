@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdarg>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -49,9 +50,13 @@ void install_signals() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-int fail(const char* fmt, const char* a = "", const char* b = "") {
+/// One line on stderr, "levelscan-fw: ..."; returns the exit code 1.
+__attribute__((format(printf, 1, 2))) int fail(const char* fmt, ...) {
   std::fprintf(stderr, "levelscan-fw: ");
-  std::fprintf(stderr, fmt, a, b);  // NOLINT: fixed formats below
+  va_list ap;
+  va_start(ap, fmt);
+  std::vfprintf(stderr, fmt, ap);
+  va_end(ap);
   std::fprintf(stderr, "\n");
   return 1;
 }
