@@ -286,8 +286,8 @@ build_guest_binaries() {
 
 # The loop stage's input and reference, made on the host: the recorded scan as a candump log
 # (LEVELSCAN_HIL_SCAN_LOG, else `levelscan record POINTS --out scan.log --fd`, else the first *.log
-# under sim/), the offline firmware's answer (`levelscan-fw --replay scan.log --emit`) and the
-# offline `levelscan scan --json POINTS`, all kept in $OUT.
+# under sim/), the offline answers of the guest's firmware binary (`levelscan-fw --replay scan.log
+# --emit`) and the offline `levelscan scan --json POINTS`, all kept in $OUT.
 LOOP_SCAN=${LEVELSCAN_HIL_SCAN_LOG:-}
 prepare_loop() {
   local f hostdir points ls= fwh=
@@ -330,10 +330,22 @@ prepare_loop() {
   fi
   cp "$LOOP_SCAN" "$OUT/scan.log"
   log "scan $(basename "$LOOP_SCAN"): $(wc -l < "$LOOP_SCAN") frames"
-  if [ -n "$fwh" ]; then
-    timeout 300 "$fwh" --replay "$LOOP_SCAN" --deterministic --emit "$OUT/expected.log" \
-      > "$OUT/offline-fw.out" 2>&1 ||
-      { cat "$OUT/offline-fw.out"; die "offline levelscan-fw --replay failed"; }
+  # The guest's own firmware binary, offline (arm64: under qemu-aarch64-static): its answers must
+  # be the guest's frame for frame. The host build's answers (another arch) are only compared
+  # for information: floating point may round differently there.
+  local guest_fw= run=()
+  for f in "${BUILT_BINS[@]}"; do [ "$(basename "$f")" = levelscan-fw ] && guest_fw=$f; done
+  if [ "$CROSS_BUILD" = 1 ]; then
+    need_tool qemu-aarch64-static "the offline replay of the aarch64 firmware"
+    run=(qemu-aarch64-static)
+  fi
+  timeout 900 "${run[@]}" "$guest_fw" --replay "$LOOP_SCAN" --deterministic \
+    --emit "$OUT/expected.log" > "$OUT/offline-fw.out" 2>&1 ||
+    { cat "$OUT/offline-fw.out"; die "offline levelscan-fw --replay (the guest's binary) failed"; }
+  if [ "$CROSS_BUILD" = 1 ] && [ -n "$fwh" ]; then
+    timeout 300 "$fwh" --replay "$LOOP_SCAN" --deterministic --emit "$OUT/expected-host.log" \
+      > "$OUT/offline-fw-host.out" 2>&1 ||
+      { cat "$OUT/offline-fw-host.out"; die "offline levelscan-fw --replay (host build) failed"; }
   fi
   if [ -n "$ls" ] && [ -f "$points" ]; then
     "$ls" scan --json --quiet "$points" > "$OUT/offline-scan.json" 2> "$OUT/offline-scan.err" ||
@@ -641,6 +653,13 @@ if grep -q '^HIL-STAGE loop PASS' "$OUT/verdict.txt"; then
   [ -f "$OUT/offline-scan.json" ] && check+=(--offline-json "$OUT/offline-scan.json")
   echo "----- loop check"
   "${check[@]}" || { log "loop: the guest's results do not match the offline reference"; fail=1; }
+  if [ -f "$OUT/expected-host.log" ]; then
+    echo "----- for information: against the $HOST_ARCH build's offline replay"
+    python3 "$HERE/check_loop.py" --dbc "$SOURCE/drivers/protocol/levelscan.dbc" --got "$OUT/fw.log" \
+      --expected "$OUT/expected-host.log" > "$OUT/cross-arch.txt" 2>&1 &&
+      echo "identical result frames" ||
+      echo "$(grep -c '^check_loop: scan' "$OUT/cross-arch.txt") result frames differ ($OUT/cross-arch.txt)"
+  fi
 fi
 for s in vcan gpio-sim rig-can rig-gpio; do
   grep -q "^HIL-STAGE $s PASS" "$OUT/verdict.txt" || { log "rig stage $s did not pass"; fail=1; }
