@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.16)
+project(levelscan_consumer CXX)
+find_package(levelscan REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE levelscan::core)
+set_target_properties(consumer PROPERTIES CXX_STANDARD 17)
