@@ -83,6 +83,7 @@ json scan_params_json(const ScanParams& p) {
       {"min_points", p.min_points},
       {"spacing_m", json_number(p.spacing_m)},
       {"project_from_origin", p.project_from_origin},
+      {"footprint_rad", json_number(p.footprint_rad)},
   };
   j["range_m"] = p.has_range ? json::array({json_number(p.range_lo_m), json_number(p.range_hi_m)})
                              : json(nullptr);

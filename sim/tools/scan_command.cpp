@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "cloud_input.hpp"
@@ -42,6 +43,8 @@ struct ScanOptions {
   std::string units = "m";
   bool json = false;
   std::string images_dir;
+  bool no_align = false;
+  float max_yaw_deg = ForwardParams{}.max_yaw_deg, max_pitch_deg = ForwardParams{}.max_pitch_deg;
   bool progress = false, quiet = false;
   // Which of the tuning options the user gave (they switch the forward view's auto-tuning off).
   CLI::Option* qd_opt = nullptr;
@@ -83,6 +86,10 @@ void check_options(const ScanOptions& o) {
          std::to_string(o.open_px) + ")");
   }
   non_negative("--fill-holes", o.fill_holes_m2);
+  if (!(o.max_yaw_deg >= 0 && o.max_yaw_deg <= 45)) fail("--max-yaw must be 0..45 degrees (got " + num(o.max_yaw_deg) + ")");
+  if (!(o.max_pitch_deg >= 0 && o.max_pitch_deg <= 45)) {
+    fail("--max-pitch must be 0..45 degrees (got " + num(o.max_pitch_deg) + ")");
+  }
   non_negative("--min-area", o.min_area_m2);
   if (!o.range_m.empty()) {
     if (!std::isfinite(o.range_m[0]) || !std::isfinite(o.range_m[1]) || !(o.range_m[0] < o.range_m[1])) {
@@ -122,9 +129,24 @@ struct ScanRun {
   bool auto_tune = false;
   ForwardResult fwd;
   LevelScanner* scanner = nullptr;
+  const BitImage* wall_mask = nullptr;  ///< the forward view's clipped wall mask
   std::size_t workspace_bytes = 0;
   double scan_ms = 0, images_ms = 0;
   std::vector<std::string> images;
+
+  /// The orientation the planes were found at: the self-alignment's Rz(yaw) * Ry(pitch), which
+  /// is the decomposition's R(h; v) = Rz(h) Ry(v) with h = yaw, v = pitch.
+  RotationDeg rotation() const {
+    return forward ? RotationDeg{fwd.yaw_deg, fwd.pitch_deg} : RotationDeg{};
+  }
+  /// The door's centre in the input's (sensor) frame: (level, u, v) rotated back by R^T.
+  Eigen::Vector3f door_position_m() const {
+    constexpr float kDeg = 3.14159265358979f / 180.0f;
+    const Eigen::Matrix3f r = (Eigen::AngleAxisf(fwd.yaw_deg * kDeg, Eigen::Vector3f::UnitZ()) *
+                               Eigen::AngleAxisf(fwd.pitch_deg * kDeg, Eigen::Vector3f::UnitY()))
+                                  .toRotationMatrix();
+    return r.transpose() * Eigen::Vector3f(fwd.door.level_m, fwd.door.center_m.x(), fwd.door.center_m.y());
+  }
 };
 
 void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s) {
@@ -141,10 +163,16 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
               static_cast<unsigned>(p.min_points));
   std::printf("levels %u, components %u, planes %u; load %.1f ms, scan %.1f ms\n", s.levels,
               s.components, s.planes, in.load_ms, run.scan_ms);
-  print_plane_table(stdout, run.scanner->planes());
+  const std::vector<RotationDeg> rotations(run.scanner->planes().size(), run.rotation());
+  print_plane_table(stdout, run.scanner->planes(), Span<const RotationDeg>(rotations));
   if (!run.forward) {
     std::printf("wall: - (the forward view is scanned along x)\ndoor: -\n");
     return;
+  }
+  if (run.fwd.align_scans > 0) {
+    std::printf("alignment: yaw %.2f deg, pitch %.2f deg (%u scans; planes are in the aligned frame)\n",
+                static_cast<double>(run.fwd.yaw_deg), static_cast<double>(run.fwd.pitch_deg),
+                run.fwd.align_scans);
   }
   const WallReport& w = run.fwd.wall;
   if (w.found) {
@@ -162,12 +190,13 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
   }
   char plane[32] = "";
   if (d.plane != kNoPlane) std::snprintf(plane, sizeof plane, ", plane %u", static_cast<unsigned>(d.plane));
+  const Eigen::Vector3f at = run.door_position_m();
   std::printf("door: %s%s, area %.4f m2, width %.3f m, height %.3f m, level %.3f m, "
-              "centre (y;z) %.3f;%.3f m\n",
+              "centre (x;y;z) %.3f;%.3f;%.3f m\n",
               to_string(d.kind), plane, static_cast<double>(d.area_m2),
               static_cast<double>(d.width_m), static_cast<double>(d.height_m),
-              static_cast<double>(d.level_m), static_cast<double>(d.center_m.x()),
-              static_cast<double>(d.center_m.y()));
+              static_cast<double>(d.level_m), static_cast<double>(at.x()),
+              static_cast<double>(at.y()), static_cast<double>(at.z()));
 }
 
 json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
@@ -184,6 +213,9 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
   };
   json params = scan_params_json(run.scanner->params());
   params["auto_tune"] = run.auto_tune;
+  params["self_align"] = run.forward && !o.no_align;
+  params["max_yaw_deg"] = json_number(o.max_yaw_deg);
+  params["max_pitch_deg"] = json_number(o.max_pitch_deg);
   params["requested"] = scan_params_json(params_from(o));
   j["params"] = params;
   j["status"] = to_string(run.status);
@@ -193,21 +225,33 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
   j["timing_ms"] = {{"load", in.load_ms}, {"scan", run.scan_ms}, {"images", run.images_ms},
                     {"total", total_ms}};
   json planes = json::array();
-  for (const PlaneStats& p : run.scanner->planes()) planes.push_back(plane_json(p));
+  for (const PlaneStats& p : run.scanner->planes()) planes.push_back(plane_json(p, run.rotation()));
   j["planes"] = planes;
   if (run.forward) {
     j["wall"] = wall_json(run.fwd.wall);
     json door = door_json(run.fwd.door);
     if (!door.is_null()) {
-      door["position_m"] = json::array({json_number(run.fwd.door.level_m),
-                                        json_number(run.fwd.door.center_m.x()),
-                                        json_number(run.fwd.door.center_m.y())});
+      // center_m is (u, v) in the aligned frame, as the core reports it; position_m is the
+      // centre in the input's frame.
+      const Eigen::Vector3f at = run.door_position_m();
+      door["position_m"] = json::array({json_number(at.x()), json_number(at.y()), json_number(at.z())});
     }
     j["door"] = door;
-    j["forward"] = {{"spacing_m", json_number(run.fwd.spacing_m)},
-                    {"notches", run.fwd.notches},
-                    {"shadowed", run.fwd.shadowed},
-                    {"wall_corners", run.fwd.wall_corners}};
+    const ForwardResult& f = run.fwd;
+    j["forward"] = {
+        {"spacing_m", json_number(f.spacing_m)},
+        {"angular_step_deg", json_number(f.step_rad * 57.29578f)},
+        {"notches", f.notches},
+        {"shadowed", f.shadowed},
+        {"wall_corners", f.wall_corners},
+        {"corner_line_m", {{"bottom_z", json_number(f.corner_line_m[0])},
+                           {"top_z", json_number(f.corner_line_m[1])},
+                           {"left_y", json_number(f.corner_line_m[2])},
+                           {"right_y", json_number(f.corner_line_m[3])}}},
+        {"alignment", {{"yaw_deg", json_number(f.yaw_deg)},
+                       {"pitch_deg", json_number(f.pitch_deg)},
+                       {"scans", f.align_scans}}},
+    };
   } else {
     j["wall"] = nullptr;
     j["door"] = nullptr;
@@ -230,6 +274,8 @@ void write_images(const ScanOptions& o, const LoadedCloud& in, ScanRun& run,
   if (run.forward) {
     marks.wall = &run.fwd.wall;
     marks.door = &run.fwd.door;
+    marks.rotation_deg = run.rotation();
+    marks.wall_mask = run.wall_mask;
   }
   const std::string name = std::filesystem::path(in.path).filename().string();
   char title[160];
@@ -277,8 +323,12 @@ void run_scan(const ScanOptions& o) {
     ForwardParams fp;
     fp.scan = params;
     fp.auto_tune = run.auto_tune;
+    fp.self_align = !o.no_align;
+    fp.max_yaw_deg = o.max_yaw_deg;
+    fp.max_pitch_deg = o.max_pitch_deg;
     run.status = fv->analyse(in.cloud.view(), fp, run.fwd);
     run.scanner = &fv->scanner();
+    run.wall_mask = &fv->wall_mask();
     run.workspace_bytes = fv->workspace_bytes();
   } else {
     run.status = plain->scan(in.cloud.view(), params);
@@ -319,7 +369,10 @@ void add_scan_command(CLI::App& app) {
       "morphology kernels and hole filling are derived from the wall's point spacing, unless\n"
       "any of --qD/--close/--open/--fill-holes is given: then no auto-tuning, the given values\n"
       "are used and the others keep their defaults. Along y or z it is a plain scan (no wall or\n"
-      "door). Output is metres and m2 whatever --units. Exit status 0 on success, non-zero with\n"
+      "door). Along x the scanner also aligns itself first: it searches yaw and pitch for the\n"
+      "rotation that maximises the wall's area (--no-align to skip); R(h;v) in the table is that\n"
+      "rotation (h = yaw, v = pitch) and the planes are in the rotated frame.\n"
+      "Output is metres and m2 whatever --units. Exit status 0 on success, non-zero with\n"
       "a one-line message on stderr otherwise.");
   cmd->add_option("FILE", o->file, "point file: PCD, PLY, XYZ or CSV (format sniffed)")->required();
   cmd->add_option("--axis", o->axis, "scan axis")
@@ -346,6 +399,11 @@ void add_scan_command(CLI::App& app) {
   cmd->add_option("--units", o->units, "length unit of the file's coordinates")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->default_str("m");
+  cmd->add_flag("--no-align", o->no_align, "x: do not search yaw/pitch for the wall (self-alignment)");
+  cmd->add_option("--max-yaw", o->max_yaw_deg, "x: self-alignment searches yaw within +-this, deg")
+      ->default_val(o->max_yaw_deg);
+  cmd->add_option("--max-pitch", o->max_pitch_deg, "x: self-alignment searches pitch within +-this, deg")
+      ->default_val(o->max_pitch_deg);
   cmd->add_flag("--json", o->json, "print one JSON object instead of the table");
   cmd->add_option("--images", o->images_dir, "write plane_NNN.png and overview.png into DIR")
       ->type_name("DIR");

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 #include "canvas.hpp"
 #include "png_image.hpp"
 
@@ -143,8 +145,13 @@ bool write_overview(LevelScanner& scanner, const CloudView& cloud, const Overvie
           })->level_m;
   }
   const bool project = sp.project_from_origin && ref > 0;
+  constexpr float kDeg = 3.14159265358979f / 180.0f;
+  const Eigen::Matrix3f rot =
+      (Eigen::AngleAxisf(marks.rotation_deg.h_deg * kDeg, Eigen::Vector3f::UnitZ()) *
+       Eigen::AngleAxisf(marks.rotation_deg.v_deg * kDeg, Eigen::Vector3f::UnitY()))
+          .toRotationMatrix();
   const auto seen = [&](std::size_t i, double& u, double& v) {
-    const Eigen::Vector3f p = cloud.point(i);
+    const Eigen::Vector3f p = rot * cloud.point(i);
     u = p[ku];
     v = p[kv];
     if (!project) return true;
@@ -222,7 +229,9 @@ bool write_overview(LevelScanner& scanner, const CloudView& cloud, const Overvie
       return false;
     }
     if (p.id == wall_id) {
-      paint_mask(img, f, p, m.plane, qd, kWallColour, 0.55f);
+      const bool clipped = marks.wall_mask != nullptr && marks.wall_mask->width() == p.image_width &&
+                           marks.wall_mask->height() == p.image_height;
+      paint_mask(img, f, p, clipped ? *marks.wall_mask : m.plane, qd, kWallColour, 0.55f);
     } else if (p.id == door_id) {
       paint_mask(img, f, p, m.plane, qd, kDoorColour, 0.65f);
     } else {

@@ -9,6 +9,7 @@
 #include "levelscan/core/cloud_view.hpp"
 #include "levelscan/core/level_scanner.hpp"
 #include "levelscan/core/results.hpp"
+#include "plane_rotation.hpp"
 
 namespace levelscan::tools {
 
@@ -16,6 +17,10 @@ namespace levelscan::tools {
 struct OverviewMarks {
   const WallReport* wall = nullptr;
   const DoorReport* door = nullptr;
+  /// The forward view's clipped wall mask (wall plane's level-image frame), painted as the wall.
+  const BitImage* wall_mask = nullptr;
+  /// The cloud was rotated by Rz(h) * Ry(v) before the scan (self-alignment): so are the points.
+  RotationDeg rotation_deg;
   std::string title;  ///< drawn along the top
 };
 

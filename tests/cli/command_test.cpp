@@ -88,16 +88,6 @@ const char* const kScans[] = {"office_door_flush", "corridor_opening", "lab_rece
 
 class BundledScan : public ::testing::TestWithParam<const char*> {};
 
-/// The bundled scans the core does not yet get right, and why; their truth check is skipped
-/// (with the measured values) while the miss lasts, and runs again once the core catches up.
-const char* known_core_gap(const std::string& name) {
-  if (name == "lab_recessed") {
-    return "3 deg yaw: the wall spreads over several X levels until the forward view aligns "
-           "itself (issue 6)";
-  }
-  return nullptr;
-}
-
 json scan_json(const fs::path& file) {
   const CmdRun r = levelscan("scan " + file.string() + " --json");
   EXPECT_EQ(r.rc, 0) << r.err;
@@ -121,8 +111,10 @@ TEST_P(BundledScan, TextAgreesWithJson) {
   // One table row per plane, between the header and the wall line.
   const std::size_t header = r.out.find("R(h;v)_deg"), wall_at = r.out.find("\nwall: ");
   ASSERT_NE(wall_at, std::string::npos) << r.out;
+  const std::size_t align_at = r.out.find("\nalignment: yaw ");
+  ASSERT_NE(align_at, std::string::npos) << r.out;  // self-alignment is on by default
   EXPECT_EQ(static_cast<std::size_t>(std::count(r.out.begin() + static_cast<long>(header),
-                                                r.out.begin() + static_cast<long>(wall_at), '\n')),
+                                                r.out.begin() + static_cast<long>(align_at), '\n')),
             j["planes"].size());
   ASSERT_TRUE(j["wall"].is_object());
   EXPECT_NE(r.out.find("\nwall: plane " + std::to_string(j["wall"]["plane"].get<int>()) + ", area " +
@@ -157,6 +149,10 @@ TEST_P(BundledScan, JsonHasTheKeys) {
   EXPECT_EQ(j["params"]["axis"], "x");
   EXPECT_EQ(j["params"]["auto_tune"], true);
   EXPECT_EQ(j["params"]["project_from_origin"], true);
+  EXPECT_EQ(j["params"]["self_align"], true);
+  EXPECT_GT(j["forward"]["alignment"]["scans"].get<int>(), 0);
+  // The alignment finds the scanner's yaw (the truth's sensor yaw) within half a degree.
+  EXPECT_NEAR(j["forward"]["alignment"]["yaw_deg"].get<double>(), truth["scanner"]["yaw_deg"].get<double>(), 0.5);
   EXPECT_EQ(j["params"]["requested"]["qD"], 0.02);  // what was asked, before auto-tuning
   for (const char* k : {"load", "scan", "total"}) {
     ASSERT_TRUE(j["timing_ms"][k].is_number()) << k;
@@ -175,8 +171,9 @@ TEST_P(BundledScan, JsonHasTheKeys) {
     EXPECT_EQ(p["id"], id++);
     EXPECT_EQ(p["origin_m"].size(), 2u);
     EXPECT_EQ(p["std_m"].size(), 3u);
-    EXPECT_EQ(p["rotation_deg"]["h"], 0.0);
-    EXPECT_EQ(p["rotation_deg"]["v"], 0.0);
+    // The planes were found in the self-aligned frame: R(h;v) = Rz(yaw) Ry(pitch).
+    EXPECT_EQ(p["rotation_deg"]["h"], j["forward"]["alignment"]["yaw_deg"]);
+    EXPECT_EQ(p["rotation_deg"]["v"], j["forward"]["alignment"]["pitch_deg"]);
     EXPECT_GT(p["area_m2"].get<double>(), 0.0);
     EXPECT_LE(p["std_m"][0].get<double>(), j["params"]["lvlS"].get<double>() + 1e-6);
     for (std::size_t a = 0; a < 3; ++a) {
@@ -209,11 +206,6 @@ TEST_P(BundledScan, WallAndDoorMatchTheTruth) {
           ? j["door"].is_null()
           : j["door"].is_object() &&
                 j["door"]["kind"] == (truth["door"]["kind"] == "opening" ? "opening" : "leaf");
-  if (const char* gap = known_core_gap(name);
-      gap != nullptr && (std::abs(wall - wall_true) > 0.03 * wall_true || !door_kind_ok)) {
-    GTEST_SKIP() << "known core gap: " << gap << "; wall " << wall << " m2 of " << wall_true
-                 << ", door " << j["door"].dump();
-  }
   EXPECT_NEAR(wall, wall_true, 0.03 * wall_true);
   EXPECT_NEAR(j["wall"]["level_m"].get<double>(), truth["wall"]["distance_m"].get<double>(), 0.05);
   if (truth["door"].is_null()) {
@@ -262,6 +254,18 @@ TEST(ScanCommand, GivenTuningSwitchesAutoTuningOff) {
   EXPECT_EQ(j["params"]["min_area_m2"], 0.05);
   for (const json& p : j["planes"]) EXPECT_GE(p["area_m2"].get<double>(), 0.05);
   EXPECT_TRUE(j["wall"].is_object());
+}
+
+TEST(ScanCommand, NoAlignKeepsTheInputFrame) {
+  const CmdRun r = levelscan("scan " + (kData / "lab_recessed.pcd").string() + " --json --no-align");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["params"]["self_align"], false);
+  EXPECT_EQ(j["forward"]["alignment"]["scans"], 0);
+  for (const json& p : j["planes"]) EXPECT_EQ(p["rotation_deg"]["h"], 0.0);
+  const CmdRun t = levelscan("scan " + (kData / "lab_recessed.pcd").string() + " --no-align");
+  ASSERT_EQ(t.rc, 0) << t.err;
+  EXPECT_EQ(t.out.find("\nalignment:"), std::string::npos);
 }
 
 TEST(ScanCommand, UnitsScaleToMetres) {
@@ -343,7 +347,7 @@ TEST(ScanCommand, BadParametersNameTheParameter) {
       {"--qD -0.01", "--qD"},        {"--qD 1e-7", "--qD"},       {"--close 99", "--close"},
       {"--open -1", "--open"},       {"--axis w", "--axis"},      {"--units km", "--units"},
       {"--min-area -1", "--min-area"}, {"--range 2 1", "--range"}, {"--range 1", "--range"},
-      {"--fill-holes -2", "--fill-holes"}, {"--lvlS 1e-6", "--lvlS"}, {"--bogus", "--bogus"},
+      {"--fill-holes -2", "--fill-holes"}, {"--max-yaw 90", "--max-yaw"}, {"--max-pitch -1", "--max-pitch"}, {"--lvlS 1e-6", "--lvlS"}, {"--bogus", "--bogus"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);
