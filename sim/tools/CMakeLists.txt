@@ -10,9 +10,11 @@ if(NOT (CLI11_FOUND AND nlohmann_json_FOUND AND PNG_FOUND AND TARGET levelscan::
 endif()
 
 add_library(levelscan_cli STATIC
+  bench_command.cpp
   bus_timing.cpp
   canvas.cpp
   cloud_input.cpp
+  decompose_command.cpp
   plane_json.cpp
   plane_table.cpp
   png_image.cpp
@@ -23,9 +25,12 @@ add_library(levelscan_cli STATIC
   scan_recording.cpp
 )
 add_library(levelscan::cli ALIAS levelscan_cli)
+if(NOT TARGET levelscan::decompose_mt)  # the decomposition's thread driver
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../decompose_mt ${CMAKE_CURRENT_BINARY_DIR}/decompose_mt)
+endif()
 target_include_directories(levelscan_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(levelscan_cli PUBLIC levelscan::core levelscan::pointio levelscan::candump
-  levelscan::protocol CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG)
+  levelscan::protocol levelscan::decompose_mt CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG)
 levelscan_warnings(levelscan_cli)
 
 add_executable(levelscan main.cpp)
