@@ -66,6 +66,16 @@ foreach(log ${cli_shipped_logs})
       -P ${CMAKE_CURRENT_SOURCE_DIR}/record_and_compare.cmake)
   cli_log_chain(shipped_${tag} ${log} ${data}/${stem}.pcd)
 endforeach()
+# canplayer must replay our logs; it needs a CAN socket and the interfaces, so on a kernel
+# without PF_CAN or vcan (this machine) the test is skipped; in the HIL VM it must pass. With
+# its recorded timing (3 s): replaying as fast as possible can overrun a socket buffer.
+find_program(CANPLAYER canplayer)
+if(CANPLAYER AND EXISTS ${data}/office_door_flush.fd.log)
+  add_test(NAME cli.canplayer_replays_shipped_fd_log
+    COMMAND ${CANPLAYER} -I ${data}/office_door_flush.fd.log vcan0=can0)
+  set_tests_properties(cli.canplayer_replays_shipped_fd_log PROPERTIES
+    SKIP_REGULAR_EXPRESSION "Address family not supported;No such device")
+endif()
 # A log with another node and base id, FD without BRS, read back the same way.
 add_test(NAME cli.record_node5_fd
   COMMAND levelscan record ${data}/blank_wall.pcd --out ${cli_work}/node5.fd.log --fd --no-brs

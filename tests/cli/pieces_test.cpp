@@ -13,6 +13,7 @@
 
 #include "bus_timing.hpp"
 #include "canvas.hpp"
+#include "cloud_input.hpp"
 #include "levelscan/protocol/codec.hpp"
 #include "levelscan/protocol/scan_assembler.hpp"
 #include "plane_json.hpp"
@@ -294,6 +295,55 @@ TEST(PlaneTable, OneRowPerPlane) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4);
   EXPECT_NE(text.find("R(h;v)"), std::string::npos);
   EXPECT_NE(text.find("5;10"), std::string::npos);
+}
+
+LoadedCloud cloud_of(std::vector<float> xyz) {
+  LoadedCloud c;
+  c.path = "cloud.pcd";
+  c.cloud.xyz = std::move(xyz);
+  return c;
+}
+
+TEST(Capacities, SizedFromTheCloudAndTheParameters) {
+  // A 10 m x 4 m x 3 m box of 1000 points.
+  std::vector<float> xyz;
+  for (int i = 0; i < 1000; ++i) {
+    xyz.insert(xyz.end(), {0.01f * static_cast<float>(i), 4.0f * static_cast<float>(i % 7) / 6.0f,
+                           3.0f * static_cast<float>(i % 5) / 4.0f});
+  }
+  const LoadedCloud in = cloud_of(xyz);
+  ScanParams p;
+  Capacities c;
+  std::string error;
+  ASSERT_TRUE(capacities_for(in, p, false, c, error)) << error;
+  EXPECT_EQ(c.max_points, 1000u);
+  EXPECT_TRUE(c.valid());
+  EXPECT_GE(c.max_levels, kDefaultMaxLevels);
+  EXPECT_EQ(c.max_image_pixels, kDefaultMaxImagePixels);  // 4.4 x 3.3 m at 2 cm fits the default
+  p.qD_m = 0.001f;  // 4400 x 3300 pixels: more than the default, within the limit
+  ASSERT_TRUE(capacities_for(in, p, false, c, error)) << error;
+  EXPECT_GE(c.max_image_pixels, 4400u * 3300u);
+  EXPECT_GE(c.max_image_side, 4400u);
+  p.qD_m = 0.0001f;  // 44000 pixels a side: beyond the core's limit, named
+  EXPECT_FALSE(capacities_for(in, p, false, c, error));
+  EXPECT_EQ(error.rfind("--qD 0.0001:", 0), 0u) << error;
+  // Auto-tuned qD: the forward view fits itself to the default image capacity.
+  ASSERT_TRUE(capacities_for(in, p, true, c, error)) << error;
+  EXPECT_EQ(c.max_image_pixels, kDefaultMaxImagePixels);
+  p = ScanParams{};
+  p.lvlS_m = 1e-6f;  // 10 m in 1 um steps: too many levels
+  EXPECT_FALSE(capacities_for(in, p, false, c, error));
+  EXPECT_EQ(error.rfind("--lvlS 1e-06:", 0), 0u) << error;
+}
+
+TEST(Capacities, MoreThanTheCoresPointLimitIsRefused) {
+  const LoadedCloud in = cloud_of(std::vector<float>(3 * (std::size_t{kMaxPointsLimit} + 1), 1.0f));
+  Capacities c;
+  std::string error;
+  EXPECT_FALSE(capacities_for(in, ScanParams{}, true, c, error));
+  EXPECT_NE(error.find("cloud.pcd: 4194305 points exceed the core's limit of 4194304"),
+            std::string::npos)
+      << error;
 }
 
 }  // namespace
