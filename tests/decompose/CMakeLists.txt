@@ -22,3 +22,18 @@ target_link_libraries(test_decompose_alloc PRIVATE levelscan::core GTest::gtest)
 levelscan_warnings(test_decompose_alloc)
 add_test(NAME decompose.no_allocation COMMAND test_decompose_alloc)
 set_tests_properties(decompose.no_allocation PROPERTIES LABELS decompose TIMEOUT 300)
+
+# The `levelscan decompose` command on a generated paper-like cloud written as a PCD in cm.
+find_package(nlohmann_json 3 QUIET)
+if(TARGET levelscan AND TARGET levelscan::pointio AND nlohmann_json_FOUND)
+  add_executable(test_decompose_cli test_decompose_cli.cpp)
+  target_link_libraries(test_decompose_cli PRIVATE levelscan::core levelscan::pointio
+    nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(test_decompose_cli PRIVATE
+    LEVELSCAN_CLI="$<TARGET_FILE:levelscan>"
+    LEVELSCAN_SCRATCH_DIR="${CMAKE_CURRENT_BINARY_DIR}/cli_scratch")
+  add_dependencies(test_decompose_cli levelscan)
+  levelscan_warnings(test_decompose_cli)
+  gtest_discover_tests(test_decompose_cli TEST_PREFIX "decompose.cli." DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS decompose TIMEOUT 300)
+endif()
