@@ -37,6 +37,12 @@ if(TARGET levelscan::decompose_mt AND EXISTS ${PROJECT_SOURCE_DIR}/tests/decompo
   levelscan_bench(bench_decompose bench_decompose.cpp)
   target_include_directories(bench_decompose PRIVATE ${PROJECT_SOURCE_DIR}/tests/decompose)
   target_link_libraries(bench_decompose PRIVATE levelscan::decompose_mt)
+
+  # Not a benchmark: the same jobs in a plain loop, for callgrind and perf.
+  add_executable(profile_job profile_job.cpp)
+  target_include_directories(profile_job PRIVATE ${PROJECT_SOURCE_DIR}/tests/decompose)
+  target_link_libraries(profile_job PRIVATE levelscan_bench_support)
+  levelscan_warnings(profile_job)
 endif()
 
 if(TARGET levelscan::firmware)

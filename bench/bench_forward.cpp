@@ -42,9 +42,11 @@ void plain(benchmark::State& state, const std::string& name, const CloudView& cl
   times.publish(state, cloud.size());
 }
 
-void forward(benchmark::State& state, const std::string& name, const CloudView& cloud) {
+void forward(benchmark::State& state, const std::string& name, const CloudView& cloud,
+             bool self_align) {
   ForwardView fv(caps_for(cloud.size()));
-  const ForwardParams params;  // auto-tuned, as the firmware and `levelscan scan` run it
+  ForwardParams params;  // auto-tuned, as the firmware and `levelscan scan` run it
+  params.self_align = self_align;
   ForwardResult result;
   if (fv.analyse(cloud, params, result) != Status::kOk) {  // warm-up, and a check
     state.SkipWithError("ForwardView::analyse failed");
@@ -59,15 +61,18 @@ void forward(benchmark::State& state, const std::string& name, const CloudView& 
   }
   state.counters["wall_m2"] = static_cast<double>(result.wall.area_m2);
   state.counters["door_m2"] = static_cast<double>(result.door.area_m2);
+  state.counters["align_scans"] = static_cast<double>(result.align_scans);
   state.counters["qD_mm"] = static_cast<double>(result.used.qD_m) * 1e3;
   state.counters["ws_MiB"] = static_cast<double>(fv.workspace_bytes()) / (1024.0 * 1024.0);
   times.publish(state, cloud.size());
 }
 
+/// plain/<tag>, forward/<tag> (defaults: self-alignment on) and forward_noalign/<tag>.
 void add_pair(const std::string& tag, std::function<CloudView()> cloud) {
-  const std::string p = "plain/" + tag, f = "forward/" + tag;
+  const std::string p = "plain/" + tag, f = "forward/" + tag, g = "forward_noalign/" + tag;
   add(p, "", [p, cloud](benchmark::State& st) { plain(st, p, cloud()); });
-  add(f, p, [f, cloud](benchmark::State& st) { forward(st, f, cloud()); });
+  add(f, p, [f, cloud](benchmark::State& st) { forward(st, f, cloud(), true); });
+  add(g, p, [g, cloud](benchmark::State& st) { forward(st, g, cloud(), false); });
 }
 
 void register_all() {
@@ -75,6 +80,7 @@ void register_all() {
     add_pair("points:" + std::to_string(n), [n] { return cached_room_scan(n).view(); });
   }
   set_goal("forward/points:200000", 2.0, 10.0);
+  set_goal("forward_noalign/points:200000", 2.0, 10.0);
 
   std::vector<std::filesystem::path> files;
   std::error_code ec;
@@ -94,8 +100,9 @@ void register_all() {
     const sim::PointCloud* c = &clouds.back();
     add_pair("file:" + path.stem().string(), [c] { return c->view(); });
   }
-  add_note("forward: ForwardView::analyse with default ForwardParams (auto_tune: coarse pass, "
-           "fine pass, wall and door); plain: one pass summing x, y, z through the same view.");
+  add_note("forward: ForwardView::analyse with default ForwardParams (self-alignment search, "
+           "auto_tune coarse pass, fine pass, wall and door); forward_noalign: the same with "
+           "self_align off; plain: one pass summing x, y, z through the same view.");
 }
 
 }  // namespace
