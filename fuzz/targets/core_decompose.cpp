@@ -33,6 +33,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Keep one input under a second: grids finer than 30 degrees are refused here, not in the API.
   if (std::isfinite(p.step_h_deg) && p.step_h_deg > 0 && p.step_h_deg < 30.0f) p.step_h_deg = 30.0f;
   if (std::isfinite(p.step_v_deg) && p.step_v_deg > 0 && p.step_v_deg < 30.0f) p.step_v_deg = 30.0f;
+  // Never a null data(): CloudView::interleaved(nullptr, 0) is its own finding (see
+  // tests/robustness/core_robustness_test.cpp); here the fuzzer looks past it.
+  xyz.reserve(3 * 1100);
   fuzz::take_points(in, 1100, xyz);
   const std::size_t n = xyz.size() / 3;
   const Status s = dec.run(CloudView::interleaved(xyz.data(), n), p);

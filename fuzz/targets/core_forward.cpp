@@ -24,6 +24,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.door.min_height_m = fuzz::take_float(in, {1.6f, 0.5f, 0.0f});
   params.door.max_height_m = fuzz::take_float(in, {3.2f, 1.0f});
   params.door.max_recess_m = fuzz::take_float(in, {0.4f, 0.0f, 1.0f});
+  // Never a null data(): CloudView::interleaved(nullptr, 0) is its own finding (see
+  // tests/robustness/core_robustness_test.cpp); here the fuzzer looks past it.
+  xyz.reserve(3 * 2300);
   fuzz::take_points(in, 2300, xyz);
   const std::size_t n = xyz.size() / 3;
   ForwardResult out;

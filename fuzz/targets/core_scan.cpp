@@ -17,6 +17,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static LevelScanner scanner(Capacities{2048, 1u << 16, 512, 16, 64, 64});
   static std::vector<float> xyz;
   const ScanParams params = fuzz::take_params(in);
+  // Never a null data(): CloudView::interleaved(nullptr, 0) is its own finding (see
+  // tests/robustness/core_robustness_test.cpp); here the fuzzer looks past it.
+  xyz.reserve(3 * 2300);
   fuzz::take_points(in, 2300, xyz);
   const bool finite_params = std::isfinite(params.lvlS_m) && std::isfinite(params.qD_m) &&
                              std::isfinite(params.lvlRS);

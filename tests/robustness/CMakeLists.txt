@@ -1,0 +1,51 @@
+# tests/robustness/: regression tests for what fuzzing found (each crash as a gtest through the
+# public API), and every fuzz target replayed over its seed corpus and past crash inputs
+# (fuzz/corpus/<target>, fuzz/regressions/<target>) without libFuzzer, under any compiler.
+set(robust_libs levelscan::core)
+set(robust_sources core_robustness_test.cpp)
+if(TARGET levelscan_socketcan)
+  list(APPEND robust_sources can_rx_control_test.cpp)
+  list(APPEND robust_libs levelscan::socketcan)
+endif()
+add_executable(test_robustness ${robust_sources})
+target_link_libraries(test_robustness PRIVATE ${robust_libs} GTest::gtest_main)
+levelscan_warnings(test_robustness)
+gtest_discover_tests(test_robustness TEST_PREFIX "robustness." PROPERTIES LABELS robustness)
+
+# The targets include <fuzzer/FuzzedDataProvider.h>, which ships with clang; gcc builds use that
+# one header from the installed clang (copied into the build tree, not into the repository).
+set(fuzz_dir ${PROJECT_SOURCE_DIR}/fuzz)
+file(GLOB fdp_candidates /usr/lib/llvm-*/lib/clang/*/include/fuzzer/FuzzedDataProvider.h)
+if(NOT fdp_candidates OR NOT EXISTS ${fuzz_dir}/targets)
+  message(STATUS "robustness: FuzzedDataProvider.h not found (install clang): corpus replay skipped")
+  return()
+endif()
+list(GET fdp_candidates 0 fdp_header)
+file(COPY ${fdp_header} DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/fdp/fuzzer)
+
+function(robust_replay target)
+  add_executable(replay_${target} replay_main.cpp ${fuzz_dir}/targets/${target}.cpp)
+  target_include_directories(replay_${target} SYSTEM PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fdp)
+  target_link_libraries(replay_${target} PRIVATE ${ARGN})
+  levelscan_warnings(replay_${target})
+  add_test(NAME robustness.replay.${target}
+    COMMAND replay_${target} ${fuzz_dir}/corpus/${target} ${fuzz_dir}/regressions/${target})
+  set_tests_properties(robustness.replay.${target} PROPERTIES LABELS robustness TIMEOUT 300)
+endfunction()
+
+if(TARGET levelscan::pointio)
+  robust_replay(pointio_pcd levelscan::pointio)
+  robust_replay(pointio_ply levelscan::pointio)
+  robust_replay(pointio_text levelscan::pointio)
+endif()
+if(TARGET levelscan::candump)
+  robust_replay(candump_line levelscan::candump)
+endif()
+robust_replay(protocol_decode levelscan::protocol)
+robust_replay(scan_assembler levelscan::protocol)
+if(TARGET levelscan_socketcan)
+  robust_replay(can_kernel levelscan::socketcan)
+endif()
+robust_replay(core_scan levelscan::core)
+robust_replay(core_forward levelscan::core)
+robust_replay(core_decompose levelscan::core)

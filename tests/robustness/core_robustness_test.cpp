@@ -1,0 +1,81 @@
+// Regression tests for fuzz findings in the core (fuzz targets core_scan, core_forward,
+// core_decompose), each the crashing input reduced to what it needs, through the public API.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "levelscan/core/cloud_view.hpp"
+#include "levelscan/core/forward_view.hpp"
+#include "levelscan/core/level_scanner.hpp"
+
+namespace levelscan {
+namespace {
+
+Capacities small_caps() { return Capacities{2048, 1u << 16, 512, 16, 64, 64}; }
+
+// Found by all three core targets: finite but absurd in-plane coordinates (|y| ~ 1e30 m) put the
+// level image's grid origin beyond int64; level_frame() cast it anyway (UB, float-cast-overflow
+// at level_scanner.cpp "f.grid_u = ..."). Such a level cannot be imaged: it is counted as
+// unscanned and the scan reports kResourceExhausted, as for any level too large for the image.
+TEST(RobustCore, LevelFarBeyondTheGridIsUnscannedNotCast) {
+  std::vector<float> xyz;
+  for (int i = 0; i < 30; ++i) {
+    xyz.insert(xyz.end(), {1.0f, -1.0e30f, 0.01f * static_cast<float>(i)});
+  }
+  LevelScanner scanner(small_caps());
+  ScanParams p;
+  p.min_points = 1;
+  p.min_area_m2 = 0;
+  const Status s = scanner.scan(CloudView::interleaved(xyz.data(), 30), p);
+  EXPECT_EQ(s, Status::kResourceExhausted);
+  EXPECT_EQ(scanner.summary().points_unscanned, 30u);
+  EXPECT_EQ(scanner.planes().size(), 0u);
+}
+
+TEST(RobustCore, FarLevelDoesNotSpoilTheNearOne) {
+  std::vector<float> xyz;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      xyz.insert(xyz.end(), {1.0f, 0.02f * static_cast<float>(i), 0.02f * static_cast<float>(j)});
+    }
+  }
+  for (int i = 0; i < 30; ++i) {
+    xyz.insert(xyz.end(), {3.0f, 1.0e30f, 0.01f * static_cast<float>(i)});
+  }
+  LevelScanner scanner(small_caps());
+  const Status s = scanner.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), ScanParams{});
+  EXPECT_EQ(s, Status::kResourceExhausted);
+  EXPECT_EQ(scanner.summary().points_unscanned, 30u);
+  ASSERT_EQ(scanner.planes().size(), 1u);
+  EXPECT_EQ(scanner.planes()[0].points, 400u);
+}
+
+TEST(RobustCore, ForwardViewWithAFarLevel) {
+  std::vector<float> xyz;
+  for (int i = 0; i < 30; ++i) xyz.insert(xyz.end(), {2.0f, 3.0e29f, 0.01f * static_cast<float>(i)});
+  ForwardView view(small_caps());
+  ForwardResult out;
+  const Status s = view.analyse(CloudView::interleaved(xyz.data(), 30), ForwardParams{}, out);
+  EXPECT_TRUE(s == Status::kOk || s == Status::kResourceExhausted) << to_string(s);
+  EXPECT_FALSE(out.wall.found);
+}
+
+// Found by core_scan on the empty input: CloudView::interleaved(nullptr, 0) -- an empty
+// std::vector's data() -- computed nullptr + 1 and nullptr + 2 (UB, pointer-overflow; only the
+// sanitizer build sees it, the channel check below sees it everywhere).
+TEST(RobustCore, EmptyVectorDataMakesAnEmptyView) {
+  const std::vector<float> none;
+  const CloudView v = CloudView::interleaved(none.data(), 0);
+  EXPECT_TRUE(v.empty());
+  EXPECT_EQ(v.channel(Axis::kY), nullptr);
+  EXPECT_EQ(v.channel(Axis::kZ), nullptr);
+  LevelScanner scanner(small_caps());
+  EXPECT_EQ(scanner.scan(v, ScanParams{}), Status::kOk);
+  EXPECT_EQ(scanner.summary().points_in, 0u);
+  EXPECT_EQ(scanner.planes().size(), 0u);
+}
+
+}  // namespace
+}  // namespace levelscan
