@@ -10,6 +10,7 @@ namespace levelscan {
 namespace {
 
 __extension__ typedef __int128 Int128;  // exact sums of squares; GCC and Clang on every target
+__extension__ typedef unsigned __int128 UInt128;
 
 constexpr std::uint32_t kInvalid = std::numeric_limits<std::uint32_t>::max();
 constexpr std::int32_t kModeBinTicks = kTicksPerLevelStep / kModeBinsPerLevelStep;
@@ -17,16 +18,20 @@ constexpr std::uint32_t kAxisModeBins = 2 * kModeBinsPerLevelStep + 2;
 constexpr std::uint32_t kBaseBucketShift = 9;  // 512 ticks = lvlS / 8 per bucket
 static_assert((1 << kBaseBucketShift) == kModeBinTicks, "a bucket is one mode bin");
 
-bool finite(float f) { return std::isfinite(f); }
+/// True when all three are finite: x - x is 0 for every finite x and NaN for NaN and +-Inf, so
+/// one compare replaces three classifications.
+inline bool all_finite(float a, float b, float c) { return (a - a) + (b - b) + (c - c) == 0.0f; }
 
 /// floor() as an integer, without the libm call that baseline x86-64 needs for std::floor;
-/// identical to std::floor for every value it is used on (clamped far beyond any image).
-inline std::int64_t floor_i64(double x) {
-  x = std::min(std::max(x, -4.0e18), 4.0e18);
+/// identical to std::floor for every value it is used on (clamped far beyond any image). In
+/// float: trunc(x) is an integer-valued float, so converting it back is exact.
+inline std::int64_t floor_i64(float x) {
+  x = std::min(std::max(x, -4.0e18f), 4.0e18f);
   const auto t = static_cast<std::int64_t>(x);
-  return t - (x < static_cast<double>(t) ? 1 : 0);
+  return t - (x < static_cast<float>(t) ? 1 : 0);
 }
-inline std::int64_t floor_i64(float x) { return floor_i64(static_cast<double>(x)); }
+/// ceil() as an integer: ceil(x) = -floor(-x) exactly.
+inline std::int64_t ceil_i64(float x) { return -floor_i64(-x); }
 
 void other_axes(Axis k, Axis& u, Axis& v) {
   if (k == Axis::kX) {
@@ -71,21 +76,19 @@ Status validate(const ScanParams& p) {
 struct LevelScanner::Accum {
   std::uint32_t count = 0;
   std::int64_t sum[3] = {0, 0, 0};  // k ticks from the window's low end; u, v sub-pixel ticks
-  Int128 sq[3] = {0, 0, 0};
+  UInt128 sq[3] = {0, 0, 0};
   float min_uv[2] = {0, 0}, max_uv[2] = {0, 0};
   std::int32_t min_k = 0, max_k = 0;
   std::uint32_t k_bins[kAxisModeBins] = {};
   std::uint32_t mode_u = 0, mode_v = 0;  // offsets of the u column and v row bins in mode_bins_
+  std::uint32_t col_bin0 = 0, row_bin0 = 0;  // mode_bins_ index of pixel column / row 0
   std::int32_t plane = -1;
 };
 
 LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.valid()) {
   if (!caps_ok_) caps_ = Capacities{1, 64, 8, 1, 1, 1};
   const std::size_t np = caps_.max_points;
-  tick_.resize(np);
-  u_.resize(np);
-  v_.resize(np);
-  index_.resize(np);
+  pts_.resize(np);
   scratch_.resize(np);
   labels_.resize(np);
   buckets_.resize(static_cast<std::size_t>(caps_.max_levels) * kModeBinsPerLevelStep + 1);
@@ -107,8 +110,7 @@ LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.
 LevelScanner::~LevelScanner() = default;
 
 std::size_t LevelScanner::workspace_bytes() const {
-  return tick_.capacity() * sizeof(std::int32_t) + (u_.capacity() + v_.capacity()) * sizeof(float) +
-         (index_.capacity() + scratch_.capacity()) * sizeof(std::uint32_t) +
+  return pts_.capacity() * sizeof(SortedPoint) + scratch_.capacity() * sizeof(std::uint32_t) +
          labels_.capacity() * sizeof(std::int16_t) + buckets_.capacity() * sizeof(Bucket) +
          (image_.capacity() + image_scratch_.capacity()) * sizeof(std::uint64_t) +
          runs_.capacity() * sizeof(Run) +
@@ -124,30 +126,59 @@ bool LevelScanner::projects_footprint(const LevelWindow& w) const {
   return level_m > 4.0 * static_cast<double>(params_.lvlS_m);
 }
 
+namespace {
+
+/// What splatting needs of one level image, read once per level rather than per point.
+struct SplatFrame {
+  std::uint64_t* words;
+  std::size_t stride;
+  float half, inv_q;
+  std::int64_t gu, gv, wmax, hmax;
+};
+
+/// Fills words w0+1 .. w1-1 of a row. Out of line: the compiler turns the loop into a memset
+/// call, and inlined that makes every splat save and restore a dozen registers.
+[[gnu::noinline]] void fill_words(std::uint64_t* row, std::uint32_t w0, std::uint32_t w1) {
+  for (std::uint32_t i = w0 + 1; i < w1; ++i) row[i] = ~std::uint64_t{0};
+}
+
+/// Sets pixels x0..x1 of row y; footprints are a few pixels wide, so one or two words.
+inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1, std::uint32_t y) {
+  std::uint64_t* const row = s.words + y * s.stride;
+  const std::uint32_t w0 = x0 >> 6, w1 = x1 >> 6;
+  const std::uint64_t m0 = ~std::uint64_t{0} << (x0 & 63u);
+  const std::uint64_t m1 = ~std::uint64_t{0} >> (63u - (x1 & 63u));
+  if (w0 == w1) {
+    row[w0] |= m0 & m1;
+    return;
+  }
+  row[w0] |= m0;
+  if (w1 > w0 + 1) fill_words(row, w0, w1);
+  row[w1] |= m1;
+}
+
 // Sets the pixels whose centres lie in the point's sample footprint: the cell of a pan/tilt
 // grid of step footprint_rad around it, as seen on a plane at depth k facing the scanner at the
 // origin (the cell's sides are the grid's Jacobian times the step).
-void LevelScanner::splat(const BitImage& img, float u, float v, float k, std::int64_t gu,
-                         std::int64_t gv) const {
-  const float half = 0.5f * params_.footprint_rad;
+inline void splat(const SplatFrame& s, float u, float v, float k) {
   const float rho2 = k * k + u * u;
   const float rho = std::sqrt(rho2);
-  const float hu = half * rho2 / k;
-  const float hv = half * (rho2 + v * v) / rho;
-  const float inv_q = 1.0f / params_.qD_m;
+  const float hu = s.half * rho2 / k;
+  const float hv = s.half * (rho2 + v * v) / rho;
   // Pixel i's centre is at (i + 0.5) qD: inside [c - h, c + h] for i in [ceil(..), floor(..)].
-  const auto x0 = static_cast<std::int64_t>(std::ceil((u - hu) * inv_q - 0.5f)) - gu;
-  const auto x1 = static_cast<std::int64_t>(std::floor((u + hu) * inv_q - 0.5f)) - gu;
-  const auto y0 = static_cast<std::int64_t>(std::ceil((v - hv) * inv_q - 0.5f)) - gv;
-  const auto y1 = static_cast<std::int64_t>(std::floor((v + hv) * inv_q - 0.5f)) - gv;
-  const std::int64_t wmax = img.width() - 1, hmax = img.height() - 1;
-  const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax));
-  const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
-  const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax));
-  const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
+  const std::int64_t x0 = ceil_i64((u - hu) * s.inv_q - 0.5f) - s.gu;
+  const std::int64_t x1 = floor_i64((u + hu) * s.inv_q - 0.5f) - s.gu;
+  const std::int64_t y0 = ceil_i64((v - hv) * s.inv_q - 0.5f) - s.gv;
+  const std::int64_t y1 = floor_i64((v + hv) * s.inv_q - 0.5f) - s.gv;
   if (x1 < x0 || y1 < y0) return;
-  for (std::uint32_t y = ya; y <= yb; ++y) img.set_span(xa, xb, y);
+  const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
+  const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
+  const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
+  const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
+  for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
 }
+
+}  // namespace
 
 bool LevelScanner::projects(const LevelWindow& w) const {
   // Only for levels well beyond the origin, where every point of the window has c_k > 0.
@@ -209,7 +240,7 @@ Status LevelScanner::prepare(const CloudView& cloud) {
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
   for (std::uint32_t i = 0; i < n; ++i) {
     const float k = kc[i * st], u = uc[i * st], v = vc[i * st];
-    if (!(finite(k) && finite(u) && finite(v))) {
+    if (!all_finite(k, u, v)) {
       ++rejected;
       continue;
     }
@@ -232,8 +263,8 @@ Status LevelScanner::prepare(const CloudView& cloud) {
     }
     return Status::kOk;
   }
-  const double lo = ranged ? rlo : kmin;
-  const double hi = ranged ? rhi : kmax;
+  const double lo = static_cast<double>(ranged ? rlo : kmin);
+  const double hi = static_cast<double>(ranged ? rhi : kmax);
   summary_.range_lo_m = static_cast<float>(lo);
   summary_.range_hi_m = static_cast<float>(hi);
   lo_m_ = lo;
@@ -247,72 +278,114 @@ Status LevelScanner::prepare(const CloudView& cloud) {
   bucket_shift_ = kBaseBucketShift;
   while ((static_cast<std::size_t>(max_tick_) >> bucket_shift_) + 1 > buckets_.size() - 1) ++bucket_shift_;
   nbuckets_ = static_cast<std::uint32_t>(max_tick_ >> bucket_shift_) + 1;
-  for (std::uint32_t b = 0; b < nbuckets_; ++b) {
-    Bucket& bk = buckets_[b];
-    bk = Bucket{};
-    bk.u_min = bk.v_min = std::numeric_limits<float>::infinity();
-    bk.u_max = bk.v_max = -std::numeric_limits<float>::infinity();
-  }
+  std::fill(buckets_.begin(), buckets_.begin() + nbuckets_ + 1, Bucket{});
 
-  // Pass 2: ticks, bucket counts, sums and in-plane boxes.
-  const double inv_tick = 1.0 / tick_m_;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const float k = kc[i * st], u = uc[i * st], v = vc[i * st];
-    if (!(finite(k) && finite(u) && finite(v)) || (ranged && (k < rlo || k > rhi))) {
-      scratch_[i] = kInvalid;
-      continue;
-    }
-    const auto t = static_cast<std::uint32_t>(
-        std::min<std::int64_t>(std::max<std::int64_t>(floor_i64((static_cast<double>(k) - lo) * inv_tick), 0), max_tick_));
-    scratch_[i] = t;
-    Bucket& bk = buckets_[t >> bucket_shift_];
-    ++bk.count;
-    bk.tick_sum += t;
-    bk.u_min = std::min(bk.u_min, u);
-    bk.u_max = std::max(bk.u_max, u);
-    bk.v_min = std::min(bk.v_min, v);
-    bk.v_max = std::max(bk.v_max, v);
-  }
-  std::uint32_t begin = 0;
+  // A two-pass counting sort (count, then scatter), then per-bucket sums and boxes from the sorted
+  // points. Clean input (no NaN, nothing outside the range) skips every per-point validity test.
+  const bool all_valid = valid == n;
+  count_buckets(cloud, lo, all_valid);
+  std::uint32_t end = 0;
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
-    buckets_[b].begin = begin;
-    begin += buckets_[b].count;
+    end += buckets_[b].count;
+    buckets_[b].begin = end;  // the scatter fills each bucket backwards from its end
   }
-  buckets_[nbuckets_].begin = begin;
-  // Pass 3: scatter into bucket order (stable; the order inside a bucket never matters, every
-  // statistic being an exact integer sum or a min/max).
-  for (std::uint32_t b = 0; b < nbuckets_; ++b) buckets_[b].count = 0;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t t = scratch_[i];
-    if (t == kInvalid) continue;
-    Bucket& bk = buckets_[t >> bucket_shift_];
-    const std::uint32_t pos = bk.begin + bk.count++;
-    tick_[pos] = static_cast<std::int32_t>(t);
-    u_[pos] = uc[i * st];
-    v_[pos] = vc[i * st];
-    index_[pos] = i;
-  }
+  buckets_[nbuckets_].begin = end;
+  scatter_into_buckets(cloud, all_valid);
+  bucket_sums_and_boxes();
   npoints_ = valid;
   return Status::kOk;
 }
 
-template <typename F>
-void LevelScanner::for_each_in_window(std::int32_t lo, std::int32_t hi, F&& f) const {
+// Ticks of the valid points into scratch_ (kInvalid for the others), and bucket counts.
+void LevelScanner::count_buckets(const CloudView& cloud, double lo, bool all_valid) {
+  const std::uint32_t n = label_count_;
+  const float* kc = cloud.channel(params_.axis);
+  const float* uc = cloud.channel(ua_);
+  const float* vc = cloud.channel(va_);
+  const std::size_t st = cloud.stride();
+  const bool ranged = params_.has_range;
+  const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
+  const double inv_tick = 1.0 / tick_m_;
+  const auto max_tick = static_cast<std::int64_t>(max_tick_);
+  const std::uint32_t shift = bucket_shift_;
+  Bucket* const buckets = buckets_.data();
+  std::uint32_t* const scratch = scratch_.data();
+  // A valid k is >= lo (the range's minimum, or a given low end it passed), so the tick's floor is
+  // a truncation; the clamp catches the last ulp of (hi - lo) * inv_tick.
+  auto tick_of = [&](float k) {
+    const auto t = static_cast<std::int64_t>((static_cast<double>(k) - lo) * inv_tick);
+    return static_cast<std::uint32_t>(std::min(t, max_tick));
+  };
+  if (all_valid) {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t t = tick_of(kc[i * st]);
+      scratch[i] = t;
+      ++buckets[t >> shift].count;
+    }
+    return;
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const float k = kc[i * st], u = uc[i * st], v = vc[i * st];
+    if (!all_finite(k, u, v) || (ranged && (k < rlo || k > rhi))) {
+      scratch[i] = kInvalid;
+      continue;
+    }
+    const std::uint32_t t = tick_of(k);
+    scratch[i] = t;
+    ++buckets[t >> shift].count;
+  }
+}
+
+// Stable scatter into bucket order. Walking the input backwards and filling each bucket from its
+// end keeps input order inside a bucket, which keeps min/max ties (+0 vs -0) as a forward pass
+// would see them; every other statistic is an exact integer sum.
+void LevelScanner::scatter_into_buckets(const CloudView& cloud, bool all_valid) {
+  const float* uc = cloud.channel(ua_);
+  const float* vc = cloud.channel(va_);
+  const std::size_t st = cloud.stride();
+  const std::uint32_t shift = bucket_shift_;
+  Bucket* const buckets = buckets_.data();
+  SortedPoint* const pts = pts_.data();
+  const std::uint32_t* const scratch = scratch_.data();
+  for (std::uint32_t i = label_count_; i-- > 0;) {
+    const std::uint32_t t = scratch[i];
+    if (!all_valid && t == kInvalid) continue;
+    const std::uint32_t pos = --buckets[t >> shift].begin;
+    pts[pos] = SortedPoint{static_cast<std::int32_t>(t), uc[i * st], vc[i * st], i};
+  }
+}
+
+// Per bucket: the tick sum (level estimation) and the in-plane box (level image frames), from the
+// sorted points, in input order, with the accumulators in registers.
+void LevelScanner::bucket_sums_and_boxes() {
+  const SortedPoint* const pts = pts_.data();
+  for (std::uint32_t b = 0; b < nbuckets_; ++b) {
+    Bucket& bk = buckets_[b];
+    float umin = std::numeric_limits<float>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
+    std::int64_t sum = 0;
+    for (std::uint32_t p = bk.begin, e = bk.begin + bk.count; p < e; ++p) {
+      const SortedPoint& q = pts[p];
+      sum += q.tick;
+      umin = std::min(umin, q.u);
+      umax = std::max(umax, q.u);
+      vmin = std::min(vmin, q.v);
+      vmax = std::max(vmax, q.v);
+    }
+    bk.tick_sum = sum;
+    bk.u_min = umin;
+    bk.u_max = umax;
+    bk.v_min = vmin;
+    bk.v_max = vmax;
+  }
+}
+
+LevelScanner::PointRange LevelScanner::window_range(std::int32_t lo, std::int32_t hi) const {
   lo = std::max(lo, 0);
   hi = std::min(hi, max_tick_);
-  if (lo > hi) return;
-  const std::uint32_t bl = static_cast<std::uint32_t>(lo) >> bucket_shift_;
-  const std::uint32_t bh = static_cast<std::uint32_t>(hi) >> bucket_shift_;
-  for (std::uint32_t b = bl; b <= bh; ++b) {
-    const std::uint32_t p0 = buckets_[b].begin, p1 = p0 + buckets_[b].count;
-    if (b == bl || b == bh) {
-      for (std::uint32_t p = p0; p < p1; ++p) {
-        if (tick_[p] >= lo && tick_[p] <= hi) f(p);
-      }
-    } else {
-      for (std::uint32_t p = p0; p < p1; ++p) f(p);
-    }
-  }
+  if (lo > hi) return PointRange{};
+  const Bucket& first = buckets_[static_cast<std::uint32_t>(lo) >> bucket_shift_];
+  const Bucket& last = buckets_[static_cast<std::uint32_t>(hi) >> bucket_shift_];
+  return PointRange{first.begin, last.begin + last.count, lo, static_cast<std::uint32_t>(hi - lo)};
 }
 
 void LevelScanner::window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& count,
@@ -332,9 +405,9 @@ void LevelScanner::window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& c
     }
     const std::uint32_t p0 = buckets_[b].begin, p1 = p0 + buckets_[b].count;
     for (std::uint32_t p = p0; p < p1; ++p) {
-      if (tick_[p] >= lo && tick_[p] <= hi) {
+      if (pts_[p].tick >= lo && pts_[p].tick <= hi) {
         ++count;
-        sum += tick_[p];
+        sum += pts_[p].tick;
       }
     }
   }
@@ -347,7 +420,7 @@ bool LevelScanner::next_tick_after(std::int32_t t, std::int32_t& next) const {
   for (; b < nbuckets_; ++b) {
     const std::uint32_t p0 = buckets_[b].begin, p1 = p0 + buckets_[b].count;
     for (std::uint32_t p = p0; p < p1; ++p) {
-      if (tick_[p] > t && tick_[p] < best) best = tick_[p];
+      if (pts_[p].tick > t && pts_[p].tick < best) best = pts_[p].tick;
     }
     if (best != std::numeric_limits<std::int32_t>::max()) {
       next = best;
@@ -426,7 +499,8 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
   }
   if (params_.footprint_rad > 0 && projects_footprint(w)) {  // cells reach beyond their points
     const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
-    const double um = std::max(std::fabs(umin), std::fabs(umax)), vm = std::max(std::fabs(vmin), std::fabs(vmax));
+    const auto um = static_cast<double>(std::max(std::fabs(umin), std::fabs(umax)));
+    const auto vm = static_cast<double>(std::max(std::fabs(vmin), std::fabs(vmax)));
     const double k = level_m - static_cast<double>(params_.lvlS_m);
     const double rho2 = k * k + um * um;
     const auto h = static_cast<float>(0.5 * static_cast<double>(params_.footprint_rad) *
@@ -439,7 +513,7 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
   // Pixels sit on a grid of qD in absolute coordinates (Iphys a multiple of qD): every level image
   // shares one grid, and a plane's edges fall at an arbitrary phase within a pixel, which is
   // what the boundary correction of the area assumes.
-  const double qd = params_.qD_m;
+  const auto qd = static_cast<double>(params_.qD_m);
   const float inv_q = 1.0f / params_.qD_m;  // the same float expression as the pixel mapping
   const int pad = params_.close_px + params_.open_px + 1;
   const double gu = static_cast<double>(std::floor(umin * inv_q)) - pad;
@@ -469,26 +543,34 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   const float inv_q = 1.0f / params_.qD_m;
   const std::int64_t gu = f.grid_u, gv = f.grid_v;
   const std::int64_t wmax = f.width - 1, hmax = f.height - 1;
-  npts = 0;
   const bool project = projects(w);
   const bool footprint = params_.footprint_rad > 0 && projects_footprint(w);
   const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
-  for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
-    float pu = u_[p], pv = v_[p];
+  const double lo_m = lo_m_, tick_m = tick_m_;
+  std::uint64_t* const words = image_.data();
+  const std::size_t stride = img.stride();
+  std::uint32_t* const pixel = scratch_.data();
+  const SortedPoint* const pts = pts_.data();
+  const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, inv_q, gu, gv, wmax, hmax};
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  std::uint32_t count = 0;
+  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+    const SortedPoint q = pts[p];
+    if (!range.contains(q.tick)) continue;
+    float pu = q.u, pv = q.v;
     if (project) {
-      const float k = static_cast<float>(level_m / (lo_m_ + (tick_[p] + 0.5) * tick_m_));
+      const float k = static_cast<float>(level_m / (lo_m + (q.tick + 0.5) * tick_m));
       pu *= k;
       pv *= k;
     }
-    const std::int64_t cx = floor_i64(pu * inv_q) - gu;
-    const std::int64_t cy = floor_i64(pv * inv_q) - gv;
-    const auto x = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cx, 0), wmax));
-    const auto y = static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cy, 0), hmax));
-    img.set(x, y);
-    scratch_[p] = (y << 16) | x;
-    ++npts;
-    if (footprint) splat(img, pu, pv, static_cast<float>(project ? level_m : lo_m_ + (tick_[p] + 0.5) * tick_m_), gu, gv);
-  });
+    const auto x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
+    const auto y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
+    words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
+    pixel[p] = (y << 16) | x;
+    ++count;
+    if (footprint) splat(sf, pu, pv, static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m));
+  }
+  npts = count;
   const BitImage tmp(image_scratch_.data(), f.width, f.height);
   close_image(img, tmp, params_.close_px);
   open_image(img, tmp, params_.open_px);
@@ -497,7 +579,7 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
 }
 
 Status LevelScanner::fill_small_holes(const BitImage& img, const BitImage& inverted) {
-  const double qd = params_.qD_m;
+  const auto qd = static_cast<double>(params_.qD_m);
   const double max_px = static_cast<double>(params_.fill_holes_max_m2) / (qd * qd);
   const std::uint64_t last = img.last_word_mask();
   for (std::uint32_t y = 0; y < img.height(); ++y) {
@@ -544,7 +626,7 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   summary_.components += labelling_.components;
 
   // Candidates: components big enough in raster area to possibly pass the area minimum.
-  const double qd = params_.qD_m;
+  const auto qd = static_cast<double>(params_.qD_m);
   const double px_area = qd * qd;
   std::uint32_t mode_used = 0;
   bool any = false;
@@ -563,6 +645,8 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
     a.plane = -1;
     a.mode_u = mode_used;
     a.mode_v = mode_used + (sh.max_x - sh.min_x + 1);
+    a.col_bin0 = a.mode_u - sh.min_x;  // modulo 2^32: col_bin0 + x = mode_u + (x - min_x)
+    a.row_bin0 = a.mode_v - sh.min_y;
     std::fill(mode_bins_.begin() + mode_used, mode_bins_.begin() + mode_used + need, 0u);
     mode_used += need;
     a.min_k = std::numeric_limits<std::int32_t>::max();
@@ -573,54 +657,7 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   }
   if (!any) return Status::kOk;
 
-  // Accumulate exact sums per candidate; remember each point's component for labelling.
-  const Span<const Run> runs(runs_.data(), labelling_.runs);
-  const Span<const std::uint32_t> rows(row_first_run_.data(), f.height + 1u);
-  const auto base = std::max(w.lo_tick, 0);
-  const double sub = kSubPixelTicks / qd;
-  const double u0 = f.u0, v0 = f.v0;
-  std::uint32_t last_run = 0;
-  for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
-    const std::uint32_t pix = scratch_[p];
-    const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
-    // Points of a bucket come in input order, which for a scanner is scan order: most points
-    // fall in the run of the point before.
-    std::int32_t c;
-    const Run& lr = runs_[last_run];
-    if (lr.row == y && x >= lr.begin && x < lr.end) {
-      c = static_cast<std::int32_t>(lr.label);
-    } else {
-      const std::int32_t r = run_at(runs, rows, x, y);
-      c = r < 0 ? -1 : static_cast<std::int32_t>(runs_[static_cast<std::uint32_t>(r)].label);
-      if (r >= 0) last_run = static_cast<std::uint32_t>(r);
-    }
-    if (c < 0 || accums_[static_cast<std::uint32_t>(c)].plane == -2) {
-      scratch_[p] = kInvalid;
-      return;
-    }
-    scratch_[p] = static_cast<std::uint32_t>(c);
-    Accum& a = accums_[static_cast<std::uint32_t>(c)];
-    const ComponentShape& sh = shapes_[static_cast<std::uint32_t>(c)];
-    const std::int64_t tk = tick_[p] - base;
-    const auto su = static_cast<std::int64_t>((static_cast<double>(u_[p]) - u0) * sub);
-    const auto sv = static_cast<std::int64_t>((static_cast<double>(v_[p]) - v0) * sub);
-    ++a.count;
-    a.sum[0] += tk;
-    a.sum[1] += su;
-    a.sum[2] += sv;
-    a.sq[0] += static_cast<Int128>(tk * tk);
-    a.sq[1] += static_cast<Int128>(su * su);
-    a.sq[2] += static_cast<Int128>(sv * sv);
-    a.min_k = std::min(a.min_k, tick_[p]);
-    a.max_k = std::max(a.max_k, tick_[p]);
-    a.min_uv[0] = std::min(a.min_uv[0], u_[p]);
-    a.max_uv[0] = std::max(a.max_uv[0], u_[p]);
-    a.min_uv[1] = std::min(a.min_uv[1], v_[p]);
-    a.max_uv[1] = std::max(a.max_uv[1], v_[p]);
-    ++a.k_bins[std::min<std::uint32_t>(static_cast<std::uint32_t>(tk / kModeBinTicks), kAxisModeBins - 1)];
-    ++mode_bins_[a.mode_u + (x - sh.min_x)];
-    ++mode_bins_[a.mode_v + (y - sh.min_y)];
-  });
+  accumulate(w, f);
 
   // Accept planes (area, points, std along the axis <= lvlS) into the table.
   bool accepted_any = false;
@@ -651,31 +688,168 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
     accepted_any = true;
   }
   if (!accepted_any || !params_.label_points) return Status::kOk;
+  label_points(w);
+  return Status::kOk;
+}
 
-  // Eq. 10: a point keeps the label of the largest plane it was part of.
-  for_each_in_window(w.lo_tick, w.hi_tick, [&](std::uint32_t p) {
-    const std::uint32_t c = scratch_[p];
-    if (c == kInvalid || accums_[c].plane < 0) return;
-    const auto id = static_cast<std::int16_t>(accums_[c].plane);
-    std::int16_t& lab = labels_[index_[p]];
+// Most squares of in-plane sub-pixel ticks a 64-bit partial sum can take without overflow. The
+// bound is the window's largest |c - origin| in ticks, computed with the same double operations
+// as the ticks themselves (so it is exact: truncation only shrinks them).
+std::uint32_t LevelScanner::partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const {
+  const std::int32_t lo = std::max(w.lo_tick, 0), hi = std::min(w.hi_tick, max_tick_);
+  const double sub = kSubPixelTicks / static_cast<double>(params_.qD_m);
+  const auto u0 = static_cast<double>(f.u0), v0 = static_cast<double>(f.v0);
+  double reach = 1;
+  for (std::uint32_t b = static_cast<std::uint32_t>(lo) >> bucket_shift_;
+       b <= (static_cast<std::uint32_t>(hi) >> bucket_shift_); ++b) {
+    const Bucket& bk = buckets_[b];
+    if (bk.count == 0) continue;
+    reach = std::max({reach, std::fabs((static_cast<double>(bk.u_min) - u0) * sub),
+                      std::fabs((static_cast<double>(bk.u_max) - u0) * sub),
+                      std::fabs((static_cast<double>(bk.v_min) - v0) * sub),
+                      std::fabs((static_cast<double>(bk.v_max) - v0) * sub)});
+  }
+  const double limit = 0.99 * 18446744073709551615.0 / (reach * reach);  // 1 % for rounding
+  return static_cast<std::uint32_t>(std::clamp(limit, 1.0, 1073741824.0));
+}
+
+/// Sums over consecutive points of one component, in registers; added to the component's 128-bit
+/// totals when the component changes or the 64-bit square sums could overflow.
+struct LevelScanner::PartialSums {
+  std::uint32_t count = 0;
+  std::int64_t sum_k = 0, sum_u = 0, sum_v = 0;
+  std::uint64_t sq_k = 0, sq_u = 0, sq_v = 0;
+  std::int32_t min_k = std::numeric_limits<std::int32_t>::max();
+  std::int32_t max_k = std::numeric_limits<std::int32_t>::min();
+  float min_u = std::numeric_limits<float>::infinity(), max_u = -min_u;
+  float min_v = min_u, max_v = -min_u;
+};
+
+// Min/max merge so that the first of equal values (+0 and -0) wins, as in one sequential pass.
+// `part` is taken by value so that the caller's copy never has its address taken and can live in
+// registers.
+void LevelScanner::add_partial(Accum& a, PartialSums part) {
+  a.count += part.count;
+  a.sum[0] += part.sum_k;
+  a.sum[1] += part.sum_u;
+  a.sum[2] += part.sum_v;
+  a.sq[0] += part.sq_k;
+  a.sq[1] += part.sq_u;
+  a.sq[2] += part.sq_v;
+  a.min_k = std::min(a.min_k, part.min_k);
+  a.max_k = std::max(a.max_k, part.max_k);
+  a.min_uv[0] = std::min(a.min_uv[0], part.min_u);
+  a.max_uv[0] = std::max(a.max_uv[0], part.max_u);
+  a.min_uv[1] = std::min(a.min_uv[1], part.min_v);
+  a.max_uv[1] = std::max(a.max_uv[1], part.max_v);
+}
+
+// The run of the level image holding pixel (x, y); false when the pixel is unset.
+bool LevelScanner::find_run(std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const {
+  const Span<const Run> runs(runs_.data(), labelling_.runs);
+  const Span<const std::uint32_t> rows(row_first_run_.data(), height + 1u);
+  const std::int32_t r = run_at(runs, rows, x, y);
+  if (r < 0) return false;
+  run = runs[static_cast<std::uint32_t>(r)];
+  return true;
+}
+
+// Exact sums per candidate component over the level's points; each point's component (or
+// kInvalid) goes to scratch_ for labelling.
+void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
+  const std::int32_t base = std::max(w.lo_tick, 0);
+  const double sub = kSubPixelTicks / static_cast<double>(params_.qD_m);
+  const auto u0 = static_cast<double>(f.u0), v0 = static_cast<double>(f.v0);
+  const std::uint32_t limit = partial_sum_limit(w, f);
+  std::uint32_t* const bins = mode_bins_.data();
+  std::uint32_t* const component = scratch_.data();
+  Accum* const accums = accums_.data();
+  const SortedPoint* const pts = pts_.data();
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  // Points of a bucket come in input order, which for a scanner is scan order: most points fall
+  // in the pixel run of the point before, so the last run found is tried first.
+  Run run{std::numeric_limits<std::uint32_t>::max(), 0, 0, kInvalid};
+  Accum* run_accum = nullptr;  // null when the run's component is not a candidate
+  Accum* cur = nullptr;        // the component `part` belongs to
+  PartialSums part;
+  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+    const SortedPoint q = pts[p];
+    if (!range.contains(q.tick)) continue;
+    const std::uint32_t pix = component[p];
+    const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
+    if (y != run.row || x < run.begin || x >= run.end) {
+      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+        run.row = std::numeric_limits<std::uint32_t>::max();
+        component[p] = kInvalid;
+        continue;
+      }
+      run_accum = accums[run.label].plane == -2 ? nullptr : &accums[run.label];
+    }
+    if (run_accum == nullptr) {
+      component[p] = kInvalid;
+      continue;
+    }
+    component[p] = run.label;
+    if (run_accum != cur || part.count == limit) {
+      if (cur != nullptr) add_partial(*cur, part);
+      part = PartialSums{};
+      cur = run_accum;
+    }
+    const std::int32_t tk = q.tick - base;  // >= 0: the window starts at base or later
+    const auto su = static_cast<std::int64_t>((static_cast<double>(q.u) - u0) * sub);
+    const auto sv = static_cast<std::int64_t>((static_cast<double>(q.v) - v0) * sub);
+    ++part.count;
+    part.sum_k += tk;
+    part.sum_u += su;
+    part.sum_v += sv;
+    part.sq_k += static_cast<std::uint64_t>(static_cast<std::int64_t>(tk) * tk);
+    part.sq_u += static_cast<std::uint64_t>(su * su);
+    part.sq_v += static_cast<std::uint64_t>(sv * sv);
+    part.min_k = std::min(part.min_k, q.tick);
+    part.max_k = std::max(part.max_k, q.tick);
+    part.min_u = std::min(part.min_u, q.u);
+    part.max_u = std::max(part.max_u, q.u);
+    part.min_v = std::min(part.min_v, q.v);
+    part.max_v = std::max(part.max_v, q.v);
+    ++cur->k_bins[std::min(static_cast<std::uint32_t>(tk) / kModeBinTicks, kAxisModeBins - 1)];
+    ++bins[cur->col_bin0 + x];
+    ++bins[cur->row_bin0 + y];
+  }
+  if (cur != nullptr) add_partial(*cur, part);
+}
+
+// Eq. 10: a point keeps the label of the largest plane it was part of.
+void LevelScanner::label_points(const LevelWindow& w) {
+  const Accum* const accums = accums_.data();
+  const std::uint32_t* const component = scratch_.data();
+  std::int16_t* const labels = labels_.data();
+  const PlaneStats* const planes = planes_.data();
+  const SortedPoint* const pts = pts_.data();
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+    if (!range.contains(pts[p].tick)) continue;
+    const std::uint32_t c = component[p];
+    if (c == kInvalid || accums[c].plane < 0) continue;
+    const auto id = static_cast<std::int16_t>(accums[c].plane);
+    std::int16_t& lab = labels[pts[p].index];
     if (lab == kNoLabel ||
-        planes_[static_cast<std::size_t>(lab)].area_m2 < planes_[static_cast<std::size_t>(id)].area_m2) {
+        planes[static_cast<std::size_t>(lab)].area_m2 < planes[static_cast<std::size_t>(id)].area_m2) {
       lab = id;
     }
-  });
-  return Status::kOk;
+  }
 }
 
 void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const LevelWindow& w,
                                 const LevelFrame& f, std::uint32_t level_index,
                                 PlaneStats& ps) const {
   const double n = a.count;
-  const double qd = params_.qD_m;
+  const auto qd = static_cast<double>(params_.qD_m);
   const double base = std::max(w.lo_tick, 0);
   const double sub_m = qd / kSubPixelTicks;
   // Exact integer variance: (n * sum(x^2) - sum(x)^2) / n^2.
   auto var_of = [&](int i) {
-    const Int128 num = static_cast<Int128>(a.count) * a.sq[i] - static_cast<Int128>(a.sum[i]) * a.sum[i];
+    const Int128 num = static_cast<Int128>(a.count) * static_cast<Int128>(a.sq[i]) -
+                       static_cast<Int128>(a.sum[i]) * a.sum[i];
     return static_cast<double>(num) / (n * n);
   };
   const double mk = static_cast<double>(a.sum[0]) / n;
@@ -739,7 +913,7 @@ void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const 
   const double raster = sh.pixels * qd * qd;
   const double perim = sh.boundary_edges * qd;
   double area = raster;
-  double s = params_.spacing_m;
+  auto s = static_cast<double>(params_.spacing_m);
   if (params_.footprint_rad > 0) {
     // Footprints already reach half a spacing past the outermost samples, and pixels are set by
     // their centres: the raster itself is the unbiased area.

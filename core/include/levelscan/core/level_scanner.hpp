@@ -57,7 +57,7 @@ class LevelScanner {
 
  private:
   struct Bucket {
-    std::uint32_t begin = 0, count = 0;
+    std::uint32_t begin = 0, count = 0;  // its points are pts_[begin, begin + count)
     std::int64_t tick_sum = 0;
     float u_min = 0, u_max = 0, v_min = 0, v_max = 0;
   };
@@ -71,33 +71,52 @@ class LevelScanner {
     std::uint32_t width = 0, height = 0;
   };
   struct Accum;  // per-component sums (defined in the .cpp)
+  struct PartialSums;  // sums over consecutive points of one component
 
   Status prepare(const CloudView& cloud);
+  void count_buckets(const CloudView& cloud, double lo, bool all_valid);
+  void scatter_into_buckets(const CloudView& cloud, bool all_valid);
+  void bucket_sums_and_boxes();
   Status sweep();
   Status scan_level(const LevelWindow& w, std::uint32_t level_index);
   void window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& count, std::int64_t& sum) const;
   bool next_tick_after(std::int32_t t, std::int32_t& next) const;
-  template <typename F>
-  void for_each_in_window(std::int32_t lo, std::int32_t hi, F&& f) const;
+  /// Sorted positions [begin, end) of the buckets a tick window [lo, lo + span] touches; the end
+  /// buckets also hold points outside it, which contains() tells apart (one unsigned compare).
+  struct PointRange {
+    std::uint32_t begin = 0, end = 0;
+    std::int32_t lo = 0;
+    std::uint32_t span = 0;
+    bool contains(std::int32_t tick) const { return static_cast<std::uint32_t>(tick - lo) <= span; }
+  };
+  PointRange window_range(std::int32_t lo, std::int32_t hi) const;
   Status level_frame(const LevelWindow& w, LevelFrame& f) const;
   Status build_level_image(const LevelWindow& w, const LevelFrame& f, std::uint32_t& npts);
   Status fill_small_holes(const BitImage& img, const BitImage& inverted);
+  void accumulate(const LevelWindow& w, const LevelFrame& f);
+  static void add_partial(Accum& a, PartialSums part);
+  bool find_run(std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const;
+  std::uint32_t partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const;
+  void label_points(const LevelWindow& w);
   void finish_plane(const Accum& a, const ComponentShape& shape, const LevelWindow& w,
                     const LevelFrame& f, std::uint32_t level_index, PlaneStats& out) const;
   float to_axis_m(double tick) const;
   bool projects(const LevelWindow& w) const;
   bool projects_footprint(const LevelWindow& w) const;
-  void splat(const BitImage& img, float u, float v, float k, std::int64_t gu, std::int64_t gv) const;
 
   Capacities caps_;
   bool caps_ok_ = false;
   ScanParams params_;
   ScanSummary summary_;
 
-  // Sorted (bucketed) copy of the scanned points: scan-axis tick, in-plane u v, input index.
-  std::vector<std::int32_t> tick_;
-  std::vector<float> u_, v_;
-  std::vector<std::uint32_t> index_;
+  // Sorted (bucketed) copy of the scanned points. Packed, because every pass reads tick, u and v
+  // together and the bucket scatter then writes one 16-byte record instead of four streams.
+  struct SortedPoint {
+    std::int32_t tick;  // scan-axis tick from the range's low end
+    float u, v;         // in-plane coordinates as given
+    std::uint32_t index;  // input index
+  };
+  std::vector<SortedPoint> pts_;
   std::vector<std::uint32_t> scratch_;  // per input point bucket, then per level point pixel/label
   std::vector<Bucket> buckets_;
   std::uint32_t nbuckets_ = 0, bucket_shift_ = 0, npoints_ = 0;
