@@ -61,12 +61,61 @@ void row_pass(const Word* src, Word* dst, Word* tmp, std::uint32_t n, int r, boo
   }
 }
 
+constexpr std::uint32_t kMaxRowWords = 1 + (1u << 15) / 64;
+
+// Radius 1, the common case, in two passes instead of the general doubling: each row's
+// horizontal result straight into `out` (one shift each way), then the vertical pass in place,
+// keeping the previous row's horizontal result in `prev`. The same set operations as the
+// general path, with the same edges: outside the image is unset, bits past the width stay zero.
+void morph1(const BitImage& in, const BitImage& out, bool dilate_op) {
+  const std::uint32_t h = in.height(), n = in.stride();
+  const Word last_mask = in.last_word_mask();
+  for (std::uint32_t y = 0; y < h; ++y) {
+    const Word* s = in.row(y);
+    Word* d = out.row(y);
+    Word before = 0, w = s[0];  // the words left of and at i, carried in registers
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Word after = i + 1 < n ? s[i + 1] : Word{0};
+      const Word up = (w << 1) | (before >> 63);
+      const Word down = (w >> 1) | (after << 63);
+      d[i] = dilate_op ? (w | up | down) : (w & up & down);
+      before = w;
+      w = after;
+    }
+    d[n - 1] &= last_mask;
+  }
+  Word prev[kMaxRowWords];
+  std::memset(prev, 0, n * sizeof(Word));
+  for (std::uint32_t y = 0; y < h; ++y) {
+    Word* d = out.row(y);
+    if (!dilate_op && (y == 0 || y + 1 == h)) {  // the kernel reaches outside: eroded away
+      std::memcpy(prev, d, n * sizeof(Word));
+      std::memset(d, 0, n * sizeof(Word));
+      continue;
+    }
+    if (y + 1 == h) {  // dilation of the last row: nothing below
+      for (std::uint32_t i = 0; i < n; ++i) d[i] |= prev[i];
+      continue;
+    }
+    const Word* next = out.row(y + 1);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Word cur = d[i];
+      d[i] = dilate_op ? (prev[i] | cur | next[i]) : (prev[i] & cur & next[i]);
+      prev[i] = cur;
+    }
+  }
+}
+
 void morph(const BitImage& in, const BitImage& out, int r, bool dilate_op) {
   const std::uint32_t h = in.height(), n = in.stride();
   if (h == 0 || n == 0) return;
   r = std::clamp(r, 0, kMaxKernelRadius);
+  if (r == 1) {
+    morph1(in, out, dilate_op);
+    return;
+  }
   const Word last_mask = in.last_word_mask();
-  Word tmp_row[1 + (1u << 15) / 64];
+  Word tmp_row[kMaxRowWords];
   for (std::uint32_t y = 0; y < h; ++y) row_pass(in.row(y), out.row(y), tmp_row, n, r, dilate_op, last_mask);
   if (r == 0) return;
   // Vertical pass: `in` is not needed any more, so it holds the horizontal result.
