@@ -520,7 +520,11 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
   const double gv = static_cast<double>(std::floor(vmin * inv_q)) - pad;
   const double wd = static_cast<double>(std::floor(umax * inv_q)) - gu + 1 + pad;
   const double hd = static_cast<double>(std::floor(vmax * inv_q)) - gv + 1 + pad;
-  if (!(wd <= caps_.max_image_side && hd <= caps_.max_image_side &&
+  // The grid origin becomes an int64 pixel index: a level lying further out than 2^40 pixels
+  // (finite but absurd coordinates, e.g. 1e30 m) cannot be imaged, like one too large.
+  constexpr double kMaxGridCells = 1099511627776.0;  // 2^40
+  if (!(std::fabs(gu) <= kMaxGridCells && std::fabs(gv) <= kMaxGridCells &&
+        wd <= caps_.max_image_side && hd <= caps_.max_image_side &&
         static_cast<double>(BitImage::words_for(static_cast<std::uint32_t>(std::min(wd, 1e6)), 1)) * hd <=
             static_cast<double>(image_.size()))) {
     return Status::kResourceExhausted;

@@ -2,9 +2,11 @@
 
 #include <linux/can/error.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+#include <limits>
 
 namespace levelscan::can::socketcan {
 namespace {
@@ -55,7 +57,12 @@ RxVerdict decode_fd(const canfd_frame& k, bus::CanFrame& out) {
   return RxVerdict::kFrame;
 }
 
-std::int64_t timespec_ns(std::int64_t sec, std::int64_t nsec) { return sec * 1000000000LL + nsec; }
+/// Nanoseconds of a kernel time, saturated: a corrupt control message must not overflow.
+std::int64_t timespec_ns(std::int64_t sec, std::int64_t nsec) {
+  constexpr std::int64_t kNsPerSec = 1000000000LL;
+  constexpr std::int64_t kMaxSec = std::numeric_limits<std::int64_t>::max() / kNsPerSec - 1;
+  return std::clamp(sec, -kMaxSec, kMaxSec) * kNsPerSec + std::clamp<std::int64_t>(nsec, 0, kNsPerSec - 1);
+}
 
 }  // namespace
 
@@ -121,10 +128,18 @@ RxControl parse_rx_control(const msghdr& msg) {
   rc.truncated = (msg.msg_flags & MSG_CTRUNC) != 0;
   if (msg.msg_control == nullptr) return rc;
   msghdr m = msg;  // the CMSG macros take a non-const msghdr
+  const auto* const end = static_cast<const unsigned char*>(msg.msg_control) + msg.msg_controllen;
   for (cmsghdr* c = CMSG_FIRSTHDR(&m); c != nullptr; c = CMSG_NXTHDR(&m, c)) {
     if (c->cmsg_level != SOL_SOCKET) continue;
-    const std::size_t payload = c->cmsg_len >= CMSG_LEN(0) ? c->cmsg_len - CMSG_LEN(0) : 0;
+    std::size_t payload = c->cmsg_len >= CMSG_LEN(0) ? c->cmsg_len - CMSG_LEN(0) : 0;
     const unsigned char* data = CMSG_DATA(c);
+    // CMSG_FIRSTHDR/NXTHDR check only that the header fits: a cmsg_len claiming more than the
+    // buffer holds is read no further than the buffer (and reported as truncated).
+    const std::size_t room = data < end ? static_cast<std::size_t>(end - data) : 0;
+    if (payload > room) {
+      payload = room;
+      rc.truncated = true;
+    }
     if (c->cmsg_type == SO_RXQ_OVFL) {
       if (payload < sizeof(std::uint32_t)) {
         rc.truncated = true;
@@ -148,7 +163,7 @@ RxControl parse_rx_control(const msghdr& msg) {
         continue;
       }
       std::memcpy(&tv, data, sizeof tv);
-      rc.timestamp_ns = timespec_ns(tv.tv_sec, static_cast<std::int64_t>(tv.tv_usec) * 1000);
+      rc.timestamp_ns = timespec_ns(tv.tv_sec, std::clamp<std::int64_t>(tv.tv_usec, 0, 999999) * 1000);
       rc.has_timestamp = true;
     }
 #if defined(SO_TIMESTAMPNS_NEW)

@@ -21,8 +21,9 @@ class CloudView {
       : x_(x), y_(y), z_(z), count_(count), stride_(stride) {}
 
   /// Interleaved x y z x y z ... (count points, 3 * count floats).
+  /// A null xyz (an empty std::vector's data()) gives an empty view: nullptr + 1 would be UB.
   static constexpr CloudView interleaved(const float* xyz, std::size_t count) {
-    return CloudView(xyz, xyz + 1, xyz + 2, count, 3);
+    return xyz == nullptr ? CloudView() : CloudView(xyz, xyz + 1, xyz + 2, count, 3);
   }
   /// An array of Eigen::Vector3f (contiguous, no padding for this fixed size).
   static CloudView from_vectors(const Eigen::Vector3f* points, std::size_t count) {
