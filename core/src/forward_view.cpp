@@ -392,7 +392,7 @@ ForwardView::Corners ForwardView::find_corners(const CloudView& cloud, const Pla
   // A real surface along the side: at least a fifth of a sample per spacing of its length.
   const float len[4] = {y1 - y0, y1 - y0, z1 - z0, z1 - z0};
   for (std::uint32_t k = 0; k < 4; ++k) {
-    if (static_cast<float>(count[k]) >= 0.2f * len[k] / s) {
+    if (count[k] > 0 && len[k] > 0 && static_cast<float>(count[k]) >= 0.2f * len[k] / s) {
       c.sides |= 1u << k;
       c.line_m[k] = static_cast<float>(sum[k] / count[k]);
     }
