@@ -62,6 +62,33 @@ TEST(RobustCore, ForwardViewWithAFarLevel) {
   EXPECT_FALSE(out.wall.found);
 }
 
+// Found by core_forward: one point, a 0.2 rad footprint and 3-pixel kernels make a wall one sample
+// wide; find_corners() accepted a side of zero length with no points on it (0 >= 0.2 * 0 / s) and
+// set its corner line to 0 / 0, which clip_to_corners() cast to int64 (UB, NaN to long).
+TEST(RobustCore, OneSampleWallHasNoNanCornerLines) {
+  const float xyz[3] = {4.295f, 6.35f, 6.35f};
+  ForwardParams p;
+  p.auto_tune = false;
+  p.scan.lvlS_m = 0.2f;
+  p.scan.lvlRS = 2.0f;
+  p.scan.qD_m = 0.1f;
+  p.scan.close_px = 3;
+  p.scan.open_px = 3;
+  p.scan.min_points = 0;
+  p.scan.has_range = true;
+  p.scan.range_lo_m = 0.0f;
+  p.scan.range_hi_m = 5.0f;
+  p.scan.project_from_origin = true;
+  p.scan.footprint_rad = 0.2f;
+  ForwardView view(small_caps());
+  ForwardResult out;
+  const Status s = view.analyse(CloudView::interleaved(xyz, 1), p, out);
+  ASSERT_EQ(s, Status::kOk);
+  for (float line : out.corner_line_m) EXPECT_TRUE(std::isfinite(line));
+  EXPECT_TRUE(std::isfinite(out.wall.area_m2));
+  EXPECT_TRUE(std::isfinite(out.wall.width_m) && std::isfinite(out.wall.height_m));
+}
+
 // Found by core_scan on the empty input: CloudView::interleaved(nullptr, 0) -- an empty
 // std::vector's data() -- computed nullptr + 1 and nullptr + 2 (UB, pointer-overflow; only the
 // sanitizer build sees it, the channel check below sees it everywhere).
