@@ -359,7 +359,7 @@ Decomposer::Fit Decomposer::fit_points(std::uint32_t root, const Eigen::Vector3f
   if (n < 3) return fit;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   if (es.info() != Eigen::Success) return fit;
-  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  const Eigen::Vector3d& ev = es.eigenvalues();  // ascending
   Eigen::Vector3d nrm = es.eigenvectors().col(0);
   if (nrm.dot(dir.cast<double>()) < 0) nrm = -nrm;
   fit.normal = nrm.normalized();
@@ -681,8 +681,9 @@ Status Decomposer::make_plane(std::uint32_t root, DecomposedPlane& out) {
   std::uint32_t pminx = 0, pminy = 0, pmaxx = 0, pmaxy = 0;
   double area_sum = 0, spacing_sum = 0;
   for (int ph = kAreaPhases * kAreaPhases - 1; ph >= 0; --ph) {
-    const float dx = static_cast<float>((ph % kAreaPhases) * qd / kAreaPhases);
-    const float dy = static_cast<float>((ph / kAreaPhases) * qd / kAreaPhases);
+    const int col = ph % kAreaPhases, row = ph / kAreaPhases;  // phase (col, row) of kAreaPhases^2
+    const float dx = static_cast<float>(col * qd / kAreaPhases);
+    const float dy = static_cast<float>(row * qd / kAreaPhases);
     LEVELSCAN_TRY(raster_points(root, r, false, ras, dx, dy));
     const BitImage im(image_.data(), ras.width, ras.height);
     Labelling lab;

@@ -199,10 +199,11 @@ struct Run {
 
 void print_text(const LoadedCloud& in, const DecomposeParams& p, const Decomposer& d, const Run& run) {
   const DecomposeSummary& s = d.summary();
+  const unsigned long long rejected = in.stats.nan_skipped + std::uint64_t{s.points_rejected} +
+                                      std::uint64_t{s.points_over_capacity};
   std::printf("%s: %zu points (%llu rejected), decomposed over %u orientations (h step %g, v step "
               "%g deg) on %u thread%s\n",
-              in.path.c_str(), in.cloud.size(),
-              static_cast<unsigned long long>(in.stats.nan_skipped + s.points_rejected + s.points_over_capacity),
+              in.path.c_str(), in.cloud.size(), rejected,
               s.orientations, static_cast<double>(p.step_h_deg), static_cast<double>(p.step_v_deg),
               run.threads, run.threads == 1 ? "" : "s");
   std::printf("params: lvlS %g m, lvlRS %g, qD %g m, close %d px, open %d px, min area %g m2, min "

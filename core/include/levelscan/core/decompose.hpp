@@ -81,7 +81,7 @@ Result<OrientationGrid> make_orientation_grid(float step_h_deg, float step_v_deg
 Eigen::Matrix3f decompose_rotation(float h_deg, float v_deg);
 
 /// One plane of the decomposition: the paper's Table 1 row plus its pose in the input frame.
-struct DecomposedPlane {
+struct DecomposedPlane {  // NOLINT(bugprone-reserved-identifier): clang's implicit array copy
   std::uint16_t number = 0;       ///< 1-based, by decreasing area
   float h_deg = 0, v_deg = 0;     ///< R(h; v) of the orientation it was found at
   std::uint32_t orientation = 0;  ///< that orientation's grid index
