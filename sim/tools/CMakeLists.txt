@@ -10,6 +10,7 @@ if(NOT (CLI11_FOUND AND nlohmann_json_FOUND AND PNG_FOUND AND TARGET levelscan::
 endif()
 
 add_library(levelscan_cli STATIC
+  bench_command.cpp
   bus_timing.cpp
   canvas.cpp
   cloud_input.cpp

@@ -9,6 +9,8 @@ namespace levelscan::tools {
 void add_scan_command(CLI::App& app);
 /// `levelscan record POINTS --out FILE.log ...`: the candump log a rangefinder would send.
 void add_record_command(CLI::App& app);
+/// `levelscan bench [FILE...]`: forward view and decomposition timings, workspace, peak memory.
+void add_bench_command(CLI::App& app);
 /// `levelscan decompose FILE ...`: planes over all orientations (paper 2.4, Table 1).
 void add_decompose_command(CLI::App& app);
 

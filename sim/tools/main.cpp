@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
 
   levelscan::tools::add_scan_command(app);
   levelscan::tools::add_record_command(app);
+  levelscan::tools::add_bench_command(app);
   levelscan::tools::add_decompose_command(app);
 
   CLI11_PARSE(app, argc, argv);
