@@ -89,6 +89,29 @@ TEST(RobustCore, OneSampleWallHasNoNanCornerLines) {
   EXPECT_TRUE(std::isfinite(out.wall.width_m) && std::isfinite(out.wall.height_m));
 }
 
+// Found by core_scan: qD = 6e31 m passed validate(), and one pixel's area qD^2 overflowed float:
+// a plane of area inf from finite input. Lengths beyond any scene are invalid parameters.
+TEST(RobustCore, AbsurdPixelSizeIsAnInvalidParameter) {
+  const float xyz[12] = {0, 0, 0, 0, 0, 1e-5f, 0, 0, 2e-5f, 0, 0, 3e-5f};
+  ScanParams p;
+  p.axis = Axis::kZ;
+  p.lvlS_m = 0.05f;
+  p.lvlRS = 1.0f;
+  p.qD_m = 6.1481054e31f;
+  p.close_px = 0;
+  p.open_px = 0;
+  p.min_points = 0;
+  LevelScanner scanner(small_caps());
+  EXPECT_EQ(validate(p), Status::kInvalidArgument);
+  EXPECT_EQ(scanner.scan(CloudView::interleaved(xyz, 4), p), Status::kInvalidArgument);
+  EXPECT_EQ(scanner.planes().size(), 0u);
+  p.qD_m = 1.0e4f;  // still far beyond any scene
+  EXPECT_EQ(validate(p), Status::kInvalidArgument);
+  p.qD_m = 0.02f;
+  p.lvlS_m = 1.0e30f;
+  EXPECT_EQ(validate(p), Status::kInvalidArgument);
+}
+
 // Found by core_scan on the empty input: CloudView::interleaved(nullptr, 0) -- an empty
 // std::vector's data() -- computed nullptr + 1 and nullptr + 2 (UB, pointer-overflow; only the
 // sanitizer build sees it, the channel check below sees it everywhere).
