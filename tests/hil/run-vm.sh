@@ -14,6 +14,7 @@
 # the temporary directory), LEVELSCAN_HIL_SCAN_LOG (candump log the loop stage replays),
 # LEVELSCAN_HIL_GUEST_BIN_DIR (more executables for the guest's /hil/bin), LEVELSCAN_HIL_HOST_BUILD
 # (a configured build dir of this project whose levelscan and levelscan-fw the loop stage may use),
+# LEVELSCAN_HIL_USER_CTEST_ARGS (more ctest arguments for arm64-user, e.g. -LE slow),
 # LEVELSCAN_HIL_SOURCE=worktree|head (build the working tree, default, or a copy of the committed
 # HEAD kept in the cache: for machines where others edit the tree while this runs).
 set -euo pipefail
@@ -367,7 +368,7 @@ if [ "$MODE" = arm64-user ]; then
   # Kernel tests need vcan/gpio-sim (they run in the arm64 VM); qemu-user reaches the host kernel.
   rc=0
   ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 600 \
-    -LE 'hil|kernel' -E '_kernel|^hil_' || rc=$?
+    -LE 'hil|kernel' -E '_kernel|^hil_' ${LEVELSCAN_HIL_USER_CTEST_ARGS:-} || rc=$?
   stage_end
   if [ "$rc" -ne 0 ]; then
     # ctest exits 8 when no tests matched; anything else is a failure.
