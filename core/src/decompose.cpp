@@ -24,7 +24,7 @@ constexpr std::uint32_t kMergeTouchPoints = 3;  // points on a root's mask that 
 bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
 
 std::uint32_t grid_count(float step_deg, double turn_deg) {
-  const double s = step_deg;
+  const double s = static_cast<double>(step_deg);
   auto n = static_cast<std::uint64_t>(std::ceil(turn_deg / s));
   while (n > 1 && static_cast<double>(n - 1) * s >= turn_deg) --n;
   if (n == 0) n = 1;
@@ -371,7 +371,7 @@ Decomposer::Fit Decomposer::fit_points(std::uint32_t root, const Eigen::Vector3f
 }
 
 void Decomposer::fill_small_holes(const BitImage& img, const BitImage& inverted) {
-  const double qd = scan_.qD_m;
+  const double qd = static_cast<double>(scan_.qD_m);
   const double max_px = static_cast<double>(scan_.fill_holes_max_m2) / (qd * qd);
   const std::uint64_t last = img.last_word_mask();
   for (std::uint32_t y = 0; y < img.height(); ++y) {
@@ -584,7 +584,7 @@ void Decomposer::make_outline(const BitImage& img, const Raster& ras, const Eige
   }
   const std::uint32_t nv = k - 1;  // the last repeats the first
   const std::uint32_t keep = std::min(nv, kMaxOutlinePoints);
-  const double qd = scan_.qD_m;
+  const double qd = static_cast<double>(scan_.qD_m);
   const Eigen::Vector3d nrm = (r.cast<double>().transpose() * fit.normal);
   const Eigen::Vector3d c = (r.cast<double>().transpose() * fit.centroid);
   for (std::uint32_t m = 0; m < keep; ++m) {
@@ -603,11 +603,11 @@ double Decomposer::corrected_area(std::uint64_t pixels, std::uint64_t edges, std
                                   double& spacing) const {
   // As the core computes it: the raster less the half-pixel overshoot along the boundary, with
   // the sample spacing given or estimated from the density (core/src/level_scanner.cpp).
-  const double qd = scan_.qD_m;
+  const double qd = static_cast<double>(scan_.qD_m);
   const double raster = static_cast<double>(pixels) * qd * qd;
   const double perim = static_cast<double>(edges) * qd;
   double area = raster;
-  double s = scan_.spacing_m;
+  double s = static_cast<double>(scan_.spacing_m);
   if (s <= 0) {
     for (int it = 0; it < 3; ++it) {
       s = std::sqrt(std::max(area, 0.0) / std::max<std::uint32_t>(points, 1));
@@ -675,7 +675,7 @@ Status Decomposer::make_plane(std::uint32_t root, DecomposedPlane& out) {
   // pixel grid. One raster's area swings by up to a pixel row along each side with the grid's
   // phase, and Eq. 10 picks the orientation whose phase happened to give the most; the mean
   // over phases takes that luck out. The last raster, at phase 0, is the plane's image.
-  const double qd = scan_.qD_m;
+  const double qd = static_cast<double>(scan_.qD_m);
   Raster ras;
   std::uint64_t pixels = 0, edges = 0;
   std::uint32_t pminx = 0, pminy = 0, pmaxx = 0, pmaxy = 0;

@@ -80,7 +80,8 @@ Status ForwardView::auto_params(const CloudView& cloud, const ForwardParams& par
   const Span<const std::int16_t> labels = scanner_.labels();
   for (std::size_t i = 0; i < labels.size(); ++i) {
     if (labels[i] != static_cast<std::int16_t>(wall->id)) continue;
-    const double x = cloud.x(i), y = cloud.y(i), z = cloud.z(i);
+    const double x = static_cast<double>(cloud.x(i)), y = static_cast<double>(cloud.y(i)),
+                 z = static_cast<double>(cloud.z(i));
     if (!(x > 0)) continue;
     const double rho2 = x * x + y * y;
     jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
@@ -175,7 +176,8 @@ bool ForwardView::fit_wall_normal(std::size_t m, Eigen::Vector3f& normal) const 
     std::size_t used = 0;
     for (std::size_t i = 0; i < m && i < labels.size(); ++i) {
       if (labels[i] != static_cast<std::int16_t>(wall)) continue;
-      const Eigen::Vector3d q(rotated_xyz_[3 * i], rotated_xyz_[3 * i + 1], rotated_xyz_[3 * i + 2]);
+      const Eigen::Vector3d q = Eigen::Vector3f(rotated_xyz_[3 * i], rotated_xyz_[3 * i + 1],
+                                                rotated_xyz_[3 * i + 2]).cast<double>();
       const Eigen::Vector3d a(1.0, q.y(), q.z());
       const double r = q.x() - a.dot(coef);
       if (pass > 0 && std::fabs(r) > cut) continue;
@@ -616,7 +618,7 @@ float ForwardView::shadowed_fraction(const CloudView& cloud, const PlaneStats& w
 double ForwardView::hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const {
   const auto ystart = static_cast<std::uint32_t>(std::max(0.0f, std::floor(floor_px)));
   const auto strip_px = static_cast<std::uint32_t>(kFloorStripMax_m / qd_);
-  double count = std::max(0.0f, std::ceil(floor_px) - floor_px);  // the floor line's own row
+  double count = static_cast<double>(std::max(0.0f, std::ceil(floor_px) - floor_px));  // the floor line's own row
   std::uint32_t y = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px)));
   while (y < top) {
     if (!body_.get(x, y)) {

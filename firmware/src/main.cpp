@@ -119,7 +119,7 @@ void print_counters(const firmware::App& app, const can::CanBus& bus) {
       "heartbeats=%u max_processing_ms=%.1f max_latency_ms=%.1f\n",
       c.scans_published, c.scans_ignored, a.frames_malformed, a.frames_stray, a.frames_unknown,
       static_cast<unsigned long long>(b.error_frames), static_cast<unsigned long long>(b.bus_off),
-      static_cast<unsigned long long>(b.rx_dropped_overflow + b.controller_rx_overflow),
+      static_cast<unsigned long long>(b.rx_dropped_overflow) + b.controller_rx_overflow,
       static_cast<unsigned long long>(c.frames_sent), c.tx_dropped, c.heartbeats,
       static_cast<double>(c.max_processing_us) / 1000.0,
       static_cast<double>(c.max_latency_us) / 1000.0);

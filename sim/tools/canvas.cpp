@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace levelscan::tools {
 
@@ -122,8 +123,8 @@ void blend(RgbImage& img, int x, int y, Rgb c, float alpha) {
   }
   std::uint8_t* p = img.at(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y));
   const auto mix = [alpha](std::uint8_t under, std::uint8_t over) {
-    return static_cast<std::uint8_t>(static_cast<float>(under) * (1.0f - alpha) +
-                                     static_cast<float>(over) * alpha + 0.5f);
+    return static_cast<std::uint8_t>(
+        std::lround(static_cast<float>(under) * (1.0f - alpha) + static_cast<float>(over) * alpha));
   };
   p[0] = mix(p[0], c.r);
   p[1] = mix(p[1], c.g);

@@ -7,6 +7,10 @@
 
 namespace levelscan {
 
+/// Largest lvlS and qD accepted (metres): beyond it pixel areas and level windows stop being
+/// meaningful (and qD^2 overflows float long before FLT_MAX).
+inline constexpr float kMaxLengthParam_m = 1000.0f;
+
 struct ScanParams {
   Axis axis = Axis::kX;
   float lvlS_m = 0.03f;   ///< level step: half-width of a level, the accepted std along the axis
@@ -36,7 +40,8 @@ struct ScanParams {
   bool label_points = true;
 };
 
-/// kInvalidArgument for parameters outside their domain (lvlS <= 0, qD <= 0, lvlRS < 1, NaN,
+/// kInvalidArgument for parameters outside their domain (lvlS or qD <= 0 or > kMaxLengthParam_m,
+/// lvlRS < 1, NaN,
 /// negative radii or minimums, an empty or inverted range).
 Status validate(const ScanParams& p);
 
