@@ -367,8 +367,12 @@ if [ "$MODE" = arm64-user ]; then
   stage_begin "ctest under qemu-aarch64-static"
   # Kernel tests need vcan/gpio-sim (they run in the arm64 VM); qemu-user reaches the host kernel.
   rc=0
-  ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 600 \
-    -LE 'hil|kernel' -E '_kernel|^hil_' ${LEVELSCAN_HIL_USER_CTEST_ARGS:-} || rc=$?
+  # The plain unit suites only: end-to-end tests run host tools (python, cmake scripts) on the
+  # aarch64 binaries without the emulator, and the scene sweeps take tens of minutes emulated.
+  ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 600 -LE 'hil|kernel' \
+    -R '^(LevelScanner|BitImage|ForwardView|core_no_allocation|protocol|candump|can|gpio|pointio|replay|robustness|firmware)[.]|^core_no_allocation$' \
+    -E '_kernel|^hil_|python|dbc|canplayer|firmware[.]cli|MatchesTheSlowReference' \
+    ${LEVELSCAN_HIL_USER_CTEST_ARGS:-} || rc=$?
   stage_end
   if [ "$rc" -ne 0 ]; then
     # ctest exits 8 when no tests matched; anything else is a failure.
