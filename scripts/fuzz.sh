@@ -34,7 +34,8 @@ for t in "${targets[@]}"; do
   rm -rf "$work/artifacts"
   mkdir -p "$work/corpus" "$work/artifacts"
   # Past crash inputs run first, as seeds: a fixed bug that comes back fails at once.
-  dirs=("$work/corpus" "$seeds")
+  dirs=("$work/corpus")
+  [ -d "$seeds" ] && dirs+=("$seeds")
   [ -d "$top/fuzz/regressions/$t" ] && dirs+=("$top/fuzz/regressions/$t")
   log="$work/fuzz.log"
   # -timeout: one input running longer than 10 s is a finding too (a hang on bad input).
@@ -60,6 +61,7 @@ for t in "${targets[@]}"; do
       sed -n '1,8s/^/    /p'
   fi
   if [ "${FUZZ_MERGE:-0}" = 1 ] && [ $rc -eq 0 ]; then
+    mkdir -p "$seeds"
     "$build/fuzz_$t" -merge=1 -max_len=8192 "$seeds" "$work/corpus" >"$work/merge.log" 2>&1
   fi
 done
