@@ -13,7 +13,9 @@ build="${LEVELSCAN_ASAN_BUILD_DIR:-$top/build-asan}"
 jobs="${JOBS:-$(nproc)}"
 cc="${CC:-clang}"
 cxx="${CXX:-clang++}"
-san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+# -fno-sanitize=vptr: UBSan's vptr check needs RTTI, and the onboard libraries are built with
+# -fno-rtti (levelscan_no_exceptions); tests linking them would miss their typeinfo.
+san="-fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=all -fno-omit-frame-pointer"
 
 cmake -S "$top" -B "$build" -G Ninja \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
