@@ -30,4 +30,7 @@ cmake --build "$build" -j "$jobs"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 # Sanitized code runs 2-5x slower: a longer per-test timeout than the plain suite's.
-ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE hil --timeout 1200 "$@"
+# install_find_package builds a consumer with the default compiler and no sanitizer runtime
+# against these instrumented libraries: it cannot link, and it tests packaging, not memory.
+ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE hil -E '^install_find_package$' \
+  --timeout 1200 "$@"
