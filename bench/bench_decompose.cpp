@@ -1,6 +1,7 @@
-// The decomposition (issue 6, issue 7 goal: the 12,500-point paper-like cloud at 5 degree steps,
-// 2,592 orientations, in <= 1 s on one core): Decomposer::run on one thread, and
-// sim::ParallelDecomposer on two, against one plain pass over the same points.
+// The decomposition of the 12,500-point paper-like cloud at 5 degree steps (2,592 orientations)
+// in <= 1 s: issue 7 asks it of one core (Decomposer::run on one thread), issue 6 of this machine
+// using both its cores (sim::ParallelDecomposer, 2 threads, wall time). Both against one plain pass
+// over the same points.
 #include <string>
 #include <vector>
 
@@ -117,6 +118,7 @@ void register_all() {
   add(mt, "plain/paper_cloud", [mt](benchmark::State& st) { decompose_mt(st, mt, 5.0f); })
       ->Iterations(3)
       ->UseRealTime();
+  set_goal(mt, 1000.0, 0);
   add_note("decompose: Decomposer::run (begin, every orientation, finish) of the paper-like cloud "
            "(tests/decompose/paper_cloud.hpp, 12,4xx points); decompose_2threads: "
            "sim::ParallelDecomposer with 2 threads, its times are wall-clock.");
