@@ -17,6 +17,8 @@ constexpr std::int32_t kModeBinTicks = kTicksPerLevelStep / kModeBinsPerLevelSte
 constexpr std::uint32_t kAxisModeBins = 2 * kModeBinsPerLevelStep + 2;
 constexpr std::uint32_t kBaseBucketShift = 9;  // 512 ticks = lvlS / 8 per bucket
 static_assert((1 << kBaseBucketShift) == kModeBinTicks, "a bucket is one mode bin");
+/// Bucket capacity: 128 KB of buckets whatever the level capacity.
+constexpr std::size_t kMaxBuckets = 4096;
 
 /// True when all three are finite: x - x is 0 for every finite x and NaN for NaN and +-Inf, so
 /// one compare replaces three classifications.
@@ -45,6 +47,43 @@ void other_axes(Axis k, Axis& u, Axis& v) {
     v = Axis::kY;
   }
 }
+
+/// The scanned coordinates of input point i straight from the view's channels: k the scan axis,
+/// u and v the image axes.
+struct PlainPoints {
+  const float *kc, *uc, *vc;
+  std::size_t st;
+  float k(std::size_t i) const { return kc[i * st]; }
+  void uv(std::size_t i, float& u, float& v) const {
+    u = uc[i * st];
+    v = vc[i * st];
+  }
+  void kuv(std::size_t i, float& k, float& u, float& v) const {
+    k = kc[i * st];
+    uv(i, u, v);
+  }
+};
+
+/// The same of the rotated point R p, computed in every pass instead of stored: each coordinate
+/// is one row of R dotted with p, in float, in the order the header documents.
+struct RotatedPoints {
+  const float *xc, *yc, *zc;
+  std::size_t st;
+  float rk[3], ru[3], rv[3];  // the rows of R that give k, u and v
+  static float dot(const float* r, float x, float y, float z) { return r[0] * x + r[1] * y + r[2] * z; }
+  float k(std::size_t i) const { return dot(rk, xc[i * st], yc[i * st], zc[i * st]); }
+  void uv(std::size_t i, float& u, float& v) const {
+    const float x = xc[i * st], y = yc[i * st], z = zc[i * st];
+    u = dot(ru, x, y, z);
+    v = dot(rv, x, y, z);
+  }
+  void kuv(std::size_t i, float& k, float& u, float& v) const {
+    const float x = xc[i * st], y = yc[i * st], z = zc[i * st];
+    k = dot(rk, x, y, z);
+    u = dot(ru, x, y, z);
+    v = dot(rv, x, y, z);
+  }
+};
 
 }  // namespace
 
@@ -94,7 +133,11 @@ LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.
   pts_.resize(np);
   scratch_.resize(np);
   labels_.resize(np);
-  buckets_.resize(static_cast<std::size_t>(caps_.max_levels) * kModeBinsPerLevelStep + 1);
+  // lvlS / 8 per bucket for ranges up to kMaxBuckets / 8 level steps (15 m at lvlS 3 cm); longer
+  // ranges widen the buckets (bucket_shift_), which costs a little per level, not per point.
+  buckets_.resize(std::min<std::size_t>(static_cast<std::size_t>(caps_.max_levels) * kModeBinsPerLevelStep,
+                                        kMaxBuckets) +
+                  1);
   // One spare word per row lets images up to max_image_side wide fit whatever the rounding.
   const std::size_t words = caps_.max_image_pixels / 64u + caps_.max_image_side + 1u;
   image_.resize(words);
@@ -195,14 +238,47 @@ float LevelScanner::to_axis_m(double tick) const {
 }
 
 Status LevelScanner::scan(const CloudView& cloud, const ScanParams& params) {
+  params_ = params;
+  return scan_points(cloud, nullptr);
+}
+
+Status LevelScanner::scan(const CloudView& cloud, const ScanParams& params,
+                          const Eigen::Matrix3f& rotation) {
+  params_ = params;
+  return scan_points(cloud, &rotation);
+}
+
+LevelScanner::LabelScratch LevelScanner::label_scratch() {
+  return LabelScratch{Span<Run>(runs_), Span<std::uint32_t>(parent_),
+                      Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_),
+                      Span<std::uint64_t>(image_scratch_)};
+}
+
+Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* rotation) {
   summary_ = ScanSummary{};
   label_count_ = 0;
-  params_ = params;
   if (!caps_ok_) return summary_.status = Status::kInvalidArgument;
-  if (const Status s = validate(params); s != Status::kOk) return summary_.status = s;
-  if (const Status s = prepare(cloud); s != Status::kOk) {
+  if (const Status s = validate(params_); s != Status::kOk) return summary_.status = s;
+  other_axes(params_.axis, ua_, va_);
+  Status prepared = Status::kOk;
+  if (rotation == nullptr) {
+    prepared = prepare(PlainPoints{cloud.channel(params_.axis), cloud.channel(ua_),
+                                   cloud.channel(va_), cloud.stride()},
+                       cloud.size());
+  } else {
+    const Eigen::Matrix3f& r = *rotation;
+    const auto ki = static_cast<Eigen::Index>(params_.axis), ui = static_cast<Eigen::Index>(ua_),
+               vi = static_cast<Eigen::Index>(va_);
+    prepared = prepare(RotatedPoints{cloud.channel(Axis::kX), cloud.channel(Axis::kY),
+                                     cloud.channel(Axis::kZ), cloud.stride(),
+                                     {r(ki, 0), r(ki, 1), r(ki, 2)},
+                                     {r(ui, 0), r(ui, 1), r(ui, 2)},
+                                     {r(vi, 0), r(vi, 1), r(vi, 2)}},
+                       cloud.size());
+  }
+  if (prepared != Status::kOk) {
     summary_.planes = 0;
-    return summary_.status = s;
+    return summary_.status = prepared;
   }
   const Status s = sweep();
   if (s != Status::kOk && s != Status::kResourceExhausted) {
@@ -221,20 +297,13 @@ Status LevelScanner::scan(const CloudView& cloud, const ScanParams& params) {
   return summary_.status;
 }
 
-Status LevelScanner::prepare(const CloudView& cloud) {
-  const std::size_t n_in = cloud.size();
+template <class Points>
+Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   summary_.points_in = static_cast<std::uint32_t>(std::min<std::size_t>(n_in, 0xFFFFFFFFu));
   const std::uint32_t n = static_cast<std::uint32_t>(std::min<std::size_t>(n_in, caps_.max_points));
   summary_.points_over_capacity = summary_.points_in - n;
   label_count_ = n;
   std::fill(labels_.begin(), labels_.begin() + n, kNoLabel);
-
-  const Axis ka = params_.axis;
-  other_axes(ka, ua_, va_);
-  const float* kc = cloud.channel(ka);
-  const float* uc = cloud.channel(ua_);
-  const float* vc = cloud.channel(va_);
-  const std::size_t st = cloud.stride();
 
   // Pass 1: validity and range.
   float kmin = std::numeric_limits<float>::infinity(), kmax = -kmin;
@@ -242,7 +311,8 @@ Status LevelScanner::prepare(const CloudView& cloud) {
   const bool ranged = params_.has_range;
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
   for (std::uint32_t i = 0; i < n; ++i) {
-    const float k = kc[i * st], u = uc[i * st], v = vc[i * st];
+    float k, u, v;
+    points.kuv(i, k, u, v);
     if (!all_finite(k, u, v)) {
       ++rejected;
       continue;
@@ -286,26 +356,23 @@ Status LevelScanner::prepare(const CloudView& cloud) {
   // A two-pass counting sort (count, then scatter), then per-bucket sums and boxes from the sorted
   // points. Clean input (no NaN, nothing outside the range) skips every per-point validity test.
   const bool all_valid = valid == n;
-  count_buckets(cloud, lo, all_valid);
+  count_buckets(points, lo, all_valid);
   std::uint32_t end = 0;
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     end += buckets_[b].count;
     buckets_[b].begin = end;  // the scatter fills each bucket backwards from its end
   }
   buckets_[nbuckets_].begin = end;
-  scatter_into_buckets(cloud, all_valid);
+  scatter_into_buckets(points, all_valid);
   bucket_sums_and_boxes();
   npoints_ = valid;
   return Status::kOk;
 }
 
 // Ticks of the valid points into scratch_ (kInvalid for the others), and bucket counts.
-void LevelScanner::count_buckets(const CloudView& cloud, double lo, bool all_valid) {
+template <class Points>
+void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid) {
   const std::uint32_t n = label_count_;
-  const float* kc = cloud.channel(params_.axis);
-  const float* uc = cloud.channel(ua_);
-  const float* vc = cloud.channel(va_);
-  const std::size_t st = cloud.stride();
   const bool ranged = params_.has_range;
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
   const double inv_tick = 1.0 / tick_m_;
@@ -321,14 +388,15 @@ void LevelScanner::count_buckets(const CloudView& cloud, double lo, bool all_val
   };
   if (all_valid) {
     for (std::uint32_t i = 0; i < n; ++i) {
-      const std::uint32_t t = tick_of(kc[i * st]);
+      const std::uint32_t t = tick_of(points.k(i));
       scratch[i] = t;
       ++buckets[t >> shift].count;
     }
     return;
   }
   for (std::uint32_t i = 0; i < n; ++i) {
-    const float k = kc[i * st], u = uc[i * st], v = vc[i * st];
+    float k, u, v;
+    points.kuv(i, k, u, v);
     if (!all_finite(k, u, v) || (ranged && (k < rlo || k > rhi))) {
       scratch[i] = kInvalid;
       continue;
@@ -342,10 +410,8 @@ void LevelScanner::count_buckets(const CloudView& cloud, double lo, bool all_val
 // Stable scatter into bucket order. Walking the input backwards and filling each bucket from its
 // end keeps input order inside a bucket, which keeps min/max ties (+0 vs -0) as a forward pass
 // would see them; every other statistic is an exact integer sum.
-void LevelScanner::scatter_into_buckets(const CloudView& cloud, bool all_valid) {
-  const float* uc = cloud.channel(ua_);
-  const float* vc = cloud.channel(va_);
-  const std::size_t st = cloud.stride();
+template <class Points>
+void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
   const std::uint32_t shift = bucket_shift_;
   Bucket* const buckets = buckets_.data();
   SortedPoint* const pts = pts_.data();
@@ -354,7 +420,9 @@ void LevelScanner::scatter_into_buckets(const CloudView& cloud, bool all_valid) 
     const std::uint32_t t = scratch[i];
     if (!all_valid && t == kInvalid) continue;
     const std::uint32_t pos = --buckets[t >> shift].begin;
-    pts[pos] = SortedPoint{static_cast<std::int32_t>(t), uc[i * st], vc[i * st], i};
+    float u, v;
+    points.uv(i, u, v);
+    pts[pos] = SortedPoint{static_cast<std::int32_t>(t), u, v, i};
   }
 }
 

@@ -79,6 +79,8 @@ TEST(NoAllocation, WholeScansOfSeveralCloudsAllocateNothing) {
   p.qD_m = 0.01f;
   std::vector<std::uint64_t> words(1 << 16);
   std::vector<std::uint32_t> idx(1 << 16);
+  Eigen::Matrix3f turn;  // 30 degrees about Z
+  turn << 0.8660254f, -0.5f, 0.0f, 0.5f, 0.8660254f, 0.0f, 0.0f, 0.0f, 1.0f;
   g_allocations = 0;
   g_counting = true;
   for (int round = 0; round < 2; ++round) {
@@ -87,6 +89,8 @@ TEST(NoAllocation, WholeScansOfSeveralCloudsAllocateNothing) {
         p.axis = a;
         const Status s = scanner.scan(CloudView::interleaved(c.data(), c.size() / 3), p);
         if (s != Status::kOk) std::abort();
+        const Status sr = scanner.scan(CloudView::interleaved(c.data(), c.size() / 3), p, turn);
+        if (sr != Status::kOk) std::abort();
         if (!scanner.planes().empty()) {
           BitImage img;
           (void)scanner.render_plane(0, Span<std::uint64_t>(words), img);

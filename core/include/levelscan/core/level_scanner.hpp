@@ -39,6 +39,12 @@ class LevelScanner {
   /// Scans `cloud`. On kOk or kResourceExhausted (a capacity ran out, counted in the summary)
   /// planes() and labels() are valid; on other errors they are empty.
   Status scan(const CloudView& cloud, const ScanParams& params);
+  /// Scans the points R p of `cloud` without copying it: the rotation is applied inside the
+  /// scan's passes, each coordinate computed in float as r(i,0) * x + r(i,1) * y + r(i,2) * z
+  /// (in that order), so the result equals scanning a copy rotated with that expression.
+  /// Statistics, boxes, levels and image origins are in the rotated frame; labels() and
+  /// plane_points() still index the input points.
+  Status scan(const CloudView& cloud, const ScanParams& params, const Eigen::Matrix3f& rotation);
 
   Span<const PlaneStats> planes() const { return {planes_.data(), summary_.planes}; }
   const ScanSummary& summary() const { return summary_; }
@@ -54,6 +60,17 @@ class LevelScanner {
   Status render_level(std::uint16_t id, Span<std::uint64_t> words, BitImage& out);
   /// Appends the input indices of plane `id`'s points to `out` (up to its size); returns count.
   std::uint32_t plane_points(std::uint16_t id, Span<std::uint32_t> out) const;
+
+  /// The labelling and image scratch of this workspace, lent to its owner so that it need not
+  /// hold copies of its own (e.g. to label or render images between scans). Overwritten by
+  /// scan(), render_plane() and render_level(); planes(), labels() and summary() are not.
+  struct LabelScratch {
+    Span<Run> runs;
+    Span<std::uint32_t> parent, row_first_run;
+    Span<ComponentShape> shapes;
+    Span<std::uint64_t> image_words;  ///< BitImage words (the morphology scratch image)
+  };
+  LabelScratch label_scratch();
 
  private:
   struct Bucket {
@@ -73,9 +90,13 @@ class LevelScanner {
   struct Accum;  // per-component sums (defined in the .cpp)
   struct PartialSums;  // sums over consecutive points of one component
 
-  Status prepare(const CloudView& cloud);
-  void count_buckets(const CloudView& cloud, double lo, bool all_valid);
-  void scatter_into_buckets(const CloudView& cloud, bool all_valid);
+  Status scan_points(const CloudView& cloud, const Eigen::Matrix3f* rotation);
+  template <class Points>
+  Status prepare(const Points& points, std::size_t n_in);
+  template <class Points>
+  void count_buckets(const Points& points, double lo, bool all_valid);
+  template <class Points>
+  void scatter_into_buckets(const Points& points, bool all_valid);
   void bucket_sums_and_boxes();
   Status sweep();
   Status scan_level(const LevelWindow& w, std::uint32_t level_index);

@@ -1,0 +1,201 @@
+// LevelScanner::scan(cloud, params, R) against scanning an explicitly rotated copy, and the
+// labelling scratch a LevelScanner lends its owner.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "cloud_builders.hpp"
+#include "levelscan/core/level_scanner.hpp"
+
+namespace levelscan {
+namespace {
+
+/// R p with the documented float expression of every rotated coordinate.
+std::vector<float> rotated_copy(const std::vector<float>& xyz, const Eigen::Matrix3f& r) {
+  std::vector<float> out(xyz.size());
+  for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
+    const float x = xyz[i], y = xyz[i + 1], z = xyz[i + 2];
+    for (Eigen::Index row = 0; row < 3; ++row) {
+      out[i + static_cast<std::size_t>(row)] = r(row, 0) * x + r(row, 1) * y + r(row, 2) * z;
+    }
+  }
+  return out;
+}
+
+Eigen::Matrix3f rotation(float yaw_rad, float pitch_rad, float roll_rad) {
+  return (Eigen::AngleAxisf(yaw_rad, Eigen::Vector3f::UnitZ()) *
+          Eigen::AngleAxisf(pitch_rad, Eigen::Vector3f::UnitY()) *
+          Eigen::AngleAxisf(roll_rad, Eigen::Vector3f::UnitX()))
+      .toRotationMatrix();
+}
+
+void expect_same_plane(const PlaneStats& a, const PlaneStats& b) {
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.level_index, b.level_index);
+  EXPECT_EQ(a.level_m, b.level_m);
+  EXPECT_EQ(a.area_m2, b.area_m2);
+  EXPECT_EQ(a.raster_area_m2, b.raster_area_m2);
+  EXPECT_EQ(a.perimeter_m, b.perimeter_m);
+  EXPECT_EQ(a.spacing_m, b.spacing_m);
+  EXPECT_EQ(a.mean_m, b.mean_m);
+  EXPECT_EQ(a.var_m2, b.var_m2);
+  EXPECT_EQ(a.mode_m, b.mode_m);
+  EXPECT_EQ(a.bbox_min_m, b.bbox_min_m);
+  EXPECT_EQ(a.bbox_max_m, b.bbox_max_m);
+  EXPECT_EQ(a.origin_m, b.origin_m);
+  EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(a.px_min_u, b.px_min_u);
+  EXPECT_EQ(a.px_max_v, b.px_max_v);
+  EXPECT_EQ(a.image_width, b.image_width);
+  EXPECT_EQ(a.image_height, b.image_height);
+}
+
+void expect_same_scan(const LevelScanner& a, const LevelScanner& b) {
+  const ScanSummary &sa = a.summary(), &sb = b.summary();
+  EXPECT_EQ(sa.status, sb.status);
+  EXPECT_EQ(sa.points_in, sb.points_in);
+  EXPECT_EQ(sa.points_rejected, sb.points_rejected);
+  EXPECT_EQ(sa.points_over_capacity, sb.points_over_capacity);
+  EXPECT_EQ(sa.points_outside_range, sb.points_outside_range);
+  EXPECT_EQ(sa.points_unscanned, sb.points_unscanned);
+  EXPECT_EQ(sa.points_scanned, sb.points_scanned);
+  EXPECT_EQ(sa.points_in_planes, sb.points_in_planes);
+  EXPECT_EQ(sa.levels, sb.levels);
+  EXPECT_EQ(sa.components, sb.components);
+  EXPECT_EQ(sa.range_lo_m, sb.range_lo_m);
+  EXPECT_EQ(sa.range_hi_m, sb.range_hi_m);
+  ASSERT_EQ(a.planes().size(), b.planes().size());
+  for (std::size_t i = 0; i < a.planes().size(); ++i) expect_same_plane(a.planes()[i], b.planes()[i]);
+  ASSERT_EQ(a.labels().size(), b.labels().size());
+  for (std::size_t i = 0; i < a.labels().size(); ++i) ASSERT_EQ(a.labels()[i], b.labels()[i]) << i;
+}
+
+ScanParams params_for(std::uint32_t seed) {
+  ScanParams p;
+  p.axis = static_cast<Axis>(seed % 3);
+  p.lvlS_m = 0.02f;
+  p.qD_m = 0.01f + 0.005f * static_cast<float>(seed % 4);
+  p.min_area_m2 = 0.01f;
+  p.min_points = 10;
+  p.fill_holes_max_m2 = seed % 2 == 0 ? 0.002f : 0.0f;
+  return p;
+}
+
+TEST(RotatedScan, EqualsScanningAnExplicitlyRotatedCopy) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> angle(-3.1f, 3.1f);
+  std::size_t planes = 0;
+  for (std::uint32_t seed = 1; seed <= 24; ++seed) {
+    std::vector<float> xyz = testing::random_cloud(seed, 300);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    xyz.insert(xyz.begin() + 30, {nan, 1.0f, 1.0f, 0.0f, inf, 0.0f, 0.0f, 0.0f, -inf});
+    const Eigen::Matrix3f r = rotation(angle(rng), angle(rng), angle(rng));
+    const std::vector<float> copy = rotated_copy(xyz, r);
+    ScanParams p = params_for(seed);
+    if (seed % 5 == 0) {  // a given range: points outside it are counted the same way
+      p.has_range = true;
+      p.range_lo_m = -1.0f;
+      p.range_hi_m = 1.5f;
+    }
+    LevelScanner direct, rotated;
+    const Status sd = direct.scan(CloudView::interleaved(copy.data(), copy.size() / 3), p);
+    const Status sr = rotated.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p, r);
+    ASSERT_EQ(sd, Status::kOk) << "seed " << seed;
+    ASSERT_EQ(sr, sd) << "seed " << seed;
+    EXPECT_EQ(rotated.summary().points_rejected, 3u) << "seed " << seed;
+    expect_same_scan(direct, rotated);
+    planes += direct.planes().size();
+  }
+  EXPECT_GT(planes, 24u);  // the clouds do contain planes
+}
+
+TEST(RotatedScan, PointsBeyondCapacityAreCountedAsWithACopy) {
+  Capacities c;
+  c.max_points = 1500;
+  std::vector<float> xyz;
+  testing::add_wall_x(xyz, 1.0f, 0.0f, 0.0f, 0.5f, 0.5f, 0.01f);  // 2500 points
+  const Eigen::Matrix3f r = rotation(0.4f, -0.2f, 0.1f);
+  const std::vector<float> copy = rotated_copy(xyz, r);
+  LevelScanner direct(c), rotated(c);
+  ScanParams p = params_for(3);
+  p.axis = Axis::kX;
+  EXPECT_EQ(direct.scan(CloudView::interleaved(copy.data(), copy.size() / 3), p),
+            Status::kResourceExhausted);
+  EXPECT_EQ(rotated.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p, r),
+            Status::kResourceExhausted);
+  EXPECT_EQ(rotated.summary().points_over_capacity, 1000u);
+  expect_same_scan(direct, rotated);
+}
+
+TEST(RotatedScan, WorksOnStridedAndPlanarViews) {
+  // Eigen N x 3 (planar channels, stride 1) with a quarter turn about Z: X becomes Y.
+  std::vector<float> xyz;
+  testing::add_wall_x(xyz, 2.0f, -0.5f, 0.0f, 1.0f, 0.8f, 0.01f, 0.002f);
+  const std::size_t n = xyz.size() / 3;
+  Eigen::MatrixX3f mx(static_cast<Eigen::Index>(n), 3);
+  for (std::size_t i = 0; i < n; ++i) {
+    mx.row(static_cast<Eigen::Index>(i)) << xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2];
+  }
+  const Eigen::Matrix3f r = rotation(0.3f, 0.0f, 0.0f);
+  const std::vector<float> copy = rotated_copy(xyz, r);
+  ScanParams p = params_for(1);
+  p.axis = Axis::kX;
+  LevelScanner direct, rotated;
+  ASSERT_EQ(direct.scan(CloudView::interleaved(copy.data(), n), p), Status::kOk);
+  ASSERT_EQ(rotated.scan(CloudView::from_matrix(mx), p, r), Status::kOk);
+  ASSERT_FALSE(direct.planes().empty());
+  expect_same_scan(direct, rotated);
+}
+
+TEST(RotatedScan, IdentityEqualsThePlainScan) {
+  const std::vector<float> xyz = testing::random_cloud(11, 300);
+  const CloudView view = CloudView::interleaved(xyz.data(), xyz.size() / 3);
+  LevelScanner plain, turned;
+  ASSERT_EQ(plain.scan(view, params_for(2)), Status::kOk);
+  ASSERT_EQ(turned.scan(view, params_for(2), Eigen::Matrix3f::Identity()), Status::kOk);
+  expect_same_scan(plain, turned);
+}
+
+TEST(LabelScratch, IsSizedForTheCapacitiesAndDoesNotLeakIntoScans) {
+  Capacities c;
+  c.max_image_pixels = 1u << 19;
+  c.max_image_side = 1024;
+  c.max_components_per_level = 300;
+  LevelScanner s(c);
+  const LevelScanner::LabelScratch scratch = s.label_scratch();
+  EXPECT_GE(scratch.runs.size(), c.max_image_pixels / 8u);
+  EXPECT_EQ(scratch.parent.size(), scratch.runs.size());
+  EXPECT_GE(scratch.row_first_run.size(), c.max_image_side + 1u);
+  EXPECT_EQ(scratch.shapes.size(), c.max_components_per_level);
+  EXPECT_GE(scratch.image_words.size(), BitImage::words_for(256, 256));
+
+  // The owner labels an image of its own with it, then scans: the scan does not depend on what
+  // the owner left there.
+  const std::vector<float> xyz = testing::random_cloud(5, 300);
+  const CloudView view = CloudView::interleaved(xyz.data(), xyz.size() / 3);
+  LevelScanner reference(c);
+  ASSERT_EQ(reference.scan(view, params_for(5)), Status::kOk);
+  ASSERT_EQ(s.scan(view, params_for(5)), Status::kOk);
+  BitImage img(scratch.image_words.data(), 256, 256);
+  img.clear();
+  for (std::uint32_t y = 0; y < 256; y += 16) {
+    for (std::uint32_t x = 0; x < 256; x += 16) img.set(x, y);
+  }
+  Labelling out;
+  ASSERT_EQ(label_components(img, scratch.runs, scratch.parent, scratch.row_first_run,
+                             scratch.shapes, out),
+            Status::kOk);
+  EXPECT_EQ(out.components, 256u);
+  std::memset(scratch.parent.data(), 0xA5, scratch.parent.size() * sizeof(std::uint32_t));
+  ASSERT_EQ(s.scan(view, params_for(5)), Status::kOk);
+  expect_same_scan(reference, s);
+}
+
+}  // namespace
+}  // namespace levelscan
