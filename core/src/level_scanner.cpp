@@ -13,6 +13,8 @@ __extension__ typedef __int128 Int128;  // exact sums of squares; GCC and Clang 
 __extension__ typedef unsigned __int128 UInt128;
 
 constexpr std::uint32_t kInvalid = std::numeric_limits<std::uint32_t>::max();
+/// A Run row no image has (sides < 2^15), whatever the width of Run's fields.
+constexpr auto kNoRow = static_cast<decltype(Run::row)>(~0u);
 constexpr std::int32_t kModeBinTicks = kTicksPerLevelStep / kModeBinsPerLevelStep;
 constexpr std::uint32_t kAxisModeBins = 2 * kModeBinsPerLevelStep + 2;
 constexpr std::uint32_t kBaseBucketShift = 9;  // 512 ticks = lvlS / 8 per bucket
@@ -843,7 +845,8 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   // Points of a bucket come in input order, which for a scanner is scan order: most points fall
   // in the pixel run of the point before, so the last run found is tried first.
-  Run run{std::numeric_limits<std::uint32_t>::max(), 0, 0, kInvalid};
+  Run run{};
+  run.row = kNoRow;
   Accum* run_accum = nullptr;  // null when the run's component is not a candidate
   Accum* cur = nullptr;        // the component `part` belongs to
   PartialSums part;
@@ -854,7 +857,7 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
     const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
     if (y != run.row || x < run.begin || x >= run.end) {
       if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
-        run.row = std::numeric_limits<std::uint32_t>::max();
+        run.row = kNoRow;
         component[p] = kInvalid;
         continue;
       }
