@@ -13,9 +13,18 @@ option(LEVELSCAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LEVELSCAN_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(LEVELSCAN_BUILD_HOST_TOOLS "Build the host tools (levelscan command, sim)" ON)
 option(LEVELSCAN_WERROR "Treat warnings as errors on the project's own targets" ON)
+# Fuzzing (clang): every target gets ASan + UBSan + libFuzzer coverage and fuzz/ adds the fuzz_*
+# executables; the tests of the same tree then run sanitized too (scripts/sanitize.sh, fuzz.sh).
+option(LEVELSCAN_FUZZ "Build the libFuzzer targets in fuzz/, everything with ASan + UBSan" OFF)
 
 include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
+if(LEVELSCAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LEVELSCAN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  include(fuzz/FuzzFlags.cmake)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
@@ -38,6 +47,9 @@ if(LEVELSCAN_BUILD_BENCH)
   else()
     message(STATUS "Google Benchmark not found: benchmarks are not built")
   endif()
+endif()
+if(LEVELSCAN_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 include(cmake/Install.cmake)

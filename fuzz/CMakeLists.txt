@@ -1,11 +1,14 @@
 # fuzz/: libFuzzer targets for every parser and decoder, and the core fed arbitrary points and
 # parameters (docs/robustness.md). Needs clang (-fsanitize=fuzzer).
 #
-# Standalone (what scripts/fuzz.sh does): this file is the top of its own project and pulls in the
+# From the top-level CMakeLists (option LEVELSCAN_FUZZ, what scripts/configure-sanitized.sh sets
+# for scripts/sanitize.sh and scripts/fuzz.sh): the top level includes fuzz/FuzzFlags.cmake before
+# its first add_subdirectory, and add_subdirectory(fuzz) at the end; one tree then holds the
+# sanitized tests and the fuzz targets:
+#   cmake -S . -B build-asan -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DLEVELSCAN_FUZZ=ON
+# Standalone (the fuzz targets only): this file is the top of its own project and pulls in the
 # repository with add_subdirectory(..), every target built with ASan + UBSan + fuzzer coverage:
 #   cmake -S fuzz -B build-fuzz -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
-# From the top-level CMakeLists (option LEVELSCAN_FUZZ): the top level includes
-# fuzz/FuzzFlags.cmake before its first add_subdirectory, and add_subdirectory(fuzz) at the end.
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   cmake_minimum_required(VERSION 3.16)
   project(levelscan_fuzz LANGUAGES C CXX)

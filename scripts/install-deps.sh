@@ -5,6 +5,10 @@ packages=(
   build-essential cmake ninja-build pkg-config python3 python3-pip
   libeigen3-dev libgtest-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libpng-dev
   libgpiod-dev gpiod can-utils
+  # robustness (.ci/robustness, docs/robustness.md): clang with ASan/UBSan/libFuzzer runtimes and
+  # FuzzedDataProvider.h (libclang-rt-14-dev), llvm-symbolizer (llvm) for readable reports,
+  # clang-tidy (with run-clang-tidy) and cppcheck
+  clang libclang-rt-14-dev llvm clang-tidy cppcheck
 )
 missing=()
 for p in "${packages[@]}"; do

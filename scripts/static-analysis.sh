@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # clang-tidy (rules in .clang-tidy) and cppcheck (rules below) over the project's own code:
 # core/, drivers/, sim/, firmware/ (not tests/, bench/, fuzz/ or third-party headers). Fails on any
-# finding. compile_commands.json comes from a CMake configure with clang (nothing is built).
+# finding that scripts/static-analysis.baseline does not list; each entry there says why it is
+# accepted, or names the patch that fixes it and waits for the file's owner
+# (scripts/static-analysis-filter.py). clang's own warnings (-Wdouble-promotion, -Wsign-conversion
+# ..., the build's warning set with -Werror) come out of clang-tidy as clang-diagnostic-* errors.
+# compile_commands.json comes from a CMake configure with clang (nothing is built).
 # Usage: scripts/static-analysis.sh [tidy|cppcheck]   (default: both)
 #   STATIC_BUILD_DIR  configure dir (default <repo>/build-static)
 #   JOBS              parallel jobs (default nproc)
@@ -10,6 +14,8 @@ top="$(cd "$(dirname "$0")/.." && pwd)"
 build="${STATIC_BUILD_DIR:-$top/build-static}"
 jobs="${JOBS:-$(nproc)}"
 what="${1:-all}"
+baseline="$top/scripts/static-analysis.baseline"
+filter=(python3 "$top/scripts/static-analysis-filter.py")
 cmake -S "$top" -B "$build" -G Ninja -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
   -DCMAKE_C_COMPILER="${CC:-clang}" -DCMAKE_CXX_COMPILER="${CXX:-clang++}" \
   -DLEVELSCAN_BUILD_TESTS=OFF -DLEVELSCAN_BUILD_BENCH=OFF >/dev/null
@@ -33,13 +39,10 @@ if [ "$what" = all ] || [ "$what" = tidy ]; then
   echo "== clang-tidy"
   tidy_log="$build/clang-tidy.log"
   # -quiet: only findings; the .clang-tidy at the top is picked up for every file.
-  if run-clang-tidy -quiet -p "$build" -j "$jobs" "${files[@]}" >"$tidy_log" 2>&1; then
-    echo "clang-tidy: clean"
-  else
-    grep -E '(warning|error):' "$tidy_log" | sort -u || true
-    echo "clang-tidy: findings (full log: $tidy_log)" >&2
-    rc=1
-  fi
+  tidy_rc=0
+  run-clang-tidy -quiet -p "$build" -j "$jobs" "${files[@]}" >"$tidy_log" 2>&1 || tidy_rc=$?
+  "${filter[@]}" clang-tidy "$tidy_log" "$baseline" "$top" "$tidy_rc" || rc=1
+  echo "clang-tidy: full log $tidy_log"
 fi
 
 if [ "$what" = all ] || [ "$what" = cppcheck ]; then
@@ -49,25 +52,20 @@ if [ "$what" = all ] || [ "$what" = cppcheck ]; then
   #    all of Eigen for every file, minutes per file, and report Eigen's own style).
   #  unusedFunction: needs the whole program; public API used only by tests/tools would be flagged.
   #  normalCheckLevelMaxBranches / checkersReport: informational messages of cppcheck itself.
-  #  resourceLeak in sim/pointio/src/point_io.cpp: the fd is closed by a local RAII struct
-  #    (FdCloser) whose destructor cppcheck 2.10 does not follow; every return path closes it.
-  #  CastIntegerToAddressAtReturn in sim/tools/png_image.hpp: `rgb.data() + 3 * (...)` is pointer
-  #    arithmetic; cppcheck 2.10 misreads the parenthesised size_t expression as an integer.
+  # Single false positives are not suppressed here but listed in the baseline, with the reason.
   incs=()
   for d in "$top"/{core,drivers/*,sim/*,firmware}/include; do [ -d "$d" ] && incs+=(-I "$d"); done
   cpp_log="$build/cppcheck.log"
-  if cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability \
+  cpp_rc=0
+  cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability \
       --error-exitcode=1 --inline-suppr -j "$jobs" --quiet \
+      --template='{file}:{line}:{column}: {severity}: {message} [{id}]' \
       --suppress=missingIncludeSystem --suppress=unusedFunction \
-      --suppress='resourceLeak:*/sim/pointio/src/point_io.cpp' \
-      --suppress='CastIntegerToAddressAtReturn:*/sim/tools/png_image.hpp' \
       -D__linux__ -D__GNUC__ -D__x86_64__ --library=posix \
-      "${incs[@]}" "${files[@]}" >"$cpp_log" 2>&1; then
-    echo "cppcheck: clean"
-  else
-    cat "$cpp_log"
-    echo "cppcheck: findings" >&2
-    rc=1
-  fi
+      "${incs[@]}" "${files[@]}" >"$cpp_log" 2>&1 || cpp_rc=$?
+  # cppcheck's severities are error, warning, style, performance, portability: one pattern.
+  sed -E -i 's/: (style|performance|portability|information): /: warning: /' "$cpp_log"
+  "${filter[@]}" cppcheck "$cpp_log" "$baseline" "$top" "$cpp_rc" || rc=1
+  echo "cppcheck: full log $cpp_log"
 fi
 exit $rc

@@ -14,8 +14,9 @@ class BitStream {
   }
   void push_bit(bool b) {
     bits_[n_++] = b;
-    const bool top = ((crc_ >> 14) & 1u) != 0;
-    crc_ = static_cast<std::uint16_t>((crc_ << 1) & 0x7FFFu);
+    const unsigned crc = crc_;  // unsigned arithmetic: a uint16_t operand promotes to int
+    const bool top = ((crc >> 14) & 1u) != 0;
+    crc_ = static_cast<std::uint16_t>((crc << 1) & 0x7FFFu);
     if (top != b) crc_ ^= 0x4599u;
   }
   std::uint16_t crc15() const { return crc_; }

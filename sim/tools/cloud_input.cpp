@@ -54,6 +54,8 @@ std::string num(double v) {
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
+/// Options and parameters are floats: printed without an implicit promotion (-Wdouble-promotion).
+std::string num(float v) { return num(static_cast<double>(v)); }
 
 /// Ceiling of a non-negative extent in cells, saturated to 2^40 (beyond every limit).
 double cells(double extent_m, double cell_m) {

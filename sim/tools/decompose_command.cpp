@@ -62,6 +62,8 @@ std::string num(double v) {
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
+/// Options and parameters are floats: printed without an implicit promotion (-Wdouble-promotion).
+std::string num(float v) { return num(static_cast<double>(v)); }
 
 void check_options(const DecomposeOptions& o) {
   const auto in_range = [](const char* name, float v, float lo, bool lo_open, float hi) {

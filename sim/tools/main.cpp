@@ -2,6 +2,8 @@
 //
 //   levelscan scan sim/data/office_door_flush.pcd            wall, door and the plane table
 //   levelscan record sim/data/blank_wall.pcd --out scan.log  the CAN traffic of that scan
+#include <cstdio>
+#include <exception>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -22,6 +24,13 @@ int main(int argc, char** argv) {
   levelscan::tools::add_bench_command(app);
   levelscan::tools::add_decompose_command(app);
 
-  CLI11_PARSE(app, argc, argv);
+  // CLI11_PARSE handles parse errors; anything else a command throws (bad_alloc, a filesystem
+  // error) ends as one line and exit status 1, not std::terminate.
+  try {
+    CLI11_PARSE(app, argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "levelscan: %s\n", e.what());
+    return 1;
+  }
   return 0;
 }

@@ -16,11 +16,13 @@ struct RgbImage {
   RgbImage() = default;
   RgbImage(std::uint32_t w, std::uint32_t h, std::uint8_t fill = 0)
       : width(w), height(h), rgb(std::size_t{3} * w * h, fill) {}
-  std::uint8_t* at(std::uint32_t x, std::uint32_t y) {
-    return rgb.data() + 3 * (std::size_t{y} * width + x);
-  }
+  std::uint8_t* at(std::uint32_t x, std::uint32_t y) { return rgb.data() + offset(x, y); }
   const std::uint8_t* at(std::uint32_t x, std::uint32_t y) const {
-    return rgb.data() + 3 * (std::size_t{y} * width + x);
+    return rgb.data() + offset(x, y);
+  }
+  /// Byte index of pixel (x, y)'s red value.
+  std::size_t offset(std::uint32_t x, std::uint32_t y) const {
+    return 3 * (std::size_t{y} * width + x);
   }
 };
 

@@ -1,6 +1,7 @@
 // `levelscan record POINTS --out FILE.log`: the candump log a rangefinder would send for a point
 // file (ScanStart, Points or PointsFd frames, ScanEnd with the CRC-32), stamped as the bus would
 // carry it, so any recorded scan can be replayed (`levelscan-fw --replay`, canplayer).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -75,7 +76,7 @@ void run_record(const RecordCliOptions& o) {
   opt.scan_seq = static_cast<std::uint16_t>(o.seq);
   opt.axis_hint = parse_hint(o.axis_hint);
   opt.interface = o.iface;
-  opt.t0_us = static_cast<std::uint64_t>(o.t0_s * 1e6 + 0.5);
+  opt.t0_us = static_cast<std::uint64_t>(std::llround(o.t0_s * 1e6));
   opt.nominal_bps = o.bitrate;
   opt.data_bps = o.data_bitrate;
   opt.rate_hz = o.rate_hz;

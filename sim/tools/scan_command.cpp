@@ -63,6 +63,8 @@ std::string num(double v) {
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
+/// Options and parameters are floats: printed without an implicit promotion (-Wdouble-promotion).
+std::string num(float v) { return num(static_cast<double>(v)); }
 
 /// Parameters out of their domain, named as the user typed them.
 void check_options(const ScanOptions& o) {
@@ -152,8 +154,8 @@ struct ScanRun {
 void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s) {
   const ScanParams& p = run.scanner->params();
   std::printf("%s: %zu points (%llu rejected), scan along %s\n", in.path.c_str(), in.cloud.size(),
-              static_cast<unsigned long long>(in.stats.nan_skipped + s.points_rejected +
-                                              s.points_over_capacity),
+              static_cast<unsigned long long>(in.stats.nan_skipped) + s.points_rejected +
+                  s.points_over_capacity,
               to_string(p.axis));
   std::printf("params: lvlS %g m, lvlRS %g, qD %g m%s, close %d px, open %d px, fill holes %g m2, "
               "min area %g m2, min points %u\n",

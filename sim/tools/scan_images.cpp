@@ -152,8 +152,8 @@ bool write_overview(LevelScanner& scanner, const CloudView& cloud, const Overvie
           .toRotationMatrix();
   const auto seen = [&](std::size_t i, double& u, double& v) {
     const Eigen::Vector3f p = rot * cloud.point(i);
-    u = p[ku];
-    v = p[kv];
+    u = static_cast<double>(p[ku]);
+    v = static_cast<double>(p[kv]);
     if (!project) return true;
     if (p[kk] <= 1e-3f) return false;
     const double s = static_cast<double>(ref) / static_cast<double>(p[kk]);
@@ -263,7 +263,8 @@ bool write_overview(LevelScanner& scanner, const CloudView& cloud, const Overvie
   }
   if (marks.door != nullptr && marks.door->kind != DoorKind::kNone) {
     const DoorReport& d = *marks.door;
-    const double cu = d.center_m.x(), cv = d.center_m.y();
+    const double cu = static_cast<double>(d.center_m.x());
+    const double cv = static_cast<double>(d.center_m.y());
     const double hw = 0.5 * static_cast<double>(d.width_m), hh = 0.5 * static_cast<double>(d.height_m);
     const std::string what = std::string("DOOR ") + to_string(d.kind);
     mark_box(img, f, cu - hw, cu + hw, cv - hh, cv + hh, kDoorLine, area_text(what.c_str(), d.area_m2),
