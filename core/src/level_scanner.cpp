@@ -34,8 +34,19 @@ inline std::int64_t floor_i64(float x) {
   const auto t = static_cast<std::int64_t>(x);
   return t - (x < static_cast<float>(t) ? 1 : 0);
 }
+/// floor() into int32, clamped to +-2^31 - 128 (the largest floats inside int32's range).
+inline std::int32_t floor_i32(float x) {
+  x = std::min(std::max(x, -2147483520.0f), 2147483520.0f);
+  const auto t = static_cast<std::int32_t>(x);
+  return t - (x < static_cast<float>(t) ? 1 : 0);
+}
 /// ceil() as an integer: ceil(x) = -floor(-x) exactly.
 inline std::int64_t ceil_i64(float x) { return -floor_i64(-x); }
+
+/// The absolute pixel of a tick-mode coordinate: floor(su / 2^16) (an arithmetic shift, as GCC
+/// and Clang do on every target; C++20 guarantees it).
+inline std::int32_t pixel_of(std::int32_t su) { return su >> 16; }
+static_assert(kSubPixelTicks == 1 << 16, "pixel_of shifts by 16");
 
 void other_axes(Axis k, Axis& u, Axis& v) {
   if (k == Axis::kX) {
@@ -121,7 +132,8 @@ struct LevelScanner::Accum {
   std::uint32_t count = 0;
   std::int64_t sum[3] = {0, 0, 0};  // k ticks from the window's low end; u, v sub-pixel ticks
   UInt128 sq[3] = {0, 0, 0};
-  float min_uv[2] = {0, 0}, max_uv[2] = {0, 0};
+  float min_uv[2] = {0, 0}, max_uv[2] = {0, 0};  // float mode
+  std::int32_t min_s[2] = {0, 0}, max_s[2] = {0, 0};  // tick mode: frame-relative sub-pixel ticks
   std::int32_t min_k = 0, max_k = 0;
   std::uint32_t k_bins[kAxisModeBins] = {};
   std::uint32_t mode_u = 0, mode_v = 0;  // offsets of the u column and v row bins in mode_bins_
@@ -140,6 +152,7 @@ LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.
   buckets_.resize(std::min<std::size_t>(static_cast<std::size_t>(caps_.max_levels) * kModeBinsPerLevelStep,
                                         kMaxBuckets) +
                   1);
+  pixel_boxes_.resize(buckets_.size());
   // One spare word per row lets images up to max_image_side wide fit whatever the rounding.
   const std::size_t words = caps_.max_image_pixels / 64u + caps_.max_image_side + 1u;
   image_.resize(words);
@@ -160,6 +173,7 @@ LevelScanner::~LevelScanner() = default;
 std::size_t LevelScanner::workspace_bytes() const {
   return pts_.capacity() * sizeof(SortedPoint) + scratch_.capacity() * sizeof(std::uint32_t) +
          labels_.capacity() * sizeof(std::int16_t) + buckets_.capacity() * sizeof(Bucket) +
+         pixel_boxes_.capacity() * sizeof(PixelBox) +
          (image_.capacity() + image_scratch_.capacity()) * sizeof(std::uint64_t) +
          runs_.capacity() * sizeof(Run) +
          (parent_.capacity() + row_first_run_.capacity() + mode_bins_.capacity()) *
@@ -307,24 +321,27 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   label_count_ = n;
   std::fill(labels_.begin(), labels_.begin() + n, kNoLabel);
 
-  // Pass 1: validity and range.
+  // Pass 1: validity and range, branch-free.
   float kmin = std::numeric_limits<float>::infinity(), kmax = -kmin;
+  float reach = 0;  // the largest |u| or |v| of the valid points, to choose tick mode
   std::uint32_t rejected = 0, outside = 0;
   const bool ranged = params_.has_range;
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    float k, u, v;
-    points.kuv(i, k, u, v);
-    if (!all_finite(k, u, v)) {
-      ++rejected;
-      continue;
+  if (ranged) {
+    count_outside(points, n, rejected, outside, reach);  // the range is given: no min or max
+  } else {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      float k, u, v;
+      points.kuv(i, k, u, v);
+      // 0 for a finite point, NaN otherwise; k - zero is k (also -0) or NaN, which min and max
+      // skip: std::min(m, NaN) is m.
+      const float zero = (k - k) + (u - u) + (v - v);
+      rejected += zero != zero ? 1u : 0u;  // NaN
+      kmin = std::min(kmin, k - zero);
+      kmax = std::max(kmax, k - zero);
+      reach = std::max(reach, std::fabs(u - zero));
+      reach = std::max(reach, std::fabs(v - zero));
     }
-    if (ranged && (k < rlo || k > rhi)) {
-      ++outside;
-      continue;
-    }
-    kmin = std::min(kmin, k);
-    kmax = std::max(kmax, k);
   }
   summary_.points_rejected = rejected;
   summary_.points_outside_range = outside;
@@ -359,19 +376,48 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   // points. Clean input (no NaN, nothing outside the range) skips every per-point validity test.
   const bool all_valid = valid == n;
   count_buckets(points, lo, all_valid);
+  bucket_starts();
+  inv_q_ = 1.0f / params_.qD_m;
+  // Tick mode when every su = floor(c / qD * 2^16) fits int32 with room to spare (|c / qD| is at
+  // most fl(reach / qD): float products are monotonic).
+  tick_mode_ = !params_.project_from_origin && params_.footprint_rad <= 0 && reach * inv_q_ < 32767.0f;
+  if (tick_mode_) {
+    scatter_sub_pixel_ticks(points, all_valid);
+    bucket_pixel_boxes();
+  } else {
+    scatter_into_buckets(points, all_valid);
+    bucket_sums_and_boxes();
+  }
+  npoints_ = valid;
+  return Status::kOk;
+}
+
+void LevelScanner::bucket_starts() {
   std::uint32_t end = 0;
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     end += buckets_[b].count;
     buckets_[b].begin = end;  // the scatter fills each bucket backwards from its end
   }
   buckets_[nbuckets_].begin = end;
-  scatter_into_buckets(points, all_valid);
-  bucket_sums_and_boxes();
-  npoints_ = valid;
-  return Status::kOk;
 }
 
-// Ticks of the valid points into scratch_ (kInvalid for the others), and bucket counts.
+// Pass 1 for a given range: counts of the non-finite points and of the finite ones outside it.
+template <class Points>
+void LevelScanner::count_outside(const Points& points, std::uint32_t n, std::uint32_t& rejected,
+                                 std::uint32_t& outside, float& reach) const {
+  const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    float k, u, v;
+    points.kuv(i, k, u, v);
+    const bool finite = all_finite(k, u, v);
+    const bool inside = k >= rlo && k <= rhi;
+    rejected += finite ? 0u : 1u;
+    outside += finite && !inside ? 1u : 0u;
+    if (finite && inside) reach = std::max({reach, std::fabs(u), std::fabs(v)});
+  }
+}
+
+// Ticks of the valid points into scratch_ (kInvalid for the others), bucket counts and sums.
 template <class Points>
 void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid) {
   const std::uint32_t n = label_count_;
@@ -392,7 +438,9 @@ void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid
     for (std::uint32_t i = 0; i < n; ++i) {
       const std::uint32_t t = tick_of(points.k(i));
       scratch[i] = t;
-      ++buckets[t >> shift].count;
+      Bucket& b = buckets[t >> shift];
+      ++b.count;
+      b.tick_sum += t;
     }
     return;
   }
@@ -405,7 +453,9 @@ void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid
     }
     const std::uint32_t t = tick_of(k);
     scratch[i] = t;
-    ++buckets[t >> shift].count;
+    Bucket& b = buckets[t >> shift];
+    ++b.count;
+    b.tick_sum += t;
   }
 }
 
@@ -428,23 +478,71 @@ void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
   }
 }
 
-// Per bucket: the tick sum (level estimation) and the in-plane box (level image frames), from the
-// sorted points, in input order, with the accumulators in registers.
+// The same scatter in tick mode: each in-plane coordinate becomes floor(fl(c / qD) * 2^16) (the
+// second product is exact), so its pixel is the float mapping's floor(c / qD) exactly.
+template <class Points>
+void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid) {
+  const std::uint32_t shift = bucket_shift_;
+  Bucket* const buckets = buckets_.data();
+  SortedPoint* const pts = pts_.data();
+  const std::uint32_t* const scratch = scratch_.data();
+  const float inv_q = inv_q_;
+  auto sub_ticks = [inv_q](float c) {
+    const float x = c * inv_q * static_cast<float>(kSubPixelTicks);  // |x| < 2^31: prepare checked
+    const auto t = static_cast<std::int32_t>(x);
+    return t - (x < static_cast<float>(t) ? 1 : 0);  // floor
+  };
+  auto put = [&](std::uint32_t i, std::uint32_t t) {
+    const std::uint32_t pos = --buckets[t >> shift].begin;
+    float u, v;
+    points.uv(i, u, v);
+    SortedPoint& q = pts[pos];
+    q.tick = static_cast<std::int32_t>(t);
+    q.su = sub_ticks(u);
+    q.sv = sub_ticks(v);
+    q.index = i;
+  };
+  if (all_valid) {
+    for (std::uint32_t i = label_count_; i-- > 0;) put(i, scratch[i]);
+    return;
+  }
+  for (std::uint32_t i = label_count_; i-- > 0;) {
+    if (scratch[i] != kInvalid) put(i, scratch[i]);
+  }
+}
+
+// Tick mode: per bucket the box of absolute pixels (count_buckets summed the ticks).
+void LevelScanner::bucket_pixel_boxes() {
+  const SortedPoint* const pts = pts_.data();
+  for (std::uint32_t b = 0; b < nbuckets_; ++b) {
+    Bucket& bk = buckets_[b];
+    std::int32_t umin = std::numeric_limits<std::int32_t>::max(), umax = std::numeric_limits<std::int32_t>::min();
+    std::int32_t vmin = umin, vmax = umax;
+    for (std::uint32_t p = bk.begin, e = bk.begin + bk.count; p < e; ++p) {
+      const SortedPoint& q = pts[p];
+      umin = std::min(umin, q.su);
+      umax = std::max(umax, q.su);
+      vmin = std::min(vmin, q.sv);
+      vmax = std::max(vmax, q.sv);
+    }
+    pixel_boxes_[b] = PixelBox{pixel_of(umin), pixel_of(umax), pixel_of(vmin), pixel_of(vmax)};
+  }
+}
+
+// Float mode: per bucket the in-plane box (level image frames), from the sorted points, in input
+// order, with the accumulators in registers (count_buckets summed the ticks).
 void LevelScanner::bucket_sums_and_boxes() {
   const SortedPoint* const pts = pts_.data();
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     Bucket& bk = buckets_[b];
     float umin = std::numeric_limits<float>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
-    std::int64_t sum = 0;
     for (std::uint32_t p = bk.begin, e = bk.begin + bk.count; p < e; ++p) {
       const SortedPoint& q = pts[p];
-      sum += q.tick;
       umin = std::min(umin, q.u);
       umax = std::max(umax, q.u);
       vmin = std::min(vmin, q.v);
       vmax = std::max(vmax, q.v);
     }
-    bk.tick_sum = sum;
     bk.u_min = umin;
     bk.u_max = umax;
     bk.v_min = vmin;
@@ -547,6 +645,28 @@ Status LevelScanner::sweep() {
 
 Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
   const std::int32_t lo = std::max(w.lo_tick, 0), hi = std::min(w.hi_tick, max_tick_);
+  const int pad = params_.close_px + params_.open_px + 1;
+  if (tick_mode_) {
+    // The same frame as the float path: the least pixel of the points is floor(min c / qD).
+    std::int32_t pumin = std::numeric_limits<std::int32_t>::max(), pumax = std::numeric_limits<std::int32_t>::min();
+    std::int32_t pvmin = pumin, pvmax = pumax;
+    for (std::uint32_t b = static_cast<std::uint32_t>(lo) >> bucket_shift_;
+         b <= (static_cast<std::uint32_t>(hi) >> bucket_shift_); ++b) {
+      if (buckets_[b].count == 0) continue;
+      const PixelBox& box = pixel_boxes_[b];
+      pumin = std::min(pumin, box.u_min);
+      pumax = std::max(pumax, box.u_max);
+      pvmin = std::min(pvmin, box.v_min);
+      pvmax = std::max(pvmax, box.v_max);
+    }
+    if (pumin > pumax) {
+      f.width = f.height = 0;
+      return Status::kOk;
+    }
+    const double gu = static_cast<double>(pumin) - pad, gv = static_cast<double>(pvmin) - pad;
+    return grid_frame(gu, gv, static_cast<double>(pumax) - gu + 1 + pad,
+                      static_cast<double>(pvmax) - gv + 1 + pad, f);
+  }
   float umin = std::numeric_limits<float>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
   for (std::uint32_t b = static_cast<std::uint32_t>(lo) >> bucket_shift_;
        b <= (static_cast<std::uint32_t>(hi) >> bucket_shift_); ++b) {
@@ -586,13 +706,17 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
   // Pixels sit on a grid of qD in absolute coordinates (Iphys a multiple of qD): every level image
   // shares one grid, and a plane's edges fall at an arbitrary phase within a pixel, which is
   // what the boundary correction of the area assumes.
-  const auto qd = static_cast<double>(params_.qD_m);
   const float inv_q = 1.0f / params_.qD_m;  // the same float expression as the pixel mapping
-  const int pad = params_.close_px + params_.open_px + 1;
   const double gu = static_cast<double>(std::floor(umin * inv_q)) - pad;
   const double gv = static_cast<double>(std::floor(vmin * inv_q)) - pad;
   const double wd = static_cast<double>(std::floor(umax * inv_q)) - gu + 1 + pad;
   const double hd = static_cast<double>(std::floor(vmax * inv_q)) - gv + 1 + pad;
+  return grid_frame(gu, gv, wd, hd, f);
+}
+
+// A frame of wd x hd pixels whose first pixel is grid cell (gu, gv), if the workspace holds it.
+Status LevelScanner::grid_frame(double gu, double gv, double wd, double hd, LevelFrame& f) const {
+  const auto qd = static_cast<double>(params_.qD_m);
   // The grid origin becomes an int64 pixel index: a level lying further out than 2^40 pixels
   // (finite but absurd coordinates, e.g. 1e30 m) cannot be imaged, like one too large.
   constexpr double kMaxGridCells = 1099511627776.0;  // 2^40
@@ -613,10 +737,42 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
 
 Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f,
                                        std::uint32_t& npts) {
-  BitImage img(image_.data(), f.width, f.height);
+  const BitImage img(image_.data(), f.width, f.height);
   img.clear();
-  // Pixel = absolute grid cell floor(c / qD) minus the image's first cell, so that a point's
-  // pixel never depends on where the image starts.
+  npts = tick_mode_ ? plot_tick_points(w, f, img) : plot_points(w, f, img);
+  const BitImage tmp(image_scratch_.data(), f.width, f.height);
+  close_image(img, tmp, params_.close_px);
+  open_image(img, tmp, params_.open_px);
+  if (params_.fill_holes_max_m2 > 0) return fill_small_holes(img, tmp);
+  return Status::kOk;
+}
+
+// Tick mode: every point of the window's buckets lies inside the frame (it was made from their
+// boxes), so the pixel needs no clamp; points of the end buckets outside the window set no bit.
+// Branch-free: which end-bucket points are in the window follows input order, not a pattern.
+std::uint32_t LevelScanner::plot_tick_points(const LevelWindow& w, const LevelFrame& f,
+                                             const BitImage& img) const {
+  const auto gu = static_cast<std::int32_t>(f.grid_u), gv = static_cast<std::int32_t>(f.grid_v);
+  std::uint64_t* const words = img.row(0);
+  const std::size_t stride = img.stride();
+  const SortedPoint* const pts = pts_.data();
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  std::uint32_t count = 0;
+  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+    const SortedPoint q = pts[p];
+    const std::uint32_t in = range.contains(q.tick) ? 1u : 0u;
+    const auto x = static_cast<std::uint32_t>(pixel_of(q.su) - gu);
+    const auto y = static_cast<std::uint32_t>(pixel_of(q.sv) - gv);
+    words[y * stride + (x >> 6)] |= std::uint64_t{in} << (x & 63u);
+    count += in;
+  }
+  return count;
+}
+
+// Float mode: pixel = absolute grid cell floor(c / qD) minus the image's first cell, so that a
+// point's pixel never depends on where the image starts; each point's pixel goes to scratch_.
+std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& f,
+                                        const BitImage& img) {
   const float inv_q = 1.0f / params_.qD_m;
   const std::int64_t gu = f.grid_u, gv = f.grid_v;
   const std::int64_t wmax = f.width - 1, hmax = f.height - 1;
@@ -624,7 +780,7 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   const bool footprint = params_.footprint_rad > 0 && projects_footprint(w);
   const double level_m = lo_m_ + (w.level_tick + 0.5) * tick_m_;
   const double lo_m = lo_m_, tick_m = tick_m_;
-  std::uint64_t* const words = image_.data();
+  std::uint64_t* const words = img.row(0);
   const std::size_t stride = img.stride();
   std::uint32_t* const pixel = scratch_.data();
   const SortedPoint* const pts = pts_.data();
@@ -647,12 +803,7 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
     ++count;
     if (footprint) splat(sf, pu, pv, static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m));
   }
-  npts = count;
-  const BitImage tmp(image_scratch_.data(), f.width, f.height);
-  close_image(img, tmp, params_.close_px);
-  open_image(img, tmp, params_.open_px);
-  if (params_.fill_holes_max_m2 > 0) return fill_small_holes(img, tmp);
-  return Status::kOk;
+  return count;
 }
 
 Status LevelScanner::fill_small_holes(const BitImage& img, const BitImage& inverted) {
@@ -730,11 +881,17 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
     a.max_k = std::numeric_limits<std::int32_t>::min();
     a.min_uv[0] = a.min_uv[1] = std::numeric_limits<float>::infinity();
     a.max_uv[0] = a.max_uv[1] = -std::numeric_limits<float>::infinity();
+    a.min_s[0] = a.min_s[1] = std::numeric_limits<std::int32_t>::max();
+    a.max_s[0] = a.max_s[1] = std::numeric_limits<std::int32_t>::min();
     any = true;
   }
   if (!any) return Status::kOk;
 
-  accumulate(w, f);
+  if (tick_mode_) {
+    accumulate_ticks(w, f);
+  } else {
+    accumulate(w, f);
+  }
 
   // Accept planes (area, points, std along the axis <= lvlS) into the table.
   bool accepted_any = false;
@@ -896,6 +1053,110 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   if (cur != nullptr) add_partial(*cur, part);
 }
 
+/// Tick mode's partial sums: every value is a non-negative integer from the frame's corner (k
+/// from the window's base).
+struct LevelScanner::PartialTicks {
+  std::uint32_t count = 0;
+  std::uint64_t sum_k = 0, sum_u = 0, sum_v = 0;
+  std::uint64_t sq_k = 0, sq_u = 0, sq_v = 0;
+  std::uint32_t min_k = 0xFFFFFFFFu, max_k = 0;
+  std::uint32_t min_u = 0xFFFFFFFFu, max_u = 0;
+  std::uint32_t min_v = 0xFFFFFFFFu, max_v = 0;
+};
+
+void LevelScanner::add_partial_ticks(Accum& a, std::int32_t base, PartialTicks part) {
+  a.count += part.count;
+  a.sum[0] += static_cast<std::int64_t>(part.sum_k);
+  a.sum[1] += static_cast<std::int64_t>(part.sum_u);
+  a.sum[2] += static_cast<std::int64_t>(part.sum_v);
+  a.sq[0] += part.sq_k;
+  a.sq[1] += part.sq_u;
+  a.sq[2] += part.sq_v;
+  // part holds at least one point; its values are below 2^31.
+  a.min_k = std::min(a.min_k, base + static_cast<std::int32_t>(part.min_k));
+  a.max_k = std::max(a.max_k, base + static_cast<std::int32_t>(part.max_k));
+  a.min_s[0] = std::min(a.min_s[0], static_cast<std::int32_t>(part.min_u));
+  a.max_s[0] = std::max(a.max_s[0], static_cast<std::int32_t>(part.max_u));
+  a.min_s[1] = std::min(a.min_s[1], static_cast<std::int32_t>(part.min_v));
+  a.max_s[1] = std::max(a.max_s[1], static_cast<std::int32_t>(part.max_v));
+}
+
+// Tick mode: a frame-relative sub-pixel tick is below side * 2^16 <= 2^31, so this many squares
+// (at least 4) fit a 64-bit sum.
+std::uint32_t LevelScanner::partial_tick_limit(const LevelFrame& f) {
+  const double reach = static_cast<double>(std::max(f.width, f.height)) * kSubPixelTicks;
+  const double limit = 0.99 * 18446744073709551615.0 / (reach * reach);
+  return static_cast<std::uint32_t>(std::clamp(limit, 1.0, 1073741824.0));
+}
+
+// accumulate() in tick mode: the pixel and the sub-pixel position come from the point's ticks,
+// so the loop is integer work only.
+void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  const std::int32_t base = range.lo;  // max(w.lo_tick, 0)
+  const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
+  const auto sv0 = static_cast<std::uint32_t>(f.grid_v * kSubPixelTicks);
+  const std::uint32_t limit = partial_tick_limit(f);
+  std::uint32_t* const bins = mode_bins_.data();
+  std::uint32_t* const component = scratch_.data();
+  Accum* const accums = accums_.data();
+  const SortedPoint* const pts = pts_.data();
+  // Points of a bucket come in input order, which for a scanner is scan order: most points fall
+  // in the pixel run of the point before, so the last run found is tried first.
+  Run run{};
+  run.row = kNoRow;
+  std::uint32_t label = kInvalid;  // the run's component, kInvalid when it is not a candidate
+  std::uint32_t cur = kInvalid;    // the component `part` belongs to
+  std::uint32_t* k_bins = nullptr;
+  std::uint32_t col_base = 0, row_base = 0;  // mode_bins_[col_base + x], x in the frame
+  PartialTicks part;
+  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+    const SortedPoint q = pts[p];
+    // Window- and frame-relative values, all in [0, 2^31) for the window's points (modulo-2^32
+    // differences are exact); the pixel is then the sub-pixel tick's high half.
+    const auto tk = static_cast<std::uint32_t>(q.tick - base);
+    if (tk > range.span) continue;
+    const std::uint32_t su = static_cast<std::uint32_t>(q.su) - su0;
+    const std::uint32_t sv = static_cast<std::uint32_t>(q.sv) - sv0;
+    const std::uint32_t x = su >> 16, y = sv >> 16;
+    if (y != run.row || x < run.begin || x >= run.end) {
+      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+        run.row = kNoRow;
+        component[p] = kInvalid;
+        continue;
+      }
+      label = accums[run.label].plane == -2 ? kInvalid : static_cast<std::uint32_t>(run.label);
+    }
+    component[p] = label;
+    if (label == kInvalid) continue;
+    if (label != cur || part.count == limit) {
+      if (cur != kInvalid) add_partial_ticks(accums[cur], base, part);
+      part = PartialTicks{};
+      cur = label;
+      k_bins = accums[cur].k_bins;
+      col_base = accums[cur].col_bin0;
+      row_base = accums[cur].row_bin0;
+    }
+    ++part.count;
+    part.sum_k += tk;
+    part.sum_u += su;
+    part.sum_v += sv;
+    part.sq_k += std::uint64_t{tk} * tk;
+    part.sq_u += std::uint64_t{su} * su;
+    part.sq_v += std::uint64_t{sv} * sv;
+    part.min_k = std::min(part.min_k, tk);
+    part.max_k = std::max(part.max_k, tk);
+    part.min_u = std::min(part.min_u, su);
+    part.max_u = std::max(part.max_u, su);
+    part.min_v = std::min(part.min_v, sv);
+    part.max_v = std::max(part.max_v, sv);
+    ++k_bins[std::min(tk / kModeBinTicks, kAxisModeBins - 1)];
+    ++bins[col_base + x];
+    ++bins[row_base + y];
+  }
+  if (cur != kInvalid) add_partial_ticks(accums[cur], base, part);
+}
+
 // Eq. 10: a point keeps the label of the largest plane it was part of.
 void LevelScanner::label_points(const LevelWindow& w) {
   const Accum* const accums = accums_.data();
@@ -936,11 +1197,31 @@ void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const 
   Eigen::Vector3f mean, var, mode, bmin, bmax;
   const int ki = static_cast<int>(params_.axis), ui = static_cast<int>(ua_), vi = static_cast<int>(va_);
   mean[ki] = to_axis_m(base + mk);
-  mean[ui] = static_cast<float>(static_cast<double>(f.u0) + (mu + 0.5) * sub_m);
-  mean[vi] = static_cast<float>(static_cast<double>(f.v0) + (mv + 0.5) * sub_m);
+  if (tick_mode_) {
+    // Ticks of 1 / (2^16 fl(1 / qD)) metres from the frame's corner, grid cell (grid_u, grid_v).
+    const double tick_uv_m = 1.0 / (static_cast<double>(inv_q_) * kSubPixelTicks);
+    const auto su0 = static_cast<double>(f.grid_u * kSubPixelTicks);
+    const auto sv0 = static_cast<double>(f.grid_v * kSubPixelTicks);
+    mean[ui] = static_cast<float>((su0 + mu + 0.5) * tick_uv_m);
+    mean[vi] = static_cast<float>((sv0 + mv + 0.5) * tick_uv_m);
+    var[ui] = static_cast<float>(var_of(1) * tick_uv_m * tick_uv_m);
+    var[vi] = static_cast<float>(var_of(2) * tick_uv_m * tick_uv_m);
+    // The box of the ticks' cells: it holds every point to within one tick or one float ulp.
+    bmin[ui] = static_cast<float>((su0 + a.min_s[0]) * tick_uv_m);
+    bmax[ui] = static_cast<float>((su0 + a.max_s[0] + 1) * tick_uv_m);
+    bmin[vi] = static_cast<float>((sv0 + a.min_s[1]) * tick_uv_m);
+    bmax[vi] = static_cast<float>((sv0 + a.max_s[1] + 1) * tick_uv_m);
+  } else {
+    mean[ui] = static_cast<float>(static_cast<double>(f.u0) + (mu + 0.5) * sub_m);
+    mean[vi] = static_cast<float>(static_cast<double>(f.v0) + (mv + 0.5) * sub_m);
+    var[ui] = static_cast<float>(var_of(1) * sub_m * sub_m);
+    var[vi] = static_cast<float>(var_of(2) * sub_m * sub_m);
+    bmin[ui] = a.min_uv[0];
+    bmax[ui] = a.max_uv[0];
+    bmin[vi] = a.min_uv[1];
+    bmax[vi] = a.max_uv[1];
+  }
   var[ki] = static_cast<float>(var_of(0) * tick_m_ * tick_m_);
-  var[ui] = static_cast<float>(var_of(1) * sub_m * sub_m);
-  var[vi] = static_cast<float>(var_of(2) * sub_m * sub_m);
   // Modes: centre of the most populated bin (lvlS/8 along the axis, one pixel in the image);
   // ties go to the lowest bin.
   std::uint32_t kb = 0;
@@ -960,10 +1241,6 @@ void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const 
   mode[vi] = static_cast<float>(static_cast<double>(f.v0) + (sh.min_y + best_bin(a.mode_v, hv) + 0.5) * qd);
   bmin[ki] = to_axis_m(a.min_k);
   bmax[ki] = to_axis_m(a.max_k);
-  bmin[ui] = a.min_uv[0];
-  bmax[ui] = a.max_uv[0];
-  bmin[vi] = a.min_uv[1];
-  bmax[vi] = a.max_uv[1];
 
   ps.level_index = level_index;
   ps.axis = params_.axis;

@@ -1,5 +1,5 @@
 add_executable(test_core test_level_scanner.cpp test_bit_image.cpp test_forward_view.cpp
-  test_rotated_scan.cpp)
+  test_rotated_scan.cpp test_scan_modes.cpp)
 target_link_libraries(test_core PRIVATE levelscan::core GTest::gtest_main)
 levelscan_warnings(test_core)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)

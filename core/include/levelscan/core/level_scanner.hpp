@@ -76,7 +76,10 @@ class LevelScanner {
   struct Bucket {
     std::uint32_t begin = 0, count = 0;  // its points are pts_[begin, begin + count)
     std::int64_t tick_sum = 0;
-    float u_min = 0, u_max = 0, v_min = 0, v_max = 0;
+    float u_min = 0, u_max = 0, v_min = 0, v_max = 0;  // float mode
+  };
+  struct PixelBox {  // tick mode: a bucket's box in absolute pixels
+    std::int32_t u_min = 0, u_max = 0, v_min = 0, v_max = 0;
   };
   struct LevelWindow {
     std::int32_t lo_tick = 0, hi_tick = 0;  // inclusive
@@ -94,10 +97,17 @@ class LevelScanner {
   template <class Points>
   Status prepare(const Points& points, std::size_t n_in);
   template <class Points>
+  void count_outside(const Points& points, std::uint32_t n, std::uint32_t& rejected,
+                     std::uint32_t& outside, float& reach) const;
+  template <class Points>
   void count_buckets(const Points& points, double lo, bool all_valid);
+  void bucket_starts();
   template <class Points>
   void scatter_into_buckets(const Points& points, bool all_valid);
+  template <class Points>
+  void scatter_sub_pixel_ticks(const Points& points, bool all_valid);
   void bucket_sums_and_boxes();
+  void bucket_pixel_boxes();
   Status sweep();
   Status scan_level(const LevelWindow& w, std::uint32_t level_index);
   void window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& count, std::int64_t& sum) const;
@@ -112,12 +122,19 @@ class LevelScanner {
   };
   PointRange window_range(std::int32_t lo, std::int32_t hi) const;
   Status level_frame(const LevelWindow& w, LevelFrame& f) const;
+  Status grid_frame(double gu, double gv, double wd, double hd, LevelFrame& f) const;
   Status build_level_image(const LevelWindow& w, const LevelFrame& f, std::uint32_t& npts);
+  std::uint32_t plot_points(const LevelWindow& w, const LevelFrame& f, const BitImage& img);
+  std::uint32_t plot_tick_points(const LevelWindow& w, const LevelFrame& f, const BitImage& img) const;
   Status fill_small_holes(const BitImage& img, const BitImage& inverted);
   void accumulate(const LevelWindow& w, const LevelFrame& f);
+  void accumulate_ticks(const LevelWindow& w, const LevelFrame& f);
   static void add_partial(Accum& a, PartialSums part);
+  struct PartialTicks;  // the same in tick mode
+  static void add_partial_ticks(Accum& a, std::int32_t base, PartialTicks part);
   bool find_run(std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const;
   std::uint32_t partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const;
+  static std::uint32_t partial_tick_limit(const LevelFrame& f);
   void label_points(const LevelWindow& w);
   void finish_plane(const Accum& a, const ComponentShape& shape, const LevelWindow& w,
                     const LevelFrame& f, std::uint32_t level_index, PlaneStats& out) const;
@@ -132,14 +149,30 @@ class LevelScanner {
 
   // Sorted (bucketed) copy of the scanned points. Packed, because every pass reads tick, u and v
   // together and the bucket scatter then writes one 16-byte record instead of four streams.
+  //
+  // Tick mode (plain scans: no projection, no footprints, |c / qD| < 2^15) keeps each in-plane
+  // coordinate as su = floor(fl(c / qD) * 2^16), fl(c / qD) the same float product that places
+  // a point in its pixel: su >> 16 is then exactly that pixel on the absolute grid, and su the
+  // sub-pixel position the statistics need, both computed once per scan instead of per level.
+  // Float mode keeps the coordinates as given (projection and footprints need them).
   struct SortedPoint {
     std::int32_t tick;  // scan-axis tick from the range's low end
-    float u, v;         // in-plane coordinates as given
+    union {
+      float u;  // float mode: in-plane coordinates as given
+      std::int32_t su;  // tick mode: sub-pixel ticks on the absolute grid
+    };
+    union {
+      float v;
+      std::int32_t sv;
+    };
     std::uint32_t index;  // input index
   };
+  bool tick_mode_ = false;
+  float inv_q_ = 0;  // 1 / qD in float: the pixel mapping's factor
   std::vector<SortedPoint> pts_;
   std::vector<std::uint32_t> scratch_;  // per input point bucket, then per level point pixel/label
   std::vector<Bucket> buckets_;
+  std::vector<PixelBox> pixel_boxes_;  // one per bucket
   std::uint32_t nbuckets_ = 0, bucket_shift_ = 0, npoints_ = 0;
   std::int32_t max_tick_ = 0;
   double lo_m_ = 0, tick_m_ = 0;
