@@ -191,7 +191,10 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
                         Labelling& out) {
   out = Labelling{};
   const std::uint32_t h = img.height(), n = img.stride();
+  // A Run holds rows, columns and labels in 16 bits.
+  if (img.width() > kMaxRunCoordinate || h > kMaxRunCoordinate) return Status::kInvalidArgument;
   if (row_first_run.size() < static_cast<std::size_t>(h) + 1) return Status::kResourceExhausted;
+  const std::size_t max_components = std::min<std::size_t>(shapes.size(), kMaxRunLabels);
   std::uint32_t nruns = 0;
   std::uint32_t prev_begin = 0;  // first run of the previous row
   for (std::uint32_t y = 0; y < h; ++y) {
@@ -208,11 +211,12 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
         w = b1 >= 64u ? 0 : (w & ~((Word{1} << b1) - 1u));
         // A run that reached the previous word's end continues here.
         if (nruns > row_first_run[y] && runs[nruns - 1].end == x0) {
-          runs[nruns - 1].end = x1;
+          runs[nruns - 1].end = static_cast<std::uint16_t>(x1);
           continue;
         }
         if (nruns >= runs.size() || nruns >= parent.size()) return Status::kResourceExhausted;
-        runs[nruns] = Run{y, x0, x1, 0};
+        runs[nruns] = Run{static_cast<std::uint16_t>(y), static_cast<std::uint16_t>(x0),
+                          static_cast<std::uint16_t>(x1), 0};
         parent[nruns] = nruns;
         ++nruns;
       }
@@ -234,35 +238,38 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
   std::uint32_t ncomp = 0;
   for (std::uint32_t r = 0; r < nruns; ++r) {
     const std::uint32_t root = find_root(parent, r);
+    const std::uint32_t begin = runs[r].begin, end = runs[r].end, row_y = runs[r].row;
     if (root == r) {
-      if (ncomp >= shapes.size()) return Status::kResourceExhausted;
+      if (ncomp >= max_components) return Status::kResourceExhausted;
       ComponentShape& s = shapes[ncomp];
       s = ComponentShape{};
-      s.min_x = runs[r].begin;
-      s.max_x = runs[r].end - 1;
-      s.min_y = s.max_y = runs[r].row;
+      s.min_x = begin;
+      s.max_x = end - 1;
+      s.min_y = s.max_y = row_y;
       s.first_run = r;
-      runs[r].label = ncomp++;
+      runs[r].label = static_cast<std::uint16_t>(ncomp++);
     } else {
       runs[r].label = runs[root].label;
     }
     ComponentShape& s = shapes[runs[r].label];
-    const std::uint32_t len = runs[r].end - runs[r].begin;
+    const std::uint32_t len = end - begin;
     s.pixels += len;
     s.boundary_edges += 2u + 2u * len;
-    s.min_x = std::min(s.min_x, runs[r].begin);
-    s.max_x = std::max(s.max_x, runs[r].end - 1);
-    s.min_y = std::min(s.min_y, runs[r].row);
-    s.max_y = std::max(s.max_y, runs[r].row);
+    s.min_x = std::min(s.min_x, begin);
+    s.max_x = std::max(s.max_x, end - 1);
+    s.min_y = std::min(s.min_y, row_y);
+    s.max_y = std::max(s.max_y, row_y);
   }
   // Shared vertical edges between 4-adjacent runs of consecutive rows are not boundary.
   for (std::uint32_t y = 1; y < h; ++y) {
     std::uint32_t p = row_first_run[y - 1];
     const std::uint32_t pend = row_first_run[y];
     for (std::uint32_t c = row_first_run[y]; c < row_first_run[y + 1]; ++c) {
-      while (p < pend && runs[p].end <= runs[c].begin) ++p;
-      for (std::uint32_t q = p; q < pend && runs[q].begin < runs[c].end; ++q) {
-        const std::uint32_t overlap = std::min(runs[q].end, runs[c].end) - std::max(runs[q].begin, runs[c].begin);
+      const std::uint32_t cb = runs[c].begin, ce = runs[c].end;
+      while (p < pend && runs[p].end <= cb) ++p;
+      for (std::uint32_t q = p; q < pend && runs[q].begin < ce; ++q) {
+        const std::uint32_t qb = runs[q].begin, qe = runs[q].end;
+        const std::uint32_t overlap = std::min(qe, ce) - std::max(qb, cb);
         shapes[runs[c].label].boundary_edges -= 2u * overlap;
       }
     }

@@ -108,10 +108,10 @@ Eigen::Matrix3f decompose_rotation(float h_deg, float v_deg) {
 Decomposer::Decomposer(const DecomposeCapacities& caps)
     : caps_(caps_valid(caps) ? caps : tiny_caps()),
       ok_(caps_valid(caps)),
-      scanner_(caps_.scan) {
+      scanner_(caps_.scan),
+      lent_(scanner_.label_scratch()) {
   const std::size_t np = caps_.scan.max_points;
   const std::size_t nc = caps_.max_candidates;
-  rot_.resize(3 * np);
   best_slot_.resize(np);
   labels_.resize(np);
   point_idx_.resize(np);
@@ -131,12 +131,6 @@ Decomposer::Decomposer(const DecomposeCapacities& caps)
   mask_words_.resize(caps_.max_mask_words);
   const std::size_t words = caps_.scan.max_image_pixels / 64u + caps_.scan.max_image_side + 1u;
   image_.resize(words);
-  image_scratch_.resize(words);
-  const std::size_t max_runs = caps_.scan.max_image_pixels / 8u + caps_.scan.max_image_side;
-  runs_.resize(max_runs);
-  parent_.resize(max_runs);
-  row_first_run_.resize(caps_.scan.max_image_side + 1u);
-  shapes_.resize(caps_.scan.max_components_per_level);
   const std::size_t lines = 2u * (caps_.scan.max_image_side + 1u) + 2u;
   hull_x_.resize(lines);
   hull_y_.resize(lines);
@@ -153,16 +147,14 @@ Decomposer::~Decomposer() = default;
 
 std::size_t Decomposer::workspace_bytes() const {
   const std::size_t u32 = sizeof(std::uint32_t);
-  return scanner_.workspace_bytes() + rot_.capacity() * sizeof(float) +
+  return scanner_.workspace_bytes() +
          (best_slot_.capacity() + point_idx_.capacity()) * u32 + labels_.capacity() * sizeof(std::int16_t) +
          pool_.capacity() * sizeof(Candidate) +
          (owners_.capacity() + free_.capacity() + map_.capacity() + order_.capacity() +
           offsets_.capacity() + members_.capacity() + root_of_.capacity() + next_member_.capacity() +
-          slot_of_plane_.capacity() + parent_.capacity() + row_first_run_.capacity() +
-          mode_bins_.capacity() + plane_root_.capacity() + staging_root_.capacity()) * u32 +
+          slot_of_plane_.capacity() + mode_bins_.capacity() + plane_root_.capacity() + staging_root_.capacity()) * u32 +
          dropped_plane_.capacity() + fits_.capacity() * sizeof(Fit) + masks_.capacity() * sizeof(Mask) +
-         (mask_words_.capacity() + image_.capacity() + image_scratch_.capacity()) * sizeof(std::uint64_t) +
-         runs_.capacity() * sizeof(Run) + shapes_.capacity() * sizeof(ComponentShape) +
+         (mask_words_.capacity() + image_.capacity()) * sizeof(std::uint64_t) +
          (hull_x_.capacity() + hull_y_.capacity() + line_x_.capacity() + line_y_.capacity()) *
              sizeof(std::int32_t) +
          (planes_.capacity() + staging_.capacity()) * sizeof(DecomposedPlane) + sizeof(*this);
@@ -220,32 +212,16 @@ Status Decomposer::begin(const CloudView& cloud, const DecomposeParams& params) 
   return Status::kOk;
 }
 
-void Decomposer::rotate_cloud(const Eigen::Matrix3f& r) {
-  const float a0 = r(0, 0), a1 = r(1, 0), a2 = r(2, 0);
-  const float b0 = r(0, 1), b1 = r(1, 1), b2 = r(2, 1);
-  const float c0 = r(0, 2), c1 = r(1, 2), c2 = r(2, 2);
-  const float* xs = cloud_.channel(Axis::kX);
-  const float* ys = cloud_.channel(Axis::kY);
-  const float* zs = cloud_.channel(Axis::kZ);
-  const std::size_t st = cloud_.stride();
-  float* out = rot_.data();
-  for (std::uint32_t i = 0; i < npoints_; ++i) {
-    const float x = xs[i * st], y = ys[i * st], z = zs[i * st];
-    out[3 * i + 0] = a0 * x + a1 * y + a2 * z;
-    out[3 * i + 1] = b0 * x + b1 * y + b2 * z;
-    out[3 * i + 2] = c0 * x + c1 * y + c2 * z;
-  }
-}
-
 Status Decomposer::scan_orientations(std::uint32_t first, std::uint32_t count) {
   if (!begun_ || finished_) return Status::kInvalidArgument;
   const std::uint32_t total = grid_.count();
   if (first > total || count > total - first) return Status::kOutOfRange;
-  const CloudView rotated = CloudView::interleaved(rot_.data(), npoints_);
+  // p' = R^T p, each coordinate a row of R^T dotted with p from left to right in the scanner.
+  const CloudView points = cloud_.slice(0, npoints_);
   for (std::uint32_t o = first; o < first + count; ++o) {
     const Orientation ori = grid_.at(o);
-    rotate_cloud(decompose_rotation(ori.h_deg, ori.v_deg));
-    const Status s = scanner_.scan(rotated, scan_);
+    const Eigen::Matrix3f rt = decompose_rotation(ori.h_deg, ori.v_deg).transpose();
+    const Status s = scanner_.scan(points, scan_, rt);
     if (s == Status::kResourceExhausted) {
       ++summary_.scans_exhausted;
     } else if (s != Status::kOk) {
@@ -379,13 +355,13 @@ void Decomposer::fill_small_holes(const BitImage& img, const BitImage& inverted)
     inverted.row(y)[img.stride() - 1] &= last;
   }
   Labelling bg;
-  if (label_components(inverted, Span<Run>(runs_), Span<std::uint32_t>(parent_),
-                       Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_), bg) != Status::kOk) {
+  if (label_components(inverted, lent_.runs, lent_.parent, lent_.row_first_run, lent_.shapes, bg) !=
+      Status::kOk) {
     return;  // too fragmented to fill: the holes stay, which only lowers the area
   }
   for (std::uint32_t r = 0; r < bg.runs; ++r) {
-    const Run& run = runs_[r];
-    const ComponentShape& sh = shapes_[run.label];
+    const Run& run = lent_.runs[r];
+    const ComponentShape& sh = lent_.shapes[run.label];
     const bool enclosed = sh.min_x > 0 && sh.min_y > 0 && sh.max_x + 1 < img.width() &&
                           sh.max_y + 1 < img.height();
     if (!enclosed || static_cast<double>(sh.pixels) > max_px) continue;
@@ -438,7 +414,7 @@ Status Decomposer::raster_points(std::uint32_t root, const Eigen::Matrix3f& r, b
     img.set(static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cx, 0), wmax)),
             static_cast<std::uint32_t>(std::min(std::max<std::int64_t>(cy, 0), hmax)));
   });
-  const BitImage tmp(image_scratch_.data(), out.width, out.height);
+  const BitImage tmp(lent_.image_words.data(), out.width, out.height);
   close_image(img, tmp, scan_.close_px);
   open_image(img, tmp, scan_.open_px);
   if (scan_.fill_holes_max_m2 > 0) fill_small_holes(img, tmp);
@@ -687,14 +663,13 @@ Status Decomposer::make_plane(std::uint32_t root, DecomposedPlane& out) {
     LEVELSCAN_TRY(raster_points(root, r, false, ras, dx, dy));
     const BitImage im(image_.data(), ras.width, ras.height);
     Labelling lab;
-    LEVELSCAN_TRY(label_components(im, Span<Run>(runs_), Span<std::uint32_t>(parent_),
-                                   Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_), lab));
+    LEVELSCAN_TRY(label_components(im, lent_.runs, lent_.parent, lent_.row_first_run, lent_.shapes, lab));
     pixels = edges = 0;
     pminx = ras.width;
     pminy = ras.height;
     pmaxx = pmaxy = 0;
     for (std::uint32_t c = 0; c < lab.components; ++c) {
-      const ComponentShape& sh = shapes_[c];
+      const ComponentShape& sh = lent_.shapes[c];
       pixels += sh.pixels;
       edges += sh.boundary_edges;
       pminx = std::min(pminx, sh.min_x);

@@ -22,33 +22,59 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
 constexpr std::size_t kAlignPoints = 30000;
 constexpr float kAlignSearchStop_deg = 0.5f;
+/// Occlusion is judged in blocks of at least this many pixels a side.
+constexpr std::uint32_t kMinOcclusionBlock_px = 4;
+
+/// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
+Eigen::Matrix3f alignment_rotation(float yaw_deg, float pitch_deg) {
+  const float kDeg = 3.14159265358979f / 180.0f;
+  return (Eigen::AngleAxisf(yaw_deg * kDeg, Eigen::Vector3f::UnitZ()) *
+          Eigen::AngleAxisf(pitch_deg * kDeg, Eigen::Vector3f::UnitY()))
+      .toRotationMatrix();
+}
 
 }  // namespace
 
-ForwardView::ForwardView(const Capacities& caps) : scanner_(caps) {
-  rotated_xyz_.resize(3u * static_cast<std::size_t>(scanner_.capacities().max_points));
-  const std::size_t words = caps.max_image_pixels / 64u + caps.max_image_side + 1u;
-  for (auto* w : {&mask_words_, &body_words_, &other_words_, &scratch_words_, &occluder_words_}) w->resize(words);
-  const std::size_t max_runs = caps.max_image_pixels / 8u + caps.max_image_side;
-  runs_.resize(max_runs);
-  parent_.resize(max_runs);
-  row_first_run_.resize(caps.max_image_side + 1u);
-  shapes_.resize(caps.max_components_per_level);
-  column_bottom_.resize(caps.max_image_side);
-  heights_.resize(caps.max_image_side);
+ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner_.label_scratch()) {
+  // Sized from the scanner's capacities: they are valid even when `caps` were not.
+  const Capacities& c = scanner_.capacities();
+  const std::size_t words = c.max_image_pixels / 64u + c.max_image_side + 1u;
+  for (auto* w : {&mask_words_, &body_words_, &other_words_}) w->resize(words);
+  // The occlusion image has a bit per block of a plane image (w x h <= 64 * words pixels, sides
+  // <= max_image_side): ceil(bw / 64) * bh <= bw * bh / 64 + bh with bw, bh <= side / 4 + 1.
+  const std::size_t blocks = 64u * words / (kMinOcclusionBlock_px * kMinOcclusionBlock_px) +
+                             c.max_image_side / 2u + 2u;
+  occluder_words_.resize(blocks / 64u + c.max_image_side / kMinOcclusionBlock_px + 8u);
+  column_bottom_.resize(c.max_image_side);
+  heights_.resize(c.max_image_side);
 }
 
 ForwardView::~ForwardView() = default;
 
 std::size_t ForwardView::workspace_bytes() const {
-  return scanner_.workspace_bytes() + rotated_xyz_.capacity() * sizeof(float) +
-         (mask_words_.capacity() * 5) * sizeof(std::uint64_t) + runs_.capacity() * sizeof(Run) +
-         (parent_.capacity() + row_first_run_.capacity() + column_bottom_.capacity() +
-          heights_.capacity()) * sizeof(std::uint32_t) +
-         shapes_.capacity() * sizeof(ComponentShape) + sizeof(*this);
+  return scanner_.workspace_bytes() +
+         (mask_words_.capacity() + body_words_.capacity() + other_words_.capacity() +
+          occluder_words_.capacity()) * sizeof(std::uint64_t) +
+         (column_bottom_.capacity() + heights_.capacity()) * sizeof(std::uint32_t) + sizeof(*this);
 }
 
-Status ForwardView::auto_params(const CloudView& cloud, const ForwardParams& params,
+// The scanner dots its matrix's rows with the view's (x, y, z) from left to right. Given the
+// channels as (y, z, x) and r's columns in that order it computes (r1 y + r2 z) + r0 x, which is
+// Points::turn's r0 x + (r1 y + r2 z) exactly (float addition commutes): the scan sees the very
+// coordinates the rest of the analysis computes.
+Status ForwardView::scan(const Points& pts, const ScanParams& params) {
+  if (!pts.turned) return scanner_.scan(pts.cloud, params);
+  const CloudView& c = pts.cloud;
+  const CloudView yzx(c.channel(Axis::kY), c.channel(Axis::kZ), c.channel(Axis::kX), c.size(),
+                      c.stride());
+  Eigen::Matrix3f m;
+  m.col(0) = pts.r.col(1);
+  m.col(1) = pts.r.col(2);
+  m.col(2) = pts.r.col(0);
+  return scanner_.scan(yzx, params, m);
+}
+
+Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params,
                                 ScanParams& out, float& step_rad) {
   out = params.scan;
   out.axis = Axis::kX;
@@ -64,7 +90,7 @@ Status ForwardView::auto_params(const CloudView& cloud, const ForwardParams& par
   coarse.spacing_m = 0;
   coarse.footprint_rad = 0;
   coarse.label_points = true;
-  const Status s = scanner_.scan(cloud, coarse);
+  const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   const PlaneStats* wall = nullptr;
   float extent_u = 0, extent_v = 0;
@@ -112,13 +138,12 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
                          params.max_pitch_deg >= 0 && params.max_yaw_deg <= 45 &&
                          params.max_pitch_deg <= 45 && params.align_resolution_deg > 0.001f;
   if (params.self_align && !limits_ok) return Status::kInvalidArgument;
-  // Over capacity the rotated copy could not hold every point: scan as given, so that the
-  // points beyond capacity are counted and reported.
+  // Over capacity, scan as given, so that the points beyond capacity are counted and reported.
   if (!params.self_align || (params.max_yaw_deg == 0 && params.max_pitch_deg == 0) ||
-      cloud.size() > rotated_xyz_.size() / 3) {
-    return analyse_view(cloud, params, out);
+      cloud.size() > scanner_.capacities().max_points) {
+    return analyse_view(Points{cloud}, params, out);
   }
-  CloudView aligned;
+  Points aligned;
   LEVELSCAN_TRY(align(cloud, params, out, aligned));
   const float yaw = out.yaw_deg, pitch = out.pitch_deg;
   const std::uint32_t scans = out.align_scans;
@@ -129,28 +154,8 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
   return s;
 }
 
-std::size_t ForwardView::rotate_into(const CloudView& cloud, float yaw_deg, float pitch_deg,
-                                    std::size_t stride) {
-  const float kDeg = 3.14159265358979f / 180.0f;
-  const Eigen::Matrix3f r = (Eigen::AngleAxisf(yaw_deg * kDeg, Eigen::Vector3f::UnitZ()) *
-                             Eigen::AngleAxisf(pitch_deg * kDeg, Eigen::Vector3f::UnitY()))
-                                .toRotationMatrix();
-  const std::size_t n = std::min(cloud.size(), rotated_xyz_.size() / 3);
-  float* out = rotated_xyz_.data();
-  std::size_t m = 0;
-  for (std::size_t i = 0; i < n; i += stride, ++m) {
-    const Eigen::Vector3f p = r * cloud.point(i);  // NaN stays NaN: the scan counts it
-    out[3 * m] = p.x();
-    out[3 * m + 1] = p.y();
-    out[3 * m + 2] = p.z();
-  }
-  return m;
-}
-
-float ForwardView::wall_area_at(const CloudView& cloud, const ScanParams& coarse, float yaw_deg,
-                                float pitch_deg, std::size_t stride) {
-  const std::size_t m = rotate_into(cloud, yaw_deg, pitch_deg, stride);
-  const Status s = scanner_.scan(CloudView::interleaved(rotated_xyz_.data(), m), coarse);
+float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse) {
+  const Status s = scan(sub, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return 0;
   float best = 0;
   for (const PlaneStats& p : scanner_.planes()) best = std::max(best, p.area_m2);
@@ -158,8 +163,9 @@ float ForwardView::wall_area_at(const CloudView& cloud, const ScanParams& coarse
 }
 
 // The wall's normal from its points (least squares x = a + b y + c z, refitted without the
-// points beyond 2.5 sigma: strips of floor and side walls), in the frame of rotated_xyz_.
-bool ForwardView::fit_wall_normal(std::size_t m, Eigen::Vector3f& normal) const {
+// points beyond 2.5 sigma: strips of floor and side walls), in the frame of `sub`, the points
+// the scanner last scanned.
+bool ForwardView::fit_wall_normal(const Points& sub, Eigen::Vector3f& normal) const {
   const Span<const PlaneStats> planes = scanner_.planes();
   if (planes.empty()) return false;
   std::uint16_t wall = 0;
@@ -174,10 +180,9 @@ bool ForwardView::fit_wall_normal(std::size_t m, Eigen::Vector3f& normal) const 
     Eigen::Vector3d atb = Eigen::Vector3d::Zero();
     double sse = 0;
     std::size_t used = 0;
-    for (std::size_t i = 0; i < m && i < labels.size(); ++i) {
+    for (std::size_t i = 0; i < sub.size() && i < labels.size(); ++i) {
       if (labels[i] != static_cast<std::int16_t>(wall)) continue;
-      const Eigen::Vector3d q = Eigen::Vector3f(rotated_xyz_[3 * i], rotated_xyz_[3 * i + 1],
-                                                rotated_xyz_[3 * i + 2]).cast<double>();
+      const Eigen::Vector3d q = Eigen::Vector3f(sub.x(i), sub.y(i), sub.z(i)).cast<double>();
       const Eigen::Vector3d a(1.0, q.y(), q.z());
       const double r = q.x() - a.dot(coef);
       if (pass > 0 && std::fabs(r) > cut) continue;
@@ -200,7 +205,7 @@ bool ForwardView::fit_wall_normal(std::size_t m, Eigen::Vector3f& normal) const 
 // largest plane's area rises towards the square view. Then the wall's points give its normal
 // exactly, and the angles that turn that normal onto +X.
 Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
-                          CloudView& aligned) {
+                          Points& aligned) {
   ScanParams coarse = params.scan;
   coarse.axis = Axis::kX;
   coarse.qD_m = kCoarseQd_m;
@@ -212,8 +217,16 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   coarse.label_points = false;
   coarse.min_points = std::max<std::uint32_t>(1, coarse.min_points / 4);
   const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kAlignPoints);
+  // Every stride-th point, turned by each candidate rotation in turn.
+  Points sub{CloudView(cloud.channel(Axis::kX), cloud.channel(Axis::kY), cloud.channel(Axis::kZ),
+                       (cloud.size() + stride - 1) / stride, cloud.stride() * stride),
+             Eigen::Matrix3f::Identity(), true};
+  auto turned_by = [&](float yaw_deg, float pitch_deg) -> const Points& {
+    sub.r = alignment_rotation(yaw_deg, pitch_deg);
+    return sub;
+  };
   float yaw = 0, pitch = 0;
-  float best = wall_area_at(cloud, coarse, yaw, pitch, stride);
+  float best = wall_area_at(turned_by(yaw, pitch), coarse);
   std::uint32_t scans = 1;
   float step = std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f;
   const float stop = std::max(params.align_resolution_deg, kAlignSearchStop_deg);
@@ -223,7 +236,7 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
     for (const auto& d : cand) {
       const float y = yaw + d[0], p = pitch + d[1];
       if (std::fabs(y) > params.max_yaw_deg || std::fabs(p) > params.max_pitch_deg) continue;
-      const float a = wall_area_at(cloud, coarse, y, p, stride);
+      const float a = wall_area_at(turned_by(y, p), coarse);
       ++scans;
       if (a > best * 1.0005f) {
         best = a;
@@ -238,14 +251,12 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   const float kDeg = 3.14159265358979f / 180.0f;
   coarse.label_points = true;
   for (int it = 0; it < 2; ++it) {
-    const std::size_t m = rotate_into(cloud, yaw, pitch, stride);
-    const Status s = scanner_.scan(CloudView::interleaved(rotated_xyz_.data(), m), coarse);
+    const Points& turned = turned_by(yaw, pitch);
+    const Status s = scan(turned, coarse);
     ++scans;
     Eigen::Vector3f n_rot;
-    if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(m, n_rot)) break;
-    const Eigen::Matrix3f r = (Eigen::AngleAxisf(yaw * kDeg, Eigen::Vector3f::UnitZ()) *
-                               Eigen::AngleAxisf(pitch * kDeg, Eigen::Vector3f::UnitY()))
-                                  .toRotationMatrix();
+    if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(turned, n_rot)) break;
+    const Eigen::Matrix3f& r = turned.r;
     // Rz(yaw) Ry(pitch) n = +X  <=>  n = (cos p cos y, -sin y, sin p cos y).
     const Eigen::Vector3f n = r.transpose() * n_rot;
     const float ny = std::clamp(n.y(), -1.0f, 1.0f);
@@ -257,12 +268,11 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   out.yaw_deg = yaw;
   out.pitch_deg = pitch;
   out.align_scans = scans;
-  rotate_into(cloud, yaw, pitch, 1);
-  aligned = CloudView::interleaved(rotated_xyz_.data(), std::min(cloud.size(), rotated_xyz_.size() / 3));
+  aligned = Points{cloud, alignment_rotation(yaw, pitch), true};
   return Status::kOk;
 }
 
-Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& params,
+Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& params,
                                  ForwardResult& out) {
   ScanParams sp;
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad));
@@ -270,7 +280,7 @@ Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& pa
   qd_ = sp.qD_m;
   lvls_ = sp.lvlS_m;
   footprint_ = sp.footprint_rad;
-  const Status s = scanner_.scan(cloud, sp);
+  const Status s = scan(cloud, sp);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats* wall = nullptr;
@@ -290,7 +300,7 @@ Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& pa
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
   clip_to_corners(mask_, *wall, wc, wc.sides);
-  open_image(mask_, BitImage(scratch_words_.data(), mask_.width(), mask_.height()), 1);
+  open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);
   // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's
   // plane those points rise a little above the floor line and bridge the gap's foot. Parts are
   // therefore told apart above a band along the floor line, and the band's pixels are then given
@@ -319,12 +329,12 @@ Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& pa
     return s;
   }
   if (band1 > band0 && band1 < mask_.height()) {
-    const Span<const Run> runs(runs_.data(), row_first_run_[mask_.height()]);
-    const Span<const std::uint32_t> rows(row_first_run_.data(), mask_.height() + 1u);
+    const Span<const Run> runs(lent_.runs.data(), lent_.row_first_run[mask_.height()]);
+    const Span<const std::uint32_t> rows(lent_.row_first_run.data(), mask_.height() + 1u);
     for (std::uint32_t x = 0; x < mask_.width(); ++x) {
       const std::int32_t c = component_at(runs, rows, x, band1);
       if (c < 0) continue;
-      ComponentShape& sh = shapes_[static_cast<std::uint32_t>(c)];
+      ComponentShape& sh = lent_.shapes[static_cast<std::uint32_t>(c)];
       for (std::uint32_t y = band0; y < band1; ++y) {
         if (!mask_.get(x, y)) continue;
         ++sh.pixels;
@@ -336,14 +346,15 @@ Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& pa
   // split off by shadows) are leaf candidates first and wall otherwise.
   std::uint32_t body_id = 0;
   for (std::uint32_t c = 1; c < regions; ++c) {
-    if (shapes_[c].pixels > shapes_[body_id].pixels) body_id = c;
+    if (lent_.shapes[c].pixels > lent_.shapes[body_id].pixels) body_id = c;
   }
   body_ = BitImage(body_words_.data(), mask_.width(), mask_.height());
   body_.clear();
   mask_regions_ = regions;
-  const std::uint32_t nruns = row_first_run_[mask_.height()];
+  const std::uint32_t nruns = lent_.row_first_run[mask_.height()];
   for (std::uint32_t r = 0; r < nruns; ++r) {
-    if (runs_[r].label == body_id) body_.set_span(runs_[r].begin, runs_[r].end - 1, runs_[r].row);
+    const Run& run = lent_.runs[r];
+    if (run.label == body_id) body_.set_span(run.begin, run.end - 1u, run.row);
   }
   if (band1 > band0 && band1 < mask_.height()) {  // the body's share of the band
     for (std::uint32_t x = 0; x < mask_.width(); ++x) {
@@ -353,10 +364,10 @@ Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& pa
       }
     }
   }
-  const ComponentShape& bs = shapes_[body_id];
+  const ComponentShape& bs = lent_.shapes[body_id];
   Region body{bs.pixels, bs.boundary_edges, bs.min_x, bs.min_y, bs.max_x, bs.max_y};
   double wall_px = 0;
-  for (std::uint32_t c = 0; c < regions; ++c) wall_px += shapes_[c].pixels;
+  for (std::uint32_t c = 0; c < regions; ++c) wall_px += lent_.shapes[c].pixels;
   out.wall.area_m2 = region_area(body, out.spacing_m) +
                      static_cast<float>((wall_px - body.pixels) * qd2());
   out.wall.width_m = static_cast<float>(body.max_x - body.min_x + 1) * qd_;
@@ -372,7 +383,7 @@ Status ForwardView::analyse_view(const CloudView& cloud, const ForwardParams& pa
 // Where a plane meets a perpendicular surface, that surface shows as points just in front of
 // the plane along that side (the floor in front of the wall's foot, a jamb in front of a
 // recessed leaf): their mean is the corner line. Points with x in [x_near, x_far] are looked at.
-ForwardView::Corners ForwardView::find_corners(const CloudView& cloud, const PlaneStats& p,
+ForwardView::Corners ForwardView::find_corners(const Points& cloud, const PlaneStats& p,
                                                float spacing_m, float x_near, float x_far) const {
   Corners c;
   const float s = spacing_m > 0 ? spacing_m : p.spacing_m;
@@ -433,8 +444,7 @@ void ForwardView::clip_to_corners(const BitImage& img, const PlaneStats& frame,
 
 Status ForwardView::label(const BitImage& img, std::uint32_t& count) {
   Labelling lab;
-  LEVELSCAN_TRY(label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),
-                                 Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_), lab));
+  LEVELSCAN_TRY(label_components(img, lent_.runs, lent_.parent, lent_.row_first_run, lent_.shapes, lab));
   count = lab.components;
   return Status::kOk;
 }
@@ -446,7 +456,7 @@ float ForwardView::region_area(const Region& g, float spacing_m) const {
   return static_cast<float>(raster - 0.5 * static_cast<double>(qd_ - spacing_m) * g.edges * static_cast<double>(qd_));
 }
 
-void ForwardView::find_leaf(const CloudView& cloud, const ForwardParams& params, const Region& body,
+void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, const Region& body,
                             ForwardResult& out) {
   const DoorLimits& lim = params.door;
   const Span<const PlaneStats> planes = scanner_.planes();
@@ -479,7 +489,7 @@ void ForwardView::find_leaf(const CloudView& cloud, const ForwardParams& params,
   };
   // Flush: other parts of the wall's own clipped mask (still labelled from analyse()).
   for (std::uint32_t c = 0; c < mask_regions_; ++c) {
-    const ComponentShape& sh = shapes_[c];
+    const ComponentShape& sh = lent_.shapes[c];
     if (sh.min_x == body.min_x && sh.min_y == body.min_y && sh.pixels == body.pixels) continue;
     const Region g{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y};
     // A door-sized part of the wall's mask is a door, not wall, whichever plane is reported.
@@ -501,14 +511,14 @@ void ForwardView::find_leaf(const CloudView& cloud, const ForwardParams& params,
       lc.line_m[0] = out.corner_line_m[0];
     }
     clip_to_corners(img, p, lc, lc.sides);
-    open_image(img, BitImage(scratch_words_.data(), img.width(), img.height()), 1);
+    open_image(img, BitImage(lent_.image_words.data(), img.width(), img.height()), 1);
     std::uint32_t n = 0;
     if (label(img, n) != Status::kOk || n == 0) continue;
     std::uint32_t big = 0;
     for (std::uint32_t c = 1; c < n; ++c) {
-      if (shapes_[c].pixels > shapes_[big].pixels) big = c;
+      if (lent_.shapes[c].pixels > lent_.shapes[big].pixels) big = c;
     }
-    const ComponentShape& sh = shapes_[big];
+    const ComponentShape& sh = lent_.shapes[big];
     (void)consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y},
                    p.origin_m.x(), p.origin_m.y(), p.id, p.mean_m.x());
   }
@@ -576,15 +586,17 @@ bool ForwardView::find_notch(const Region& body, float floor_px, const DoorLimit
   return found;
 }
 
-float ForwardView::shadowed_fraction(const CloudView& cloud, const PlaneStats& wall,
+float ForwardView::shadowed_fraction(const Points& cloud, const PlaneStats& wall,
                                      const Notch& n, float floor_px) {
   // Project everything well in front of the wall centrally (the scanner is at the origin) onto
   // the wall's level, and see how much of the notch it covers. Coverage is judged in blocks of
   // about three sample spacings, so that an occluder sampled more sparsely than the wall (or at
   // another distance) still covers its shadow.
   const float spacing = std::max(wall.spacing_m, qd_);
-  const auto block = static_cast<std::uint32_t>(std::max(4.0f, std::ceil(3.0f * spacing / qd_)));
+  const auto block = static_cast<std::uint32_t>(
+      std::max(static_cast<float>(kMinOcclusionBlock_px), std::ceil(3.0f * spacing / qd_)));
   const std::uint32_t bw = mask_.width() / block + 1, bh = mask_.height() / block + 1;
+  if (BitImage::words_for(bw, bh) > occluder_words_.size()) return 0;  // never: sized for it
   const BitImage occ(occluder_words_.data(), bw, bh);
   occ.clear();
   const float inv_q = 1.0f / qd_;
@@ -634,7 +646,7 @@ double ForwardView::hole_pixels_in_column(std::uint32_t x, float floor_px, std::
   return count;
 }
 
-Status ForwardView::find_opening(const CloudView& cloud, const ForwardParams& params,
+Status ForwardView::find_opening(const Points& cloud, const ForwardParams& params,
                                  const Region& body, ForwardResult& out) {
   const PlaneStats& wall = scanner_.planes()[out.wall.plane];
   notches_ = 0;

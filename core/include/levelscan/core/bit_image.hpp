@@ -3,6 +3,7 @@
 /// 8-connected component labelling. Memory is the caller's: nothing here allocates.
 #include <cstdint>
 
+#include "levelscan/core/config.hpp"
 #include "levelscan/core/span.hpp"
 #include "levelscan/core/status.hpp"
 
@@ -61,13 +62,23 @@ void erode(const BitImage& in, const BitImage& out, int radius_px);
 void close_image(const BitImage& img, const BitImage& scratch, int radius_px);
 void open_image(const BitImage& img, const BitImage& scratch, int radius_px);
 
-/// A maximal horizontal run of set pixels [begin, end) in one row, and its component.
+/// Largest row, column or run end a Run holds, and most components one labelling numbers: a
+/// Run's fields are 16 bits (images stay below kMaxImageSideLimit = 2^15 on a side, labels below
+/// kMaxComponentsLimit); label_components() refuses larger images and stops at that many labels.
+inline constexpr std::uint32_t kMaxRunCoordinate = 0xFFFFu;
+inline constexpr std::uint32_t kMaxRunLabels = 0x10000u;
+
+/// A maximal horizontal run of set pixels [begin, end) in one row, and its component. Eight
+/// bytes: a labelling holds up to max_image_pixels / 8 of them.
 struct Run {
-  std::uint32_t row = 0;
-  std::uint32_t begin = 0;
-  std::uint32_t end = 0;
-  std::uint32_t label = 0;  ///< component index, 0-based, in raster order of first pixel
+  std::uint16_t row = 0;
+  std::uint16_t begin = 0;
+  std::uint16_t end = 0;
+  std::uint16_t label = 0;  ///< component index, 0-based, in raster order of first pixel
 };
+static_assert(sizeof(Run) == 8, "Run is four 16-bit fields");
+static_assert(kMaxImageSideLimit <= kMaxRunCoordinate, "image sides must fit a Run");
+static_assert(kMaxComponentsLimit <= kMaxRunLabels, "component labels must fit a Run");
 
 /// Per-component pixel geometry gathered while labelling.
 struct ComponentShape {

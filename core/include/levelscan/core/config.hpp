@@ -12,7 +12,10 @@ inline constexpr std::uint32_t kDefaultMaxImagePixels = 1024u * 1024u;
 inline constexpr std::uint32_t kDefaultMaxImageSide = 4096u;
 inline constexpr std::uint16_t kDefaultMaxPlanes = 256u;
 inline constexpr std::uint32_t kDefaultMaxLevels = 4096u;
-inline constexpr std::uint32_t kDefaultMaxComponentsPerLevel = 4096u;
+/// Components (8-connected parts of one level image) per level. The bundled scans reach ~260 at
+/// the forward view's finest pixel size; a level with more is counted as unscanned
+/// (ScanSummary::points_unscanned, kResourceExhausted). Each costs ~236 bytes in a LevelScanner.
+inline constexpr std::uint32_t kDefaultMaxComponentsPerLevel = 2048u;
 
 /// Hard upper bounds: they keep every index in its integer type and every exact sum in range.
 inline constexpr std::uint32_t kMaxPointsLimit = 1u << 22;        // 4M: labels fit int32, sums fit int64
@@ -20,7 +23,7 @@ inline constexpr std::uint32_t kMaxImagePixelsLimit = 1u << 26;   // 64M pixels:
 inline constexpr std::uint32_t kMaxImageSideLimit = 1u << 15;     // row/column fits uint16 arithmetic
 inline constexpr std::uint16_t kMaxPlanesLimit = 4096u;           // plane ids fit the CAN plane index
 inline constexpr std::uint32_t kMaxLevelsLimit = 1u << 20;
-inline constexpr std::uint32_t kMaxComponentsLimit = 1u << 20;
+inline constexpr std::uint32_t kMaxComponentsLimit = 1u << 16;  // labels fit a Run's 16 bits
 
 /// The scan-axis coordinate is kept as an integer tick of lvlS / kTicksPerLevelStep, so level
 /// windows and means are exact and independent of the order of the input points.
@@ -30,6 +33,10 @@ inline constexpr std::int32_t kTicksPerLevelStep = 1 << 12;
 inline constexpr std::int32_t kSubPixelTicks = 1 << 16;  // with kMaxImageSideLimit: < 2^31
 /// Bin width of the scan-axis mode, as a fraction of lvlS (the in-plane mode bins are pixels).
 inline constexpr std::int32_t kModeBinsPerLevelStep = 8;
+/// In-plane mode bins of one level, per pixel of max_image_side: a candidate plane takes one per
+/// pixel column and row of its box, so this is room for 8 candidates spanning a square image
+/// each (a plane beyond it is counted in ScanSummary::planes_dropped).
+inline constexpr std::uint32_t kModeBinsPerImageSide = 16u;
 
 static_assert(kDefaultMaxPoints <= kMaxPointsLimit, "points capacity out of range");
 static_assert(kDefaultMaxImagePixels <= kMaxImagePixelsLimit, "image capacity out of range");

@@ -204,7 +204,6 @@ class Decomposer {
   static bool better(float area, std::uint32_t o, std::uint16_t plane, const Candidate& c);
   std::uint32_t alloc_slot();
   void release(std::uint32_t slot);
-  void rotate_cloud(const Eigen::Matrix3f& r);
   template <typename F>
   void for_each_root_point(std::uint32_t root, F&& f) const;
   Fit fit_points(std::uint32_t root, const Eigen::Vector3f& dir) const;
@@ -230,7 +229,9 @@ class Decomposer {
   std::uint32_t npoints_ = 0;
 
   LevelScanner scanner_;
-  std::vector<float> rot_;                 // rotated copy, interleaved
+  /// The scanner's labelling buffers and morphology scratch image: finish() and render_plane()
+  /// label and close images only after the last scan, so they borrow them.
+  LevelScanner::LabelScratch lent_;
   std::vector<std::uint32_t> best_slot_;   // per point: owning candidate slot
   std::vector<std::int16_t> labels_;       // per point: final plane index
   std::vector<Candidate> pool_;
@@ -247,10 +248,7 @@ class Decomposer {
   std::vector<std::uint32_t> plane_root_;  // final plane -> root (position in order_)
 
   // Rasters, labelling and outline scratch.
-  std::vector<std::uint64_t> image_, image_scratch_;
-  std::vector<Run> runs_;
-  std::vector<std::uint32_t> parent_, row_first_run_;
-  std::vector<ComponentShape> shapes_;
+  std::vector<std::uint64_t> image_;
   std::vector<std::int32_t> hull_x_, hull_y_, line_x_, line_y_;
   std::vector<std::uint32_t> mode_bins_;
 

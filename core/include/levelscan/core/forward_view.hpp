@@ -94,47 +94,64 @@ class ForwardView {
     double pixels = 0;
   };
 
-  Status analyse_view(const CloudView& cloud, const ForwardParams& params, ForwardResult& out);
+  /// The points analysed: the caller's cloud or, after the self-alignment, that cloud turned by
+  /// `r`. Turned coordinates are computed where they are used (no rotated copy is kept), each
+  /// as r(i,0) x + (r(i,1) y + r(i,2) z): the order in which Eigen evaluates r * p, which the
+  /// earlier rotated copy was made with.
+  struct Points {
+    CloudView cloud;
+    Eigen::Matrix3f r = Eigen::Matrix3f::Identity();
+    bool turned = false;
+    std::size_t size() const { return cloud.size(); }
+    float x(std::size_t i) const { return turned ? turn(0, i) : cloud.x(i); }
+    float y(std::size_t i) const { return turned ? turn(1, i) : cloud.y(i); }
+    float z(std::size_t i) const { return turned ? turn(2, i) : cloud.z(i); }
+    float turn(Eigen::Index row, std::size_t i) const {
+      return r(row, 0) * cloud.x(i) + (r(row, 1) * cloud.y(i) + r(row, 2) * cloud.z(i));
+    }
+  };
+
+  Status scan(const Points& pts, const ScanParams& params);
+  Status analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out);
   Status align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
-               CloudView& aligned);
-  float wall_area_at(const CloudView& cloud, const ScanParams& coarse, float yaw_deg,
-                     float pitch_deg, std::size_t stride);
-  std::size_t rotate_into(const CloudView& cloud, float yaw_deg, float pitch_deg, std::size_t stride);
-  bool fit_wall_normal(std::size_t m, Eigen::Vector3f& normal) const;
-  Status auto_params(const CloudView& cloud, const ForwardParams& params, ScanParams& out,
+               Points& aligned);
+  float wall_area_at(const Points& sub, const ScanParams& coarse);
+  bool fit_wall_normal(const Points& sub, Eigen::Vector3f& normal) const;
+  Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad);
   struct Corners {
     std::uint32_t sides = 0;             // CornerSide bits
     float line_m[4] = {0, 0, 0, 0};      // z bottom, z top, y left, y right
   };
-  Corners find_corners(const CloudView& cloud, const PlaneStats& p, float spacing_m, float x_near,
+  Corners find_corners(const Points& cloud, const PlaneStats& p, float spacing_m, float x_near,
                        float x_far) const;
   void clip_to_corners(const BitImage& img, const PlaneStats& frame, const Corners& c,
                        std::uint32_t sides) const;
   Status label(const BitImage& img, std::uint32_t& count);
   float region_area(const Region& g, float spacing_m) const;
-  void find_leaf(const CloudView& cloud, const ForwardParams& params, const Region& body,
+  void find_leaf(const Points& cloud, const ForwardParams& params, const Region& body,
                  ForwardResult& out);
-  Status find_opening(const CloudView& cloud, const ForwardParams& params, const Region& body,
+  Status find_opening(const Points& cloud, const ForwardParams& params, const Region& body,
                       ForwardResult& out);
   bool find_notch(const Region& body, float floor_px, const DoorLimits& lim, float spacing_m,
                   Notch& n);
   double hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const;
-  float shadowed_fraction(const CloudView& cloud, const PlaneStats& wall, const Notch& n,
+  float shadowed_fraction(const Points& cloud, const PlaneStats& wall, const Notch& n,
                           float floor_px);
 
   LevelScanner scanner_;
-  std::vector<float> rotated_xyz_;  // the cloud turned by the alignment, interleaved
-  std::vector<std::uint64_t> mask_words_, body_words_, other_words_, scratch_words_, occluder_words_;
-  std::vector<Run> runs_;
-  std::vector<std::uint32_t> parent_, row_first_run_, column_bottom_, heights_;
-  std::vector<ComponentShape> shapes_;
+  /// The scanner's labelling buffers and morphology scratch image, lent for the mask work
+  /// between its scans: every scanner_.scan() and render_*() overwrites them, so a labelling
+  /// is read before the next render (the wall mask's parts before find_leaf renders planes).
+  LevelScanner::LabelScratch lent_;
+  std::vector<std::uint64_t> mask_words_, body_words_, other_words_, occluder_words_;
+  std::vector<std::uint32_t> column_bottom_, heights_;
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0;  // of the current analysis
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;
-  std::uint32_t mask_regions_ = 0;
-  std::uint32_t band_px_ = 0;  // height of the floor band above the floor line  // parts of the wall's clipped mask, labelled in shapes_
+  std::uint32_t mask_regions_ = 0;  // parts of the wall's clipped mask, labelled in lent_.shapes
+  std::uint32_t band_px_ = 0;  // height of the floor band above the floor line
 };
 
 }  // namespace levelscan
