@@ -57,9 +57,9 @@ App::App(const FirmwareConfig& cfg, can::CanBus& bus, const bus::Clock& clock,
   }
 }
 
-std::size_t App::workspace_bytes() const {
-  return xyz_.capacity() * sizeof(float) + forward_.workspace_bytes() +
-         tx_.capacity() * sizeof(bus::CanFrame);
+App::WorkspaceBytes App::workspace() const {
+  return WorkspaceBytes{xyz_.capacity() * sizeof(float), forward_.workspace_bytes(),
+                        tx_.capacity() * sizeof(bus::CanFrame)};
 }
 
 Status App::start() {

@@ -324,12 +324,17 @@ int main(int argc, char** argv) {
   if (const Status s = app.start(); s != Status::kOk) {
     return fail("cannot start: setting the CAN filters failed (%s)", to_string(s));
   }
-  std::fprintf(stderr, "levelscan-fw: node %u, ids 0x%03X.., %s, workspace %.1f MB\n",
+  const firmware::App::WorkspaceBytes ws = app.workspace();
+  const auto mib = [](std::size_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); };
+  std::fprintf(stderr,
+               "levelscan-fw: node %u, ids 0x%03X.., %s, workspace %.2f MiB (scan buffer %.2f, "
+               "forward view %.2f, tx queue %.2f) for %u points\n",
                static_cast<unsigned>(cfg.protocol.node_id),
                static_cast<unsigned>(protocol::message_id(cfg.protocol,
                                                           protocol::MessageKind::kScanStart)),
-               opt.can_iface != nullptr ? opt.can_iface : opt.replay_path,
-               static_cast<double>(app.workspace_bytes()) / (1024.0 * 1024.0));
+               opt.can_iface != nullptr ? opt.can_iface : opt.replay_path, mib(ws.total()),
+               mib(ws.scan_buffer), mib(ws.forward_view), mib(ws.tx_queue),
+               static_cast<unsigned>(cfg.capacities.max_points));
 
   int rc = 0;
   if (opt.can_iface != nullptr) {

@@ -6,7 +6,7 @@ target_link_libraries(levelscan_fw_test_support PUBLIC levelscan::firmware level
   levelscan::can_fake levelscan::gpio_fake levelscan::scene)
 levelscan_warnings(levelscan_fw_test_support)
 
-add_executable(test_firmware app_test.cpp cli_test.cpp)
+add_executable(test_firmware app_test.cpp cli_test.cpp memory_test.cpp)
 target_link_libraries(test_firmware PRIVATE levelscan_fw_test_support GTest::gtest_main)
 levelscan_warnings(test_firmware)
 gtest_discover_tests(test_firmware TEST_PREFIX "firmware." DISCOVERY_TIMEOUT 60)

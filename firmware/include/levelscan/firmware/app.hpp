@@ -133,8 +133,15 @@ class App {
   const ForwardResult& last_result() const { return result_; }
   Status last_analyse_status() const { return analyse_status_; }
   const ForwardView& forward_view() const { return forward_; }
-  /// Bytes of the fixed buffers: scan buffer, ForwardView workspace, transmit queue.
-  std::size_t workspace_bytes() const;
+  /// Bytes of the fixed buffers, allocated once by the constructor.
+  struct WorkspaceBytes {
+    std::size_t scan_buffer = 0;   ///< the assembler's points, 12 bytes each
+    std::size_t forward_view = 0;  ///< ForwardView::workspace_bytes (its LevelScanner included)
+    std::size_t tx_queue = 0;      ///< the transmit ring
+    std::size_t total() const { return scan_buffer + forward_view + tx_queue; }
+  };
+  WorkspaceBytes workspace() const;
+  std::size_t workspace_bytes() const { return workspace().total(); }
   const FirmwareConfig& config() const { return cfg_; }
 
  private:
