@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 
@@ -34,14 +35,22 @@ inline std::int64_t floor_i64(float x) {
   const auto t = static_cast<std::int64_t>(x);
   return t - (x < static_cast<float>(t) ? 1 : 0);
 }
-/// floor() into int32, clamped to +-2^31 - 128 (the largest floats inside int32's range).
-inline std::int32_t floor_i32(float x) {
-  x = std::min(std::max(x, -2147483520.0f), 2147483520.0f);
-  const auto t = static_cast<std::int32_t>(x);
-  return t - (x < static_cast<float>(t) ? 1 : 0);
-}
 /// ceil() as an integer: ceil(x) = -floor(-x) exactly.
 inline std::int64_t ceil_i64(float x) { return -floor_i64(-x); }
+
+/// Four 32-bit lanes (the GCC/Clang vector extension: SSE2 on x86-64, NEON on arm64). Tick mode
+/// keeps the per-component minima and maxima of (k, u, v) in them: in general registers, six
+/// running extremes spill in the hot loop.
+typedef std::int32_t Lanes4 __attribute__((vector_size(16)));
+typedef std::uint32_t ULanes4 __attribute__((vector_size(16)));
+inline Lanes4 lanes_min(Lanes4 a, Lanes4 b) {
+  const Lanes4 lt = a < b;  // all ones where a < b
+  return (a & lt) | (b & ~lt);
+}
+inline Lanes4 lanes_max(Lanes4 a, Lanes4 b) {
+  const Lanes4 gt = a > b;
+  return (a & gt) | (b & ~gt);
+}
 
 /// The absolute pixel of a tick-mode coordinate: floor(su / 2^16) (an arithmetic shift, as GCC
 /// and Clang do on every target; C++20 guarantees it).
@@ -474,7 +483,11 @@ void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
     const std::uint32_t pos = --buckets[t >> shift].begin;
     float u, v;
     points.uv(i, u, v);
-    pts[pos] = SortedPoint{static_cast<std::int32_t>(t), u, v, i};
+    SortedPoint& q = pts[pos];
+    q.tick = static_cast<std::int32_t>(t);
+    q.u = u;
+    q.v = v;
+    q.index = i;
   }
 }
 
@@ -1059,9 +1072,9 @@ struct LevelScanner::PartialTicks {
   std::uint32_t count = 0;
   std::uint64_t sum_k = 0, sum_u = 0, sum_v = 0;
   std::uint64_t sq_k = 0, sq_u = 0, sq_v = 0;
-  std::uint32_t min_k = 0xFFFFFFFFu, max_k = 0;
-  std::uint32_t min_u = 0xFFFFFFFFu, max_u = 0;
-  std::uint32_t min_v = 0xFFFFFFFFu, max_v = 0;
+  /// Lanes (k, u, v, unused): every value is in [0, 2^31), so signed lanes order them.
+  Lanes4 lo = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+  Lanes4 hi = {0, 0, 0, 0};
 };
 
 void LevelScanner::add_partial_ticks(Accum& a, std::int32_t base, PartialTicks part) {
@@ -1073,12 +1086,12 @@ void LevelScanner::add_partial_ticks(Accum& a, std::int32_t base, PartialTicks p
   a.sq[1] += part.sq_u;
   a.sq[2] += part.sq_v;
   // part holds at least one point; its values are below 2^31.
-  a.min_k = std::min(a.min_k, base + static_cast<std::int32_t>(part.min_k));
-  a.max_k = std::max(a.max_k, base + static_cast<std::int32_t>(part.max_k));
-  a.min_s[0] = std::min(a.min_s[0], static_cast<std::int32_t>(part.min_u));
-  a.max_s[0] = std::max(a.max_s[0], static_cast<std::int32_t>(part.max_u));
-  a.min_s[1] = std::min(a.min_s[1], static_cast<std::int32_t>(part.min_v));
-  a.max_s[1] = std::max(a.max_s[1], static_cast<std::int32_t>(part.max_v));
+  a.min_k = std::min(a.min_k, base + part.lo[0]);
+  a.max_k = std::max(a.max_k, base + part.hi[0]);
+  a.min_s[0] = std::min(a.min_s[0], part.lo[1]);
+  a.max_s[0] = std::max(a.max_s[0], part.hi[1]);
+  a.min_s[1] = std::min(a.min_s[1], part.lo[2]);
+  a.max_s[1] = std::max(a.max_s[1], part.hi[2]);
 }
 
 // Tick mode: a frame-relative sub-pixel tick is below side * 2^16 <= 2^31, so this many squares
@@ -1109,6 +1122,10 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
   std::uint32_t cur = kInvalid;    // the component `part` belongs to
   std::uint32_t* k_bins = nullptr;
   std::uint32_t col_base = 0, row_base = 0;  // mode_bins_[col_base + x], x in the frame
+  static_assert(sizeof(SortedPoint) == sizeof(ULanes4) && offsetof(SortedPoint, su) == 4 &&
+                    offsetof(SortedPoint, sv) == 8,
+                "a sorted point loads as the lanes (tick, su, sv, index)");
+  const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
   PartialTicks part;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
@@ -1144,12 +1161,13 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
     part.sq_k += std::uint64_t{tk} * tk;
     part.sq_u += std::uint64_t{su} * su;
     part.sq_v += std::uint64_t{sv} * sv;
-    part.min_k = std::min(part.min_k, tk);
-    part.max_k = std::max(part.max_k, tk);
-    part.min_u = std::min(part.min_u, su);
-    part.max_u = std::max(part.max_u, su);
-    part.min_v = std::min(part.min_v, sv);
-    part.max_v = std::max(part.max_v, sv);
+    ULanes4 lanes;
+    std::memcpy(&lanes, &q, sizeof lanes);
+    lanes -= origin;  // (tk, su, sv, index), modulo 2^32
+    Lanes4 d;
+    std::memcpy(&d, &lanes, sizeof d);
+    part.lo = lanes_min(part.lo, d);
+    part.hi = lanes_max(part.hi, d);
     ++k_bins[std::min(tk / kModeBinTicks, kAxisModeBins - 1)];
     ++bins[col_base + x];
     ++bins[row_base + y];
