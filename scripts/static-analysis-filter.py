@@ -13,6 +13,7 @@ so that applying a pending patch keeps CI green.
 import re
 import sys
 
+ANSI = re.compile(r'\x1b\[[0-9;]*m')  # run-clang-tidy colours its output
 FINDING = re.compile(r'^(?P<file>[^\s:][^:]*):(?P<line>\d+):(?P<col>\d+): (?P<sev>warning|error): '
                      r'(?P<msg>.*?) \[(?P<check>[^\]]+)\]$')
 
@@ -40,7 +41,7 @@ def main():
     findings = {}
     with open(log, encoding='utf-8', errors='replace') as f:
         for raw in f:
-            m = FINDING.match(raw.rstrip('\n'))
+            m = FINDING.match(ANSI.sub('', raw.rstrip('\n')))
             if not m:
                 continue
             path = m['file'][len(top):] if m['file'].startswith(top) else m['file']

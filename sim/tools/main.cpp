@@ -10,7 +10,9 @@
 
 #include "commands.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"levelscan: 3D level scanning of point clouds (planes, wall and door areas)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "levelscan 0.1.0");
@@ -24,13 +26,21 @@ int main(int argc, char** argv) {
   levelscan::tools::add_bench_command(app);
   levelscan::tools::add_decompose_command(app);
 
-  // CLI11_PARSE handles parse errors; anything else a command throws (bad_alloc, a filesystem
-  // error) ends as one line and exit status 1, not std::terminate.
+  CLI11_PARSE(app, argc, argv);
+  return 0;
+}
+
+}  // namespace
+
+/// CLI11_PARSE (in run) handles parse errors; anything else thrown while setting up or running a
+/// command (bad_alloc, a filesystem error) ends as one line and exit status 1, not std::terminate.
+int main(int argc, char** argv) {
   try {
-    CLI11_PARSE(app, argc, argv);
+    return run(argc, argv);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "levelscan: %s\n", e.what());
-    return 1;
+  } catch (...) {
+    std::fprintf(stderr, "levelscan: unknown exception\n");
   }
-  return 0;
+  return 1;
 }
