@@ -43,6 +43,7 @@ inline std::int64_t ceil_i64(float x) { return -floor_i64(-x); }
 /// running extremes spill in the hot loop.
 typedef std::int32_t Lanes4 __attribute__((vector_size(16)));
 typedef std::uint32_t ULanes4 __attribute__((vector_size(16)));
+typedef float Floats4 __attribute__((vector_size(16)));
 inline Lanes4 lanes_min(Lanes4 a, Lanes4 b) {
   const Lanes4 lt = a < b;  // all ones where a < b
   return (a & lt) | (b & ~lt);
@@ -499,21 +500,22 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
   Bucket* const buckets = buckets_.data();
   SortedPoint* const pts = pts_.data();
   const std::uint32_t* const scratch = scratch_.data();
-  const float inv_q = inv_q_;
-  auto sub_ticks = [inv_q](float c) {
-    const float x = c * inv_q * static_cast<float>(kSubPixelTicks);  // |x| < 2^31: prepare checked
-    const auto t = static_cast<std::int32_t>(x);
-    return t - (x < static_cast<float>(t) ? 1 : 0);  // floor
-  };
+  // The record (tick, su, sv, index) is built in four lanes, u and v converted side by side.
+  const Floats4 to_px = {0, inv_q_, inv_q_, 0};
+  constexpr auto kSub = static_cast<float>(kSubPixelTicks);
+  const Floats4 to_sub = {0, kSub, kSub, 0};
+  static_assert(sizeof(SortedPoint) == sizeof(Lanes4) && offsetof(SortedPoint, su) == 4 &&
+                    offsetof(SortedPoint, sv) == 8 && offsetof(SortedPoint, index) == 12,
+                "a sorted point is the lanes (tick, su, sv, index)");
   auto put = [&](std::uint32_t i, std::uint32_t t) {
     const std::uint32_t pos = --buckets[t >> shift].begin;
     float u, v;
     points.uv(i, u, v);
-    SortedPoint& q = pts[pos];
-    q.tick = static_cast<std::int32_t>(t);
-    q.su = sub_ticks(u);
-    q.sv = sub_ticks(v);
-    q.index = i;
+    const Floats4 x = Floats4{0, u, v, 0} * to_px * to_sub;  // |x| < 2^31: prepare checked
+    Lanes4 r = __builtin_convertvector(x, Lanes4);            // truncation
+    r += x < __builtin_convertvector(r, Floats4);             // -1 where it rounded up: floor
+    r += Lanes4{static_cast<std::int32_t>(t), 0, 0, static_cast<std::int32_t>(i)};
+    std::memcpy(&pts[pos], &r, sizeof r);
   };
   if (all_valid) {
     for (std::uint32_t i = label_count_; i-- > 0;) put(i, scratch[i]);
@@ -1183,16 +1185,23 @@ void LevelScanner::label_points(const LevelWindow& w) {
   const PlaneStats* const planes = planes_.data();
   const SortedPoint* const pts = pts_.data();
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  // Consecutive points mostly share a component: its plane and area are looked up once a run.
+  std::uint32_t last = kInvalid;
+  std::int16_t id = kNoLabel;
+  float area = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
-    if (!range.contains(pts[p].tick)) continue;
+    const SortedPoint& q = pts[p];
+    if (!range.contains(q.tick)) continue;
     const std::uint32_t c = component[p];
-    if (c == kInvalid || accums[c].plane < 0) continue;
-    const auto id = static_cast<std::int16_t>(accums[c].plane);
-    std::int16_t& lab = labels[pts[p].index];
-    if (lab == kNoLabel ||
-        planes[static_cast<std::size_t>(lab)].area_m2 < planes[static_cast<std::size_t>(id)].area_m2) {
-      lab = id;
+    if (c == kInvalid) continue;
+    if (c != last) {
+      last = c;
+      id = accums[c].plane < 0 ? kNoLabel : static_cast<std::int16_t>(accums[c].plane);
+      area = id == kNoLabel ? 0.0f : planes[static_cast<std::size_t>(id)].area_m2;
     }
+    if (id == kNoLabel) continue;
+    std::int16_t& lab = labels[q.index];
+    if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
   }
 }
 
