@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <benchmark/benchmark.h>
 
 #include "levelscan/core/level_scanner.hpp"
@@ -55,18 +56,29 @@ void plain(benchmark::State& state, const std::string& name, std::size_t n) {
   times.publish(state, scan.size());
 }
 
-void sweep(benchmark::State& state, const std::string& name, std::size_t n, float qd_m) {
+/// The scan as the forward view and the decomposition run it, through scan(cloud, params, R),
+/// which rotates inside its passes. R is the identity so that the scene, and so every level and
+/// plane, is the sweep's own: the difference to `sweep` is the rotation's cost alone.
+Status scan_turned(LevelScanner& scanner, const CloudView& view, const ScanParams& params) {
+  return scanner.scan(view, params, Eigen::Matrix3f::Identity());
+}
+
+void sweep(benchmark::State& state, const std::string& name, std::size_t n, float qd_m,
+           bool rotated = false) {
   const RoomScan& scan = cached_room_scan(n);
   LevelScanner scanner(caps_for(scan.size()));
   const ScanParams params = sweep_params(qd_m);
-  if (scanner.scan(scan.view(), params) != Status::kOk) {  // warm-up, and a check
+  auto run = [&] {
+    return rotated ? scan_turned(scanner, scan.view(), params) : scanner.scan(scan.view(), params);
+  };
+  if (run() != Status::kOk) {  // warm-up, and a check
     state.SkipWithError(("scan failed: " + std::string(to_string(scanner.summary().status))).c_str());
     return;
   }
   IterationTimes times(name);
   for (auto _ : state) {
     times.start();
-    const Status s = scanner.scan(scan.view(), params);
+    const Status s = run();
     benchmark::DoNotOptimize(s);
     times.stop();
   }
@@ -83,6 +95,8 @@ void register_all() {
   }
   set_goal(points_name("sweep", kHeadlinePoints), 2.0, 10.0);
   const std::string base = points_name("plain", kHeadlinePoints);
+  const std::string turned = points_name("sweep_rotated", kHeadlinePoints);
+  add(turned, base, [turned](benchmark::State& st) { sweep(st, turned, kHeadlinePoints, 0.02f, true); });
   for (double qd_mm : kQdMm) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "sweep/qD_mm:%g", qd_mm);
@@ -91,7 +105,9 @@ void register_all() {
     add(s, base, [s, qd](benchmark::State& st) { sweep(st, s, kHeadlinePoints, qd); });
   }
   add_note("sweep: LevelScanner::scan, axis X, lvlS 3 cm, lvlRS 3, close/open 1 px, qD 2 cm unless "
-           "named; plain: one pass summing x, y, z (double) through the same CloudView.");
+           "named; sweep_rotated: the same through scan(cloud, params, R) with R = identity (the "
+           "rotation's own cost); plain: one pass summing x, y, z (double) through the same "
+           "CloudView.");
 }
 
 }  // namespace
