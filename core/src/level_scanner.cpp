@@ -108,6 +108,27 @@ struct RotatedPoints {
   }
 };
 
+/// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
+/// the others and, when kReach, their largest |u| or |v| (to choose tick mode).
+template <bool kReach, class Points>
+void measure_extent(const Points& points, std::uint32_t n, std::uint32_t& rejected, float& kmin,
+                    float& kmax, float& reach) {
+  for (std::uint32_t i = 0; i < n; ++i) {
+    float k, u, v;
+    points.kuv(i, k, u, v);
+    // 0 for a finite point, NaN otherwise; k - zero is k (also -0) or NaN, which min and max
+    // skip: std::min(m, NaN) is m.
+    const float zero = (k - k) + (u - u) + (v - v);
+    rejected += zero != zero ? 1u : 0u;  // NaN
+    kmin = std::min(kmin, k - zero);
+    kmax = std::max(kmax, k - zero);
+    if (kReach) {
+      reach = std::max(reach, std::fabs(u - zero));
+      reach = std::max(reach, std::fabs(v - zero));
+    }
+  }
+}
+
 }  // namespace
 
 Status validate(const ScanParams& p) {
@@ -337,21 +358,13 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   std::uint32_t rejected = 0, outside = 0;
   const bool ranged = params_.has_range;
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
+  const bool may_tick = !params_.project_from_origin && params_.footprint_rad <= 0;
   if (ranged) {
     count_outside(points, n, rejected, outside, reach);  // the range is given: no min or max
+  } else if (may_tick) {
+    measure_extent<true>(points, n, rejected, kmin, kmax, reach);
   } else {
-    for (std::uint32_t i = 0; i < n; ++i) {
-      float k, u, v;
-      points.kuv(i, k, u, v);
-      // 0 for a finite point, NaN otherwise; k - zero is k (also -0) or NaN, which min and max
-      // skip: std::min(m, NaN) is m.
-      const float zero = (k - k) + (u - u) + (v - v);
-      rejected += zero != zero ? 1u : 0u;  // NaN
-      kmin = std::min(kmin, k - zero);
-      kmax = std::max(kmax, k - zero);
-      reach = std::max(reach, std::fabs(u - zero));
-      reach = std::max(reach, std::fabs(v - zero));
-    }
+    measure_extent<false>(points, n, rejected, kmin, kmax, reach);
   }
   summary_.points_rejected = rejected;
   summary_.points_outside_range = outside;
@@ -390,7 +403,7 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   inv_q_ = 1.0f / params_.qD_m;
   // Tick mode when every su = floor(c / qD * 2^16) fits int32 with room to spare (|c / qD| is at
   // most fl(reach / qD): float products are monotonic).
-  tick_mode_ = !params_.project_from_origin && params_.footprint_rad <= 0 && reach * inv_q_ < 32767.0f;
+  tick_mode_ = may_tick && reach * inv_q_ < 32767.0f;
   if (tick_mode_) {
     scatter_sub_pixel_ticks(points, all_valid);
     bucket_pixel_boxes();
