@@ -18,6 +18,8 @@ constexpr std::uint32_t kInvalid = std::numeric_limits<std::uint32_t>::max();
 constexpr auto kNoRow = static_cast<decltype(Run::row)>(~0u);
 constexpr std::int32_t kModeBinTicks = kTicksPerLevelStep / kModeBinsPerLevelStep;
 constexpr std::uint32_t kAxisModeBins = 2 * kModeBinsPerLevelStep + 2;
+// A level window spans at most 2 kTicksPerLevelStep ticks (ceil(dL - step) .. floor(dL + step)).
+static_assert(2 * kTicksPerLevelStep / kModeBinTicks < kAxisModeBins, "a window's k bins fit");
 constexpr std::uint32_t kBaseBucketShift = 9;  // 512 ticks = lvlS / 8 per bucket
 static_assert((1 << kBaseBucketShift) == kModeBinTicks, "a bucket is one mode bin");
 /// Bucket capacity: 128 KB of buckets whatever the level capacity.
@@ -1183,7 +1185,7 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
     std::memcpy(&d, &lanes, sizeof d);
     part.lo = lanes_min(part.lo, d);
     part.hi = lanes_max(part.hi, d);
-    ++k_bins[std::min(tk / kModeBinTicks, kAxisModeBins - 1)];
+    ++k_bins[tk / kModeBinTicks];  // tk <= span <= 2 kTicksPerLevelStep: bin <= 16
     ++bins[col_base + x];
     ++bins[row_base + y];
   }
