@@ -403,8 +403,8 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   count_buckets(points, lo, all_valid);
   bucket_starts();
   inv_q_ = 1.0f / params_.qD_m;
-  // Tick mode when every su = floor(c / qD * 2^16) fits int32 with room to spare (|c / qD| is at
-  // most fl(reach / qD): float products are monotonic).
+  // Tick mode when every su = floor(fl(c * inv_q) * 2^16) fits int32 with room to spare:
+  // |fl(c * inv_q)| <= fl(reach * inv_q), float products being monotonic.
   tick_mode_ = may_tick && reach * inv_q_ < 32767.0f;
   if (tick_mode_) {
     scatter_sub_pixel_ticks(points, all_valid);
