@@ -12,10 +12,10 @@ inline constexpr std::uint32_t kDefaultMaxImagePixels = 1024u * 1024u;
 inline constexpr std::uint32_t kDefaultMaxImageSide = 4096u;
 inline constexpr std::uint16_t kDefaultMaxPlanes = 256u;
 inline constexpr std::uint32_t kDefaultMaxLevels = 4096u;
-/// Components (8-connected parts of one level image) per level. The bundled scans reach ~260 at
-/// the forward view's finest pixel size; a level with more is counted as unscanned
-/// (ScanSummary::points_unscanned, kResourceExhausted). Each costs ~236 bytes in a LevelScanner.
-inline constexpr std::uint32_t kDefaultMaxComponentsPerLevel = 2048u;
+/// Components (8-connected parts of one level image, and of its background when small holes are
+/// filled) per level. Noisy fine forward passes (qD ~4 mm, ~8 mm range noise) need more than 2048;
+/// each costs ~236 bytes in a LevelScanner.
+inline constexpr std::uint32_t kDefaultMaxComponentsPerLevel = 4096u;
 
 /// Hard upper bounds: they keep every index in its integer type and every exact sum in range.
 inline constexpr std::uint32_t kMaxPointsLimit = 1u << 22;        // 4M: labels fit int32, sums fit int64
