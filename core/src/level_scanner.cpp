@@ -387,7 +387,8 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   lo_m_ = lo;
   tick_m_ = static_cast<double>(params_.lvlS_m) / kTicksPerLevelStep;
   const double span_ticks = std::floor((hi - lo) / tick_m_);
-  if (!(span_ticks < static_cast<double>(std::numeric_limits<std::int32_t>::max() / 2))) {
+  constexpr std::int32_t kMaxSpanTicks = std::numeric_limits<std::int32_t>::max() / 2;
+  if (!(span_ticks < static_cast<double>(kMaxSpanTicks))) {
     return Status::kOutOfRange;  // the range spans more than ~2^18 level steps
   }
   max_tick_ = static_cast<std::int32_t>(span_ticks);

@@ -136,8 +136,8 @@ class LevelScanner {
   std::uint32_t partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const;
   static std::uint32_t partial_tick_limit(const LevelFrame& f);
   void label_points(const LevelWindow& w);
-  void finish_plane(const Accum& a, const ComponentShape& shape, const LevelWindow& w,
-                    const LevelFrame& f, std::uint32_t level_index, PlaneStats& out) const;
+  void finish_plane(const Accum& a, const ComponentShape& sh, const LevelWindow& w,
+                    const LevelFrame& f, std::uint32_t level_index, PlaneStats& ps) const;
   float to_axis_m(double tick) const;
   bool projects(const LevelWindow& w) const;
   bool projects_footprint(const LevelWindow& w) const;
