@@ -187,7 +187,7 @@ Status parse_cli(int argc, const char* const* argv, CliOptions& out, char* error
         }
         cfg.max_published_planes = static_cast<std::uint16_t>(n);
       } else if (is("--rx-buffer-kb")) {
-        if (!parse_u64(value, 0, 1024 * 1024, n)) {
+        if (!parse_u64(value, 0, std::uint64_t{1024} * 1024, n)) {
           return fail(error, error_cap, "--rx-buffer-kb: '%s' is not 0..1048576", value);
         }
         out.rx_buffer_kb = static_cast<std::uint32_t>(n);
