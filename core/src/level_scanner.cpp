@@ -196,7 +196,7 @@ LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.
   row_first_run_.resize(caps_.max_image_side + 1u);
   shapes_.resize(caps_.max_components_per_level);
   accums_.resize(caps_.max_components_per_level);
-  mode_bins_.resize(4u * static_cast<std::size_t>(caps_.max_image_side) * 16u);
+  mode_bins_.resize(static_cast<std::size_t>(kModeBinsPerImageSide) * caps_.max_image_side);
   planes_.resize(caps_.max_planes);
   plane_windows_.resize(caps_.max_planes);
 }
@@ -872,7 +872,10 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   }
   if (f.width == 0) return Status::kOk;
   std::uint32_t npts = 0;
-  LEVELSCAN_TRY(build_level_image(w, f, npts));
+  if (const Status b = build_level_image(w, f, npts); b != Status::kOk) {
+    summary_.points_unscanned += npts;  // its holes overflowed the labelling: counted, not lost
+    return b;
+  }
   summary_.points_scanned += npts;
   const BitImage img(image_.data(), f.width, f.height);
   const Status ls = label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),

@@ -243,6 +243,35 @@ TEST(LevelScanner, ImageLargerThanTheWorkspaceIsReportedAndCounted) {
   EXPECT_NEAR(s.planes()[0].level_m, 2.0f, 1e-4f);
 }
 
+TEST(LevelScanner, HolesOverflowingTheLabellingAreCounted) {
+  // A wall with 100 sampling holes: filling them labels the background, 101 components, more
+  // than the workspace holds. The level cannot be imaged; its points must be counted as
+  // unscanned and the scan reported exhausted (they were lost silently before).
+  Capacities c;
+  c.max_components_per_level = 16;
+  LevelScanner s(c);
+  std::vector<float> xyz;
+  for (int j = 0; j < 100; ++j) {
+    for (int i = 0; i < 100; ++i) {
+      if (i % 10 == 5 && j % 10 == 5) continue;  // a one-pixel hole every 10 cm
+      xyz.insert(xyz.end(), {1.0f, (static_cast<float>(i) + 0.5f) * 0.01f,
+                             (static_cast<float>(j) + 0.5f) * 0.01f});
+    }
+  }
+  ScanParams p = fine_params();
+  p.close_px = 0;
+  p.open_px = 0;
+  p.fill_holes_max_m2 = 0.001f;
+  EXPECT_EQ(run(s, xyz, p), Status::kResourceExhausted);
+  EXPECT_EQ(s.summary().points_unscanned, 9900u);
+  EXPECT_EQ(s.planes().size(), 0u);
+  // With room for the holes the same wall is one plane with its holes filled.
+  LevelScanner roomy;
+  ASSERT_EQ(run(roomy, xyz, p), Status::kOk);
+  ASSERT_EQ(roomy.planes().size(), 1u);
+  EXPECT_EQ(roomy.planes()[0].pixels, 10000u);
+}
+
 TEST(LevelScanner, PlaneCapacityDropsAreCounted) {
   Capacities c;
   c.max_planes = 2;
