@@ -21,7 +21,7 @@ namespace lb = levelscan::bench;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: profile_job sweep|forward|decompose|plain [POINTS] [RUNS]\n");
+    std::fprintf(stderr, "usage: profile_job sweep|sweep_rotated|forward|decompose|plain [POINTS] [RUNS]\n");
     return 2;
   }
   const std::string job = argv[1];
@@ -54,7 +54,16 @@ int main(int argc, char** argv) {
   } else {
     const lb::RoomScan scan = lb::make_room_scan(points);
     const levelscan::CloudView cloud = scan.view();
-    if (job == "sweep") {
+    if (job == "sweep_rotated") {  // the same through scan(cloud, params, R), R = identity
+      levelscan::LevelScanner scanner(caps);
+      for (int i = 0; i < runs; ++i) {
+        const std::int64_t t0 = lb::thread_cpu_ns();
+        s = scanner.scan(cloud, levelscan::ScanParams{}, Eigen::Matrix3f::Identity());
+        total_ns += lb::thread_cpu_ns() - t0;
+      }
+      std::printf("sweep_rotated: %u planes, %u levels\n", scanner.summary().planes,
+                  scanner.summary().levels);
+    } else if (job == "sweep") {
       levelscan::LevelScanner scanner(caps);
       for (int i = 0; i < runs; ++i) {
         const std::int64_t t0 = lb::thread_cpu_ns();

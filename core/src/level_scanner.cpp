@@ -76,6 +76,7 @@ void other_axes(Axis k, Axis& u, Axis& v) {
 /// The scanned coordinates of input point i straight from the view's channels: k the scan axis,
 /// u and v the image axes.
 struct PlainPoints {
+  static constexpr bool kComputed = false;  // reading k again is as cheap as caching it
   const float *kc, *uc, *vc;
   std::size_t st;
   float k(std::size_t i) const { return kc[i * st]; }
@@ -92,6 +93,9 @@ struct PlainPoints {
 /// The same of the rotated point R p, computed in every pass instead of stored: each coordinate
 /// is one row of R dotted with p, in float, in the order the header documents.
 struct RotatedPoints {
+  /// Pass 1 leaves each k (NaN for an invalid point) in scratch_ for the count pass, which then
+  /// computes no rotation.
+  static constexpr bool kComputed = true;
   const float *xc, *yc, *zc;
   std::size_t st;
   float rk[3], ru[3], rv[3];  // the rows of R that give k, u and v
@@ -110,11 +114,19 @@ struct RotatedPoints {
   }
 };
 
+/// A computed k kept in the scratch words for the count pass (see RotatedPoints).
+inline void store_k(std::uint32_t* cache, std::uint32_t i, float k) { std::memcpy(cache + i, &k, sizeof k); }
+inline float load_k(const std::uint32_t* cache, std::uint32_t i) {
+  float k;
+  std::memcpy(&k, cache + i, sizeof k);
+  return k;
+}
+
 /// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
 /// the others and, when kReach, their largest |u| or |v| (to choose tick mode).
 template <bool kReach, class Points>
 void measure_extent(const Points& points, std::uint32_t n, std::uint32_t& rejected, float& kmin,
-                    float& kmax, float& reach) {
+                    float& kmax, float& reach, std::uint32_t* k_cache) {
   for (std::uint32_t i = 0; i < n; ++i) {
     float k, u, v;
     points.kuv(i, k, u, v);
@@ -124,6 +136,7 @@ void measure_extent(const Points& points, std::uint32_t n, std::uint32_t& reject
     rejected += zero != zero ? 1u : 0u;  // NaN
     kmin = std::min(kmin, k - zero);
     kmax = std::max(kmax, k - zero);
+    if (Points::kComputed) store_k(k_cache, i, k - zero);
     if (kReach) {
       reach = std::max(reach, std::fabs(u - zero));
       reach = std::max(reach, std::fabs(v - zero));
@@ -364,9 +377,9 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   if (ranged) {
     count_outside(points, n, rejected, outside, reach);  // the range is given: no min or max
   } else if (may_tick) {
-    measure_extent<true>(points, n, rejected, kmin, kmax, reach);
+    measure_extent<true>(points, n, rejected, kmin, kmax, reach, scratch_.data());
   } else {
-    measure_extent<false>(points, n, rejected, kmin, kmax, reach);
+    measure_extent<false>(points, n, rejected, kmin, kmax, reach, scratch_.data());
   }
   summary_.points_rejected = rejected;
   summary_.points_outside_range = outside;
@@ -430,7 +443,7 @@ void LevelScanner::bucket_starts() {
 // Pass 1 for a given range: counts of the non-finite points and of the finite ones outside it.
 template <class Points>
 void LevelScanner::count_outside(const Points& points, std::uint32_t n, std::uint32_t& rejected,
-                                 std::uint32_t& outside, float& reach) const {
+                                 std::uint32_t& outside, float& reach) {
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
   for (std::uint32_t i = 0; i < n; ++i) {
     float k, u, v;
@@ -440,6 +453,9 @@ void LevelScanner::count_outside(const Points& points, std::uint32_t n, std::uin
     rejected += finite ? 0u : 1u;
     outside += finite && !inside ? 1u : 0u;
     if (finite && inside) reach = std::max({reach, std::fabs(u), std::fabs(v)});
+    if (Points::kComputed) {
+      store_k(scratch_.data(), i, finite ? k : std::numeric_limits<float>::quiet_NaN());
+    }
   }
 }
 
@@ -460,9 +476,11 @@ void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid
     const auto t = static_cast<std::int64_t>((static_cast<double>(k) - lo) * inv_tick);
     return static_cast<std::uint32_t>(std::min(t, max_tick));
   };
+  // k of point i: cached by pass 1 when computing it costs (then NaN marks a non-finite point).
+  auto k_of = [&](std::uint32_t i) { return Points::kComputed ? load_k(scratch, i) : points.k(i); };
   if (all_valid) {
     for (std::uint32_t i = 0; i < n; ++i) {
-      const std::uint32_t t = tick_of(points.k(i));
+      const std::uint32_t t = tick_of(k_of(i));
       scratch[i] = t;
       Bucket& b = buckets[t >> shift];
       ++b.count;
@@ -470,10 +488,18 @@ void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid
     }
     return;
   }
-  for (std::uint32_t i = 0; i < n; ++i) {
-    float k, u, v;
+  auto valid = [&](std::uint32_t i, float& k) {
+    if (Points::kComputed) {
+      k = load_k(scratch, i);
+      return !std::isnan(k) && !(ranged && (k < rlo || k > rhi));
+    }
+    float u, v;
     points.kuv(i, k, u, v);
-    if (!all_finite(k, u, v) || (ranged && (k < rlo || k > rhi))) {
+    return all_finite(k, u, v) && !(ranged && (k < rlo || k > rhi));
+  };
+  for (std::uint32_t i = 0; i < n; ++i) {
+    float k;
+    if (!valid(i, k)) {
       scratch[i] = kInvalid;
       continue;
     }

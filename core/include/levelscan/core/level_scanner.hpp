@@ -98,7 +98,7 @@ class LevelScanner {
   Status prepare(const Points& points, std::size_t n_in);
   template <class Points>
   void count_outside(const Points& points, std::uint32_t n, std::uint32_t& rejected,
-                     std::uint32_t& outside, float& reach) const;
+                     std::uint32_t& outside, float& reach);
   template <class Points>
   void count_buckets(const Points& points, double lo, bool all_valid);
   void bucket_starts();
