@@ -24,6 +24,17 @@ constexpr std::size_t kAlignPoints = 30000;
 constexpr float kAlignSearchStop_deg = 0.5f;
 /// Occlusion is judged in blocks of at least this many pixels a side.
 constexpr std::uint32_t kMinOcclusionBlock_px = 4;
+/// A recessed leaf candidate at about the wall's depth lying over the wall's body more than this
+/// is the wall itself.
+constexpr float kMaxLeafOverWall = 0.25f;
+/// Frame-gap completion: a part counts as enclosed when slits run along this share of its left,
+/// right and top sides.
+constexpr float kMinGapSupport = 0.6f;
+/// When a level image does not fit, the fine pass is repeated with pixels this much coarser.
+constexpr int kMaxPixelRetries = 3;
+constexpr float kPixelRetryGrowth = 1.4f;
+/// Door-sized notches judged per wall (the largest ones are kept).
+constexpr std::uint32_t kMaxNotches = 8;
 
 /// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
 Eigen::Matrix3f alignment_rotation(float yaw_deg, float pitch_deg) {
@@ -101,19 +112,40 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   }
   if (wall == nullptr) return Status::kOk;  // nothing plane-like: keep the given parameters
   // Each sample of a pan/tilt grid of step a covers a^2 * J on the wall, J = rho (rho^2 + z^2) / x
-  // with rho^2 = x^2 + y^2: the wall's area over the sum of J is a^2.
+  // with rho^2 = x^2 + y^2: the wall's area over the sum of J is a^2. Every point near the wall
+  // whose ray meets the wall's image counts, not only the wall plane's own: range noise spreads
+  // the wall over two level windows, and the plane holds the points of one.
+  BitImage img;
+  if (scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), img) != Status::kOk) return Status::kOk;
+  const auto depth = static_cast<double>(wall->level_m);
+  const auto near_m = static_cast<double>(wall->mean_m.x() - 2.0f * out.lvlS_m);
+  const auto far_m = static_cast<double>(wall->mean_m.x() + 2.0f * out.lvlS_m);
+  const double inv_q = 1.0 / static_cast<double>(kCoarseQd_m);
+  const auto u0 = static_cast<double>(wall->origin_m.x()), v0 = static_cast<double>(wall->origin_m.y());
+  const auto w = static_cast<double>(img.width()), h = static_cast<double>(img.height());
   double jsum = 0;
-  const Span<const std::int16_t> labels = scanner_.labels();
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    if (labels[i] != static_cast<std::int16_t>(wall->id)) continue;
-    const double x = static_cast<double>(cloud.x(i)), y = static_cast<double>(cloud.y(i)),
-                 z = static_cast<double>(cloud.z(i));
-    if (!(x > 0)) continue;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto x = static_cast<double>(cloud.x(i));
+    if (!(x >= near_m && x <= far_m) || !(x > 0)) continue;
+    const auto y = static_cast<double>(cloud.y(i)), z = static_cast<double>(cloud.z(i));
+    const double k = depth / x;
+    const double cu = std::floor((y * k - u0) * inv_q), cv = std::floor((z * k - v0) * inv_q);
+    if (!(cu >= 0 && cv >= 0 && cu < w && cv < h)) continue;
+    if (!img.get(static_cast<std::uint32_t>(cu), static_cast<std::uint32_t>(cv))) continue;
     const double rho2 = x * x + y * y;
     jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
   }
   if (jsum <= 0) return Status::kOk;
-  step_rad = static_cast<float>(std::sqrt(static_cast<double>(wall->area_m2) / jsum));
+  // The coarse raster overshoots the sampled surface by (qD - s)/2 along its boundary, s the
+  // spacing this estimate gives: a few rounds of both.
+  const auto qdc = static_cast<double>(kCoarseQd_m);
+  const auto raster = static_cast<double>(wall->raster_area_m2), perim = static_cast<double>(wall->perimeter_m);
+  double step = std::sqrt(raster / jsum);
+  for (int it = 0; it < 3; ++it) {
+    const double spacing_m = step * static_cast<double>(wall->mean_m.x());
+    step = std::sqrt(std::max(raster - 0.5 * (qdc - spacing_m) * perim, 0.0) / jsum);
+  }
+  step_rad = static_cast<float>(step);
   const float spacing = step_rad * wall->mean_m.x();  // straight ahead
   float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
   // Stay inside the image capacity (with room for padding).
@@ -163,8 +195,9 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse) {
 }
 
 // The wall's normal from its points (least squares x = a + b y + c z, refitted without the
-// points beyond 2.5 sigma: strips of floor and side walls), in the frame of `sub`, the points
-// the scanner last scanned.
+// points beyond 2.5 sigma, three times: strips of floor and side walls, a leaf just behind the
+// wall, each pull the first fit, and one trim leaves part of them in), in the frame of `sub`,
+// the points the scanner last scanned.
 bool ForwardView::fit_wall_normal(const Points& sub, Eigen::Vector3f& normal) const {
   const Span<const PlaneStats> planes = scanner_.planes();
   if (planes.empty()) return false;
@@ -175,7 +208,7 @@ bool ForwardView::fit_wall_normal(const Points& sub, Eigen::Vector3f& normal) co
   const Span<const std::int16_t> labels = scanner_.labels();
   double cut = std::numeric_limits<double>::infinity();
   Eigen::Vector3d coef = Eigen::Vector3d::Zero();
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < 4; ++pass) {
     Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
     Eigen::Vector3d atb = Eigen::Vector3d::Zero();
     double sse = 0;
@@ -276,12 +309,22 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
                                  ForwardResult& out) {
   ScanParams sp;
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad));
+  Status s = scan(cloud, sp);
+  // The coarse pass sizes the pixels from its planes' images, but a level without a plane (floor,
+  // ceiling and a side wall cut at a slant) can need a larger image; its points would go
+  // unscanned (counted). Coarser pixels then, a few times at most, rather than lose them.
+  for (int retry = 0; retry < kMaxPixelRetries && params.auto_tune && s == Status::kResourceExhausted &&
+                      scanner_.summary().points_unscanned > 0 &&
+                      scanner_.summary().levels < scanner_.capacities().max_levels;
+       ++retry) {
+    sp.qD_m = std::min(sp.qD_m * kPixelRetryGrowth, kMaxQd_m);
+    s = scan(cloud, sp);
+  }
+  if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   out.used = sp;
   qd_ = sp.qD_m;
   lvls_ = sp.lvlS_m;
   footprint_ = sp.footprint_rad;
-  const Status s = scan(cloud, sp);
-  if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats* wall = nullptr;
   for (const PlaneStats& p : planes) {
@@ -322,6 +365,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
     }
     band_px_ = band1 - band0;
   }
+  const std::uint32_t moat_px = complete_frame_gaps(sep, params.door, out.spacing_m, band0);
   std::uint32_t regions = 0;
   LEVELSCAN_TRY(label(sep, regions));
   if (regions == 0) {
@@ -368,6 +412,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   Region body{bs.pixels, bs.boundary_edges, bs.min_x, bs.min_y, bs.max_x, bs.max_y};
   double wall_px = 0;
   for (std::uint32_t c = 0; c < regions; ++c) wall_px += lent_.shapes[c].pixels;
+  wall_px += moat_px;
   out.wall.area_m2 = region_area(body, out.spacing_m) +
                      static_cast<float>((wall_px - body.pixels) * qd2());
   out.wall.width_m = static_cast<float>(body.max_x - body.min_x + 1) * qd_;
@@ -379,6 +424,134 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   if (out.door.kind == DoorKind::kNone) LEVELSCAN_TRY(find_opening(cloud, params, body, out));
   return s;
 }
+
+namespace {
+
+/// Marks, row by row, the unset pixels of `in` lying in a run of unset pixels whose length is
+/// within [min_len, max_len]; with `columns`, runs down the columns instead. Without a gate `out`
+/// is cleared first; with one, marks are added to `out` only where the gate is set.
+void mark_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
+                    std::uint32_t max_len, bool columns, const BitImage* gate) {
+  if (gate == nullptr) out.clear();
+  const std::uint32_t n_lines = columns ? in.width() : in.height();
+  const std::uint32_t len = columns ? in.height() : in.width();
+  for (std::uint32_t l = 0; l < n_lines; ++l) {
+    std::uint32_t i = 0;
+    while (i < len) {
+      const bool set = columns ? in.get(l, i) : in.get(i, l);
+      if (set) {
+        ++i;
+        continue;
+      }
+      std::uint32_t e = i;
+      while (e < len && !(columns ? in.get(l, e) : in.get(e, l))) ++e;
+      if (e - i >= min_len && e - i <= max_len) {
+        for (std::uint32_t k = i; k < e; ++k) {
+          const std::uint32_t x = columns ? l : k, y = columns ? k : l;
+          if (gate == nullptr || gate->get(x, y)) out.set(x, y);
+        }
+      }
+      i = e;
+    }
+  }
+}
+
+void and_into(const BitImage& a, const BitImage& b) {  // a &= b
+  for (std::uint32_t y = 0; y < a.height(); ++y) {
+    for (std::uint32_t i = 0; i < a.stride(); ++i) a.row(y)[i] &= b.row(y)[i];
+  }
+}
+
+}  // namespace
+
+// A flush leaf's frame gap narrower than the sample spacing shows in the wall's mask as thin
+// slits broken where no ray passed through it, and the breaks join leaf and wall. Slits (holes
+// at most 1.5 samples thick and at least 3 long) are widened by a sample to cut the breaks;
+// a door-sized part on the floor that they then enclose on its left, right and top is the
+// leaf, grown back to its pixels and ringed by a one-pixel moat in `sep`. Returns the mask
+// pixels the moat took (wall area all the same).
+std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLimits& lim,
+                                               float spacing_m, std::uint32_t floor_row) {
+  const std::uint32_t w = sep.width(), h = sep.height();
+  const float cell = spacing_m / qd_;
+  if (!(cell > 0) || w == 0 || h == 0) return 0;
+  const auto tmax = static_cast<std::uint32_t>(std::ceil(1.5f * cell)) + 1u;
+  const auto lmin = static_cast<std::uint32_t>(std::ceil(3.0f * cell));
+  const int r = std::min(kMaxKernelRadius, static_cast<int>(std::ceil(cell)) + 1);
+  // Two images: the slits in body_words_ (the body is built after this), the rest in the lent
+  // morphology image.
+  const BitImage slit(body_words_.data(), w, h), tmp(lent_.image_words.data(), w, h);
+  // Vertical slits: thin along the rows, long down the columns; horizontal ones the other way.
+  mark_hole_runs(sep, slit, 1, tmax, false, nullptr);
+  mark_hole_runs(sep, tmp, lmin, h, true, nullptr);
+  and_into(slit, tmp);
+  mark_hole_runs(sep, tmp, 1, tmax, true, nullptr);
+  mark_hole_runs(sep, slit, lmin, w, false, &tmp);
+  dilate(slit, tmp, r);
+  for (std::uint32_t y = 0; y < h; ++y) {
+    for (std::uint32_t i = 0; i < sep.stride(); ++i) tmp.row(y)[i] = sep.row(y)[i] & ~tmp.row(y)[i];
+  }
+  std::uint32_t n = 0;
+  if (label(tmp, n) != Status::kOk || n < 2) return 0;
+  std::uint32_t body = 0;
+  for (std::uint32_t c = 1; c < n; ++c) {
+    if (lent_.shapes[c].pixels > lent_.shapes[body].pixels) body = c;
+  }
+  // The slits must lie along the part's left, right and top sides, just beyond the cut.
+  const auto reach = static_cast<std::uint32_t>(r) + tmax + 2u;
+  auto support = [&](const ComponentShape& sh) {
+    std::uint32_t left = 0, right = 0, top = 0;
+    for (std::uint32_t y = sh.min_y; y <= sh.max_y; ++y) {
+      bool l = false, rr = false;
+      for (std::uint32_t k = 1; k <= reach; ++k) {
+        if (sh.min_x >= k && slit.get(sh.min_x - k, y)) l = true;
+        if (sh.max_x + k < w && slit.get(sh.max_x + k, y)) rr = true;
+      }
+      left += l ? 1u : 0u;
+      right += rr ? 1u : 0u;
+    }
+    for (std::uint32_t x = sh.min_x; x <= sh.max_x; ++x) {
+      bool t = false;
+      for (std::uint32_t k = 1; k <= reach && !t; ++k) t = sh.max_y + k < h && slit.get(x, sh.max_y + k);
+      top += t ? 1u : 0u;
+    }
+    const float rows = static_cast<float>(sh.max_y - sh.min_y + 1), cols = static_cast<float>(sh.max_x - sh.min_x + 1);
+    return std::min({static_cast<float>(left) / rows, static_cast<float>(right) / rows, static_cast<float>(top) / cols});
+  };
+  const float grow_m = static_cast<float>(2 * r) * qd_;
+  std::uint32_t best = kNone;
+  for (std::uint32_t c = 0; c < n; ++c) {
+    const ComponentShape& sh = lent_.shapes[c];
+    if (c == body) continue;
+    const float wm = static_cast<float>(sh.max_x - sh.min_x + 1) * qd_ + grow_m;
+    const float hm = static_cast<float>(sh.max_y - sh.min_y + 1) * qd_ + grow_m;
+    if (wm < lim.min_width_m || wm > lim.max_width_m || hm < lim.min_height_m || hm > lim.max_height_m) continue;
+    if (static_cast<float>(sh.min_y) * qd_ > static_cast<float>(floor_row) * qd_ + lim.floor_tolerance_m + grow_m) continue;
+    if (support(sh) < kMinGapSupport) continue;
+    if (best == kNone || sh.pixels > lent_.shapes[best].pixels) best = c;
+  }
+  if (best == kNone) return 0;
+  // The leaf: the part grown back by the cut's width within `sep`; the moat: sep's pixels
+  // touching it from outside.
+  tmp.clear();
+  for (std::uint32_t k = 0; k < labelled_runs_; ++k) {
+    const Run& run = lent_.runs[k];
+    if (run.label == best) tmp.set_span(run.begin, run.end - 1u, run.row);
+  }
+  dilate(tmp, slit, r);  // the leaf, in slit's image
+  and_into(slit, sep);
+  dilate(slit, tmp, 1);  // the leaf and its moat
+  std::uint32_t moat = 0;
+  for (std::uint32_t y = 0; y < h; ++y) {
+    for (std::uint32_t i = 0; i < sep.stride(); ++i) {
+      const std::uint64_t m = tmp.row(y)[i] & ~slit.row(y)[i] & sep.row(y)[i];
+      moat += static_cast<std::uint32_t>(__builtin_popcountll(m));
+      sep.row(y)[i] &= ~m;
+    }
+  }
+  return moat;
+}
+
 
 // Where a plane meets a perpendicular surface, that surface shows as points just in front of
 // the plane along that side (the floor in front of the wall's foot, a jamb in front of a
@@ -446,6 +619,7 @@ Status ForwardView::label(const BitImage& img, std::uint32_t& count) {
   Labelling lab;
   LEVELSCAN_TRY(label_components(img, lent_.runs, lent_.parent, lent_.row_first_run, lent_.shapes, lab));
   count = lab.components;
+  labelled_runs_ = lab.runs;
   return Status::kOk;
 }
 
@@ -465,6 +639,8 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   const float body_y0 = u0 + static_cast<float>(body.min_x) * qd_, body_y1 = u0 + static_cast<float>(body.max_x + 1) * qd_;
   const float body_z0 = v0 + static_cast<float>(body.min_y) * qd_, body_z1 = v0 + static_cast<float>(body.max_y + 1) * qd_;
   float best_area = 0;
+  Corners reveal;  // the best recessed leaf's own corner lines
+  std::uint32_t flush_part = kNone;  // the best flush leaf's part of the mask labelling
   // Judges a door-sized part; true when it is a door candidate (the best one is kept in out).
   auto consider = [&](const Region& g, float gu0, float gv0, std::uint16_t plane, float level_m) {
     const float w = static_cast<float>(g.max_x - g.min_x + 1) * qd_;
@@ -493,7 +669,23 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     if (sh.min_x == body.min_x && sh.min_y == body.min_y && sh.pixels == body.pixels) continue;
     const Region g{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y};
     // A door-sized part of the wall's mask is a door, not wall, whichever plane is reported.
-    if (consider(g, u0, v0, wall.id, wall.mean_m.x())) out.wall.area_m2 -= region_area(g, out.spacing_m);
+    const float before = best_area;
+    if (!consider(g, u0, v0, wall.id, wall.mean_m.x())) continue;
+    out.wall.area_m2 -= region_area(g, out.spacing_m);
+    if (best_area > before) flush_part = c;
+  }
+  if (flush_part != kNone) {
+    // The leaf stands up to a few centimetres behind the wall, and its image is the projection
+    // onto the wall's level plane along the rays: scaled back to the leaf's own depth.
+    const float depth = part_depth(cloud, wall, flush_part);
+    if (depth > 0) {
+      const float k = depth / wall.level_m;
+      out.door.area_m2 *= k * k;
+      out.door.width_m *= k;
+      out.door.height_m *= k;
+      out.door.level_m = depth;
+      out.door.center_m *= k;
+    }
   }
   // Recessed: planes a little behind the wall, clipped at the floor line like the wall.
   for (const PlaneStats& p : planes) {
@@ -503,9 +695,12 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     if (scanner_.render_plane(p.id, Span<std::uint64_t>(other_words_), img) != Status::kOk) continue;
     // Its own corners (jambs, lintel, the recess's floor) are looked for in the recess in front
     // of it; the floor line is the wall's where the recess shows none.
+    // The reveal's points lie strictly between the two planes; the margins keep the planes' own
+    // range noise out (2.5 sigma along X), so that a shallow recess still shows its jambs.
+    const float margin = std::max(2.5f * std::max(wall.std_m.x(), p.std_m.x()), 0.005f);
     Corners lc = find_corners(cloud, p, out.spacing_m,
-                              std::max(wall.mean_m.x() + 1.5f * lvls_, p.mean_m.x() - 4.0f * lvls_),
-                              p.mean_m.x() - 1.5f * lvls_);
+                              std::max(wall.mean_m.x() + margin, p.mean_m.x() - 4.0f * lvls_),
+                              p.mean_m.x() - margin);
     if (!(lc.sides & kCornerBottom) && (out.wall_corners & kCornerBottom)) {
       lc.sides |= kCornerBottom;
       lc.line_m[0] = out.corner_line_m[0];
@@ -518,14 +713,113 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     for (std::uint32_t c = 1; c < n; ++c) {
       if (lent_.shapes[c].pixels > lent_.shapes[big].pixels) big = c;
     }
+    // A leaf stands in a hole of the wall: a part at about the wall's depth that, seen along the
+    // rays, lies over the wall's body is the wall itself again (a neighbouring level window holds
+    // it too).
+    if (p.mean_m.x() - wall.mean_m.x() < 0.5f * lvls_ && covers_body(p, big, wall) > kMaxLeafOverWall) continue;
     const ComponentShape& sh = lent_.shapes[big];
+    const float before = best_area;
     (void)consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y},
                    p.origin_m.x(), p.origin_m.y(), p.id, p.mean_m.x());
+    if (best_area > before) reveal = lc;
+  }
+  if (out.door.kind == DoorKind::kLeaf && out.door.plane != wall.id) {
+    out.wall.area_m2 -= static_cast<float>(clear_reveal_spill(wall, reveal, out) * qd2());
   }
 }
 
-bool ForwardView::find_notch(const Region& body, float floor_px, const DoorLimits& lim,
-                             float spacing_m, Notch& best) {
+// Mean X of the points within the wall's level window whose rays meet part `c` of the mask
+// labelling (the wall's level-plane frame); 0 when none does.
+float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::uint32_t c) const {
+  const Span<const Run> runs(lent_.runs.data(), lent_.row_first_run[mask_.height()]);
+  const Span<const std::uint32_t> rows(lent_.row_first_run.data(), mask_.height() + 1u);
+  const float level = wall.level_m, inv_q = 1.0f / qd_;
+  const float lo = level - lvls_, hi = level + lvls_;
+  const auto w = static_cast<std::int64_t>(mask_.width()), h = static_cast<std::int64_t>(mask_.height());
+  double sum = 0;
+  std::uint32_t n = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float x = cloud.x(i);
+    if (!(x >= lo && x <= hi) || !(x > 0)) continue;
+    const float k = level / x;
+    const auto px = static_cast<std::int64_t>(std::floor((cloud.y(i) * k - wall.origin_m.x()) * inv_q));
+    const auto py = static_cast<std::int64_t>(std::floor((cloud.z(i) * k - wall.origin_m.y()) * inv_q));
+    if (px < 0 || py < 0 || px >= w || py >= h) continue;
+    if (component_at(runs, rows, static_cast<std::uint32_t>(px), static_cast<std::uint32_t>(py)) !=
+        static_cast<std::int32_t>(c)) {
+      continue;
+    }
+    sum += static_cast<double>(x);
+    ++n;
+  }
+  return n == 0 ? 0.0f : static_cast<float>(sum / n);
+}
+
+// The fraction of component `c` of the last labelling (in plane p's frame) whose pixel centres,
+// projected along the rays onto the wall's plane, fall on the wall's body.
+float ForwardView::covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const {
+  const float k = std::max(wall.mean_m.x(), lvls_) / std::max(p.mean_m.x(), lvls_);
+  const float inv_q = 1.0f / qd_;
+  const auto w = static_cast<std::int64_t>(body_.width()), h = static_cast<std::int64_t>(body_.height());
+  std::uint64_t on = 0, all = 0;
+  for (std::uint32_t r = 0; r < labelled_runs_; ++r) {
+    const Run& run = lent_.runs[r];
+    if (run.label != c) continue;
+    const float zc = p.origin_m.y() + (static_cast<float>(run.row) + 0.5f) * qd_;
+    const auto by = static_cast<std::int64_t>(std::floor((k * zc - wall.origin_m.y()) * inv_q));
+    for (std::uint32_t x = run.begin; x < run.end; ++x) {
+      ++all;
+      const float yc = p.origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_;
+      const auto bx = static_cast<std::int64_t>(std::floor((k * yc - wall.origin_m.x()) * inv_q));
+      if (bx >= 0 && by >= 0 && bx < w && by < h &&
+          body_.get(static_cast<std::uint32_t>(bx), static_cast<std::uint32_t>(by))) {
+        ++on;
+      }
+    }
+  }
+  return all == 0 ? 0.0f : static_cast<float>(on) / static_cast<float>(all);
+}
+
+// A recessed leaf stands in a reveal: its jambs and lintel run from the wall back to the leaf,
+// and the part of them within the wall's level window is projected into the doorway, as a strip
+// along each visible side, |line| * lvlS / x_wall wide. Those strips are cut from the wall's body
+// like the corners (pixels whose centres lie inside the doorway); returns the pixels cut.
+std::uint32_t ForwardView::clear_reveal_spill(const PlaneStats& wall, const Corners& reveal,
+                                              const ForwardResult& out) {
+  const std::uint32_t sides = reveal.sides & (kCornerTop | kCornerLeft | kCornerRight);
+  if (sides == 0) return 0;
+  const float xw = std::max(wall.mean_m.x(), lvls_);
+  auto strip = [&](float line) { return std::fabs(line) * 2.0f * lvls_ / xw + out.spacing_m + qd_; };
+  // The doorway: between the jambs (or the leaf's sides) and from the floor to the lintel.
+  // A side without a jamb line is bounded by the leaf's visible edge, which is the shadow of the
+  // wall's edge: scaled from the leaf's plane to the wall's along the rays it is that edge.
+  const float k = xw / std::max(out.door.level_m, xw);
+  const float hw = 0.5f * out.door.width_m, hh = 0.5f * out.door.height_m;
+  const float y_lo = (sides & kCornerLeft) ? reveal.line_m[2] : k * (out.door.center_m.x() - hw);
+  const float y_hi = (sides & kCornerRight) ? reveal.line_m[3] : k * (out.door.center_m.x() + hw);
+  const float z_hi = (sides & kCornerTop) ? reveal.line_m[1] : k * (out.door.center_m.y() + hh);
+  const float z_lo = k * (out.door.center_m.y() - hh) - strip(z_hi);
+  const float u0 = wall.origin_m.x(), v0 = wall.origin_m.y();
+  std::uint32_t cleared = 0;
+  for (std::uint32_t y = 0; y < body_.height(); ++y) {
+    const float zc = v0 + (static_cast<float>(y) + 0.5f) * qd_;
+    if (!(zc > z_lo && zc < z_hi)) continue;
+    const bool in_lintel = (sides & kCornerTop) && zc > z_hi - strip(z_hi);
+    for (std::uint32_t x = 0; x < body_.width(); ++x) {
+      const float yc = u0 + (static_cast<float>(x) + 0.5f) * qd_;
+      if (!(yc > y_lo && yc < y_hi) || !body_.get(x, y)) continue;
+      const bool in_left = (sides & kCornerLeft) && yc < y_lo + strip(y_lo);
+      const bool in_right = (sides & kCornerRight) && yc > y_hi - strip(y_hi);
+      if (!in_left && !in_right && !in_lintel) continue;
+      body_.row(y)[x >> 6] &= ~(std::uint64_t{1} << (x & 63u));
+      ++cleared;
+    }
+  }
+  return cleared;
+}
+
+std::uint32_t ForwardView::find_notches(const Region& body, float floor_px, const DoorLimits& lim,
+                                        float spacing_m, Span<Notch> best) {
   const std::uint32_t x0 = body.min_x, x1 = body.max_x, y1 = body.max_y;
   const auto ystart = static_cast<std::uint32_t>(std::max(0.0f, std::floor(floor_px)));
   const auto strip_px = static_cast<std::uint32_t>(kFloorStripMax_m / qd_);
@@ -551,7 +845,7 @@ bool ForwardView::find_notch(const Region& body, float floor_px, const DoorLimit
   auto notch_h = [&](std::uint32_t x) {
     return column_bottom_[x] == kNone ? -1.0f : static_cast<float>(column_bottom_[x]) - floor_px;
   };
-  bool found = false;
+  std::uint32_t found = 0;
   std::uint32_t x = x0;
   while (x <= x1) {
     if (notch_h(x) < min_h_px) {
@@ -575,13 +869,18 @@ bool ForwardView::find_notch(const Region& body, float floor_px, const DoorLimit
     const float height_px = static_cast<float>(heights_[len / 2]) - floor_px;
     if (width < lim.min_width_m || width > lim.max_width_m || height_px * qd_ > lim.max_height_m) continue;
     ++notches_;
-    if (!found || pixels > best.pixels) {
-      best.col0 = c0;
-      best.col1 = c1;
-      best.height_px = height_px;
-      best.pixels = pixels;
-      found = true;
+    // Keep the largest ones: when full, the new notch replaces the smallest if it is larger.
+    std::uint32_t slot = found;
+    if (found == best.size()) {
+      slot = 0;
+      for (std::uint32_t k = 1; k < found; ++k) {
+        if (best[k].pixels < best[slot].pixels) slot = k;
+      }
+      if (best[slot].pixels >= pixels) continue;
+    } else {
+      ++found;
     }
+    best[slot] = Notch{c0, c1, height_px, pixels};
   }
   return found;
 }
@@ -655,14 +954,24 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
   const float floor_px = (out.wall_corners & kCornerBottom)
                              ? (out.corner_line_m[0] - v0) / qd_
                              : static_cast<float>(body.min_y);
-  Notch n;
-  const bool found = find_notch(body, floor_px, params.door, out.spacing_m, n);
+  // The largest notch that no closer object shadows is the doorway; a box in front of the wall
+  // can leave a larger, shadowed one beside it.
+  Notch cands[kMaxNotches];
+  const std::uint32_t count = find_notches(body, floor_px, params.door, out.spacing_m, Span<Notch>(cands, kMaxNotches));
   out.notches = notches_;
-  if (!found) return Status::kOk;
-  if (shadowed_fraction(cloud, wall, n, floor_px) > params.door.max_shadowed) {
-    ++out.shadowed;
-    return Status::kOk;
+  // Largest first (selection: a handful of candidates).
+  for (std::uint32_t i = 0; i < count; ++i) {
+    for (std::uint32_t j = i + 1; j < count; ++j) {
+      if (cands[j].pixels > cands[i].pixels) std::swap(cands[i], cands[j]);
+    }
   }
+  std::uint32_t pick = 0;
+  while (pick < count && shadowed_fraction(cloud, wall, cands[pick], floor_px) > params.door.max_shadowed) {
+    ++out.shadowed;
+    ++pick;
+  }
+  if (pick == count) return Status::kOk;
+  Notch n = cands[pick];
   // Sample cells reach half a spacing into the hole from its sides and top, so the hole's pixels
   // are its area; with point pixels, the sides sit (qD - s)/2 further out than the pixels.
   // The hole is counted pixel by pixel over the notch's columns and a few beyond: a scan whose

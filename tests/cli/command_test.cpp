@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -94,10 +95,13 @@ json scan_json(const fs::path& file) {
   return json::parse(r.out);  // throws (fails the test) unless one valid JSON object
 }
 
-std::string fixed4(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4f", v);
-  return buf;
+/// The number printed right after `prefix` in `text` (NaN when the prefix is missing): the text
+/// rounds to 4 decimals from the float, the JSON prints the float's shortest form, so a value
+/// on a rounding boundary may differ in the last printed digit.
+double number_after(const std::string& text, const std::string& prefix) {
+  const std::size_t at = text.find(prefix);
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(text.c_str() + at + prefix.size(), nullptr);
 }
 
 TEST_P(BundledScan, TextAgreesWithJson) {
@@ -117,15 +121,15 @@ TEST_P(BundledScan, TextAgreesWithJson) {
                                                 r.out.begin() + static_cast<long>(align_at), '\n')),
             j["planes"].size());
   ASSERT_TRUE(j["wall"].is_object());
-  EXPECT_NE(r.out.find("\nwall: plane " + std::to_string(j["wall"]["plane"].get<int>()) + ", area " +
-                       fixed4(j["wall"]["area_m2"])),
-            std::string::npos)
+  EXPECT_NEAR(number_after(r.out, "\nwall: plane " + std::to_string(j["wall"]["plane"].get<int>()) + ", area "),
+              j["wall"]["area_m2"].get<double>(), 1.5e-4)
       << r.out;
   if (j["door"].is_null()) {
     EXPECT_NE(r.out.find("\ndoor: none\n"), std::string::npos) << r.out;
   } else {
     EXPECT_NE(r.out.find("\ndoor: " + j["door"]["kind"].get<std::string>()), std::string::npos);
-    EXPECT_NE(r.out.find("area " + fixed4(j["door"]["area_m2"]) + " m2"), std::string::npos);
+    const std::size_t door_at = r.out.find("\ndoor: ");
+    EXPECT_NEAR(number_after(r.out.substr(door_at), "area "), j["door"]["area_m2"].get<double>(), 1.5e-4);
   }
 }
 

@@ -74,10 +74,14 @@ sim::RandomSceneOptions square_view() {
 TEST(ForwardSweep, AllDoorKindsAtEveryDensity) {
   SweepResult r = sweep(1, 120, square_view());
   EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, r.scenes / 20);
-  EXPECT_GE(r.wall.within(0.005), 0.85);
-  EXPECT_GE(r.wall.within(0.015), 0.95);
-  EXPECT_GE(r.door.within(0.015), 0.80);
+  // Flush leaves whose frame gap is narrower than the spacing are found through the gap's
+  // broken slits (x86-64: all 120 kinds right); the margins allow for other targets' rounding.
+  EXPECT_LE(r.kind_errors, 2);
+  EXPECT_GE(r.wall.within(0.005), 0.90);
+  EXPECT_GE(r.wall.within(0.015), 0.99);
+  EXPECT_LE(r.wall.quantile(1.0), 0.02);
+  EXPECT_GE(r.door.within(0.015), 0.85);
+  EXPECT_LE(r.door.quantile(1.0), 0.05);
   EXPECT_LE(r.wall.quantile(0.5), 0.002);
   EXPECT_LE(r.door.quantile(0.5), 0.008);
 }

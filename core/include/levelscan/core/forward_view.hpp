@@ -133,8 +133,14 @@ class ForwardView {
                  ForwardResult& out);
   Status find_opening(const Points& cloud, const ForwardParams& params, const Region& body,
                       ForwardResult& out);
-  bool find_notch(const Region& body, float floor_px, const DoorLimits& lim, float spacing_m,
-                  Notch& n);
+  std::uint32_t find_notches(const Region& body, float floor_px, const DoorLimits& lim,
+                             float spacing_m, Span<Notch> best);
+  std::uint32_t complete_frame_gaps(const BitImage& sep, const DoorLimits& lim, float spacing_m,
+                                    std::uint32_t floor_row);
+  float part_depth(const Points& cloud, const PlaneStats& wall, std::uint32_t c) const;
+  float covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const;
+  std::uint32_t clear_reveal_spill(const PlaneStats& wall, const Corners& reveal,
+                                   const ForwardResult& out);
   double hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const;
   float shadowed_fraction(const Points& cloud, const PlaneStats& wall, const Notch& n,
                           float floor_px);
@@ -151,6 +157,7 @@ class ForwardView {
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;
   std::uint32_t mask_regions_ = 0;  // parts of the wall's clipped mask, labelled in lent_.shapes
+  std::uint32_t labelled_runs_ = 0;  // runs of the last label()
   std::uint32_t band_px_ = 0;  // height of the floor band above the floor line
 };
 
