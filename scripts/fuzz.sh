@@ -39,9 +39,12 @@ fuzz_one() {
   if [ -d "$seeds" ]; then dirs+=("$seeds"); fi
   if [ -d "$top/fuzz/regressions/$t" ]; then dirs+=("$top/fuzz/regressions/$t"); fi
   local log="$work/fuzz.log" rc=0
+  # The top-level tree (-DLEVELSCAN_FUZZ=ON) builds them in fuzz/; the standalone fuzz/ project at its top.
+  local exe="$build/fuzz/fuzz_$t"
+  if [ ! -x "$exe" ]; then exe="$build/fuzz_$t"; fi
   # -timeout: one input running longer than 10 s is a finding too (a hang on bad input).
   # -rss_limit_mb: a parser that allocates what a lying header asks for is a finding.
-  "$build/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+  "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
     -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
     "${dirs[@]}" >"$log" 2>&1 || rc=$?
   local execs speed cov result
@@ -68,7 +71,7 @@ fuzz_one() {
   echo "$rc" >"$work/rc"
   if [ "${FUZZ_MERGE:-0}" = 1 ] && [ $rc -eq 0 ]; then
     mkdir -p "$seeds"
-    "$build/fuzz_$t" -merge=1 -max_len=8192 "$seeds" "$work/corpus" >"$work/merge.log" 2>&1
+    "$exe" -merge=1 -max_len=8192 "$seeds" "$work/corpus" >"$work/merge.log" 2>&1
   fi
   return $rc
 }
