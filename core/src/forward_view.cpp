@@ -53,8 +53,9 @@ ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner
   for (auto* w : {&mask_words_, &body_words_, &other_words_}) w->resize(words);
   // The occlusion image has a bit per block of a plane image (w x h <= 64 * words pixels, sides
   // <= max_image_side): ceil(bw / 64) * bh <= bw * bh / 64 + bh with bw, bh <= side / 4 + 1.
-  const std::size_t blocks = 64u * words / (kMinOcclusionBlock_px * kMinOcclusionBlock_px) +
-                             c.max_image_side / 2u + 2u;
+  const std::size_t blocks =
+      64u * words / (std::size_t{kMinOcclusionBlock_px} * kMinOcclusionBlock_px) +
+      c.max_image_side / 2u + 2u;
   occluder_words_.resize(blocks / 64u + c.max_image_side / kMinOcclusionBlock_px + 8u);
   column_bottom_.resize(c.max_image_side);
   heights_.resize(c.max_image_side);
@@ -327,7 +328,9 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   footprint_ = sp.footprint_rad;
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats* wall = nullptr;
-  for (const PlaneStats& p : planes) {
+  // planes() is {planes_.data(), count}: never null with a nonzero count (the analyzer cannot
+  // see that the workspace vectors are sized in the constructor).
+  for (const PlaneStats& p : planes) {  // NOLINT(clang-analyzer-core.NullDereference)
     if (wall == nullptr || p.area_m2 > wall->area_m2) wall = &p;
   }
   if (wall == nullptr) return s;

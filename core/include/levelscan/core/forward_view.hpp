@@ -125,7 +125,7 @@ class ForwardView {
   };
   Corners find_corners(const Points& cloud, const PlaneStats& p, float spacing_m, float x_near,
                        float x_far) const;
-  void clip_to_corners(const BitImage& img, const PlaneStats& frame, const Corners& c,
+  void clip_to_corners(const BitImage& img, const PlaneStats& frame, const Corners& r,
                        std::uint32_t sides) const;
   Status label(const BitImage& img, std::uint32_t& count);
   float region_area(const Region& g, float spacing_m) const;
