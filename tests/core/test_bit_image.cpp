@@ -64,6 +64,32 @@ Dense store(const BitImage& img) {
   return d;
 }
 
+TEST(BitImage, SetResetAndSpansTouchOnlyTheirPixels) {
+  std::mt19937 rng(7);
+  for (std::uint32_t w : {1u, 63u, 64u, 65u, 130u}) {
+    Img a(w, 3);
+    Dense want = random_dense(rng, w, 3, 0.5);
+    load(want, a.img);
+    std::uniform_int_distribution<std::uint32_t> px(0, w - 1), row(0, 2);
+    for (int i = 0; i < 200; ++i) {
+      const std::uint32_t x = px(rng), y = row(rng);
+      if (i % 3 == 0) {
+        a.img.reset(x, y);
+        want[y][x] = 0;
+      } else if (i % 3 == 1) {
+        a.img.set(x, y);
+        want[y][x] = 1;
+      } else {
+        const std::uint32_t x1 = std::max(x, px(rng));
+        a.img.set_span(x, x1, y);
+        for (std::uint32_t j = x; j <= x1; ++j) want[y][j] = 1;
+      }
+      ASSERT_EQ(store(a.img), want) << "width " << w << " step " << i;
+    }
+    EXPECT_EQ(a.img.row(0)[a.img.stride() - 1] & ~a.img.last_word_mask(), 0u);
+  }
+}
+
 TEST(BitImage, MorphologyMatchesNaiveOnRandomImages) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 80; ++trial) {

@@ -25,6 +25,7 @@ class BitImage {
   std::uint64_t* row(std::uint32_t r) const { return words_ + static_cast<std::size_t>(r) * stride_; }
   bool get(std::uint32_t x, std::uint32_t y) const { return (row(y)[x >> 6] >> (x & 63u)) & 1u; }
   void set(std::uint32_t x, std::uint32_t y) const { row(y)[x >> 6] |= std::uint64_t{1} << (x & 63u); }
+  void reset(std::uint32_t x, std::uint32_t y) const { row(y)[x >> 6] &= ~(std::uint64_t{1} << (x & 63u)); }
   /// Sets pixels x0..x1 (inclusive) of row y.
   void set_span(std::uint32_t x0, std::uint32_t x1, std::uint32_t y) const {
     std::uint64_t* r = row(y);
