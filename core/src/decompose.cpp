@@ -113,6 +113,7 @@ Decomposer::Decomposer(const DecomposeCapacities& caps)
   const std::size_t np = caps_.scan.max_points;
   const std::size_t nc = caps_.max_candidates;
   best_slot_.resize(np);
+  best_area_.resize(np);
   labels_.resize(np);
   point_idx_.resize(np);
   pool_.resize(nc);
@@ -128,6 +129,7 @@ Decomposer::Decomposer(const DecomposeCapacities& caps)
   masks_.resize(nc);
   slot_of_plane_.resize(caps_.scan.max_planes);
   dropped_plane_.resize(caps_.scan.max_planes);
+  plane_area_.resize(caps_.scan.max_planes + 1u);
   mask_words_.resize(caps_.max_mask_words);
   const std::size_t words = caps_.scan.max_image_pixels / 64u + caps_.scan.max_image_side + 1u;
   image_.resize(words);
@@ -149,6 +151,7 @@ std::size_t Decomposer::workspace_bytes() const {
   const std::size_t u32 = sizeof(std::uint32_t);
   return scanner_.workspace_bytes() +
          (best_slot_.capacity() + point_idx_.capacity()) * u32 + labels_.capacity() * sizeof(std::int16_t) +
+         (best_area_.capacity() + plane_area_.capacity()) * sizeof(float) +
          pool_.capacity() * sizeof(Candidate) +
          (owners_.capacity() + free_.capacity() + map_.capacity() + order_.capacity() +
           offsets_.capacity() + members_.capacity() + root_of_.capacity() + next_member_.capacity() +
@@ -203,6 +206,7 @@ Status Decomposer::begin(const CloudView& cloud, const DecomposeParams& params) 
   summary_.orientations = grid_.count();
   cloud_ = cloud;
   std::fill(best_slot_.begin(), best_slot_.begin() + npoints_, kNone);
+  std::fill(best_area_.begin(), best_area_.begin() + npoints_, -std::numeric_limits<float>::infinity());
   std::fill(labels_.begin(), labels_.begin() + npoints_, kNoLabel);
   const std::uint32_t nc = caps_.max_candidates;
   std::fill(owners_.begin(), owners_.end(), 0u);
@@ -235,13 +239,15 @@ Status Decomposer::scan_orientations(std::uint32_t first, std::uint32_t count) {
     std::fill(slot_of_plane_.begin(), slot_of_plane_.begin() + static_cast<std::ptrdiff_t>(planes.size()), kNone);
     std::fill(dropped_plane_.begin(), dropped_plane_.begin() + static_cast<std::ptrdiff_t>(planes.size()), 0);
     // Eq. 10 across orientations: the scan's labels already hold each point's largest plane of
-    // this orientation; it replaces the point's candidate when it beats it.
+    // this orientation; it replaces the point's candidate when it beats it. Most points it cannot
+    // beat, and the area compare rejects them (and unlabelled ones, NaN) without a branch on the label.
+    plane_area_[0] = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t pid = 0; pid < planes.size(); ++pid) plane_area_[pid + 1] = planes[pid].area_m2;
     const Span<const std::int16_t> labels = scanner_.labels();
     for (std::uint32_t i = 0; i < npoints_; ++i) {
-      const std::int16_t lab = labels[i];
-      if (lab < 0) continue;
-      const auto pid = static_cast<std::uint16_t>(lab);
-      const float area = planes[pid].area_m2;
+      const float area = plane_area_[static_cast<std::size_t>(labels[i] + 1)];
+      if (!(area >= best_area_[i])) continue;
+      const auto pid = static_cast<std::uint16_t>(labels[i]);
       const std::uint32_t cur = best_slot_[i];
       if (cur != kNone && !better(area, o, pid, pool_[cur])) continue;
       std::uint32_t slot = slot_of_plane_[pid];
@@ -262,6 +268,7 @@ Status Decomposer::scan_orientations(std::uint32_t first, std::uint32_t count) {
       }
       if (cur != kNone) release(cur);
       best_slot_[i] = slot;
+      best_area_[i] = area;
       ++owners_[slot];
     }
   }
@@ -298,6 +305,7 @@ Status Decomposer::absorb(const Decomposer& other) {
     }
     if (cur != kNone) release(cur);
     best_slot_[i] = slot;
+    best_area_[i] = oc.area_m2;
     ++owners_[slot];
   }
   summary_.orientations_scanned += other.summary_.orientations_scanned;

@@ -233,6 +233,12 @@ class Decomposer {
   /// label and close images only after the last scan, so they borrow them.
   LevelScanner::LabelScratch lent_;
   std::vector<std::uint32_t> best_slot_;   // per point: owning candidate slot
+  /// Per point: its candidate's area, -inf without one, so that the Eq. 10 pass skips a point
+  /// its scan cannot improve with one compare instead of a lookup in the pool.
+  std::vector<float> best_area_;
+  /// Per plane of the current scan, shifted by one: entry 0 (no label) is NaN, which no compare
+  /// passes, so unlabelled points need no branch of their own.
+  std::vector<float> plane_area_;
   std::vector<std::int16_t> labels_;       // per point: final plane index
   std::vector<Candidate> pool_;
   std::vector<std::uint32_t> owners_, free_, slot_of_plane_, map_;
