@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Geometry>
 
@@ -35,6 +36,34 @@ constexpr int kMaxPixelRetries = 3;
 constexpr float kPixelRetryGrowth = 1.4f;
 /// Door-sized notches judged per wall (the largest ones are kept).
 constexpr std::uint32_t kMaxNotches = 8;
+
+/// A level image's pixel grid: pixel (i, j) covers origin + [i, i + 1) x [j, j + 1) qD (Eq. 9).
+struct PixelGrid {
+  float u0 = 0, v0 = 0, inv_q = 0;
+  std::uint32_t width = 0, height = 0;
+};
+
+PixelGrid grid_of(const PlaneStats& plane, float qd_m, const BitImage& img) {
+  return PixelGrid{plane.origin_m.x(), plane.origin_m.y(), 1.0f / qd_m, img.width(), img.height()};
+}
+
+struct Pixel {
+  std::uint32_t x = 0, y = 0;
+};
+
+/// The pixel of `grid`, laid on the plane x = depth_m, that the ray from the scanner (at the
+/// origin) through (x, y, z) meets; none when the ray misses the grid or x is not positive.
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
+  if (!(x > 0)) return std::nullopt;
+  const float k = depth_m / x;
+  const float u = std::floor((y * k - grid.u0) * grid.inv_q);
+  const float v = std::floor((z * k - grid.v0) * grid.inv_q);
+  // Compared as floats, so that NaN and huge values miss instead of overflowing a cast.
+  if (!(u >= 0 && v >= 0 && u < static_cast<float>(grid.width) && v < static_cast<float>(grid.height))) {
+    return std::nullopt;
+  }
+  return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
+}
 
 /// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
 Eigen::Matrix3f alignment_rotation(float yaw_deg, float pitch_deg) {
@@ -118,21 +147,16 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   // the wall over two level windows, and the plane holds the points of one.
   BitImage img;
   if (scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), img) != Status::kOk) return Status::kOk;
-  const auto depth = static_cast<double>(wall->level_m);
-  const auto near_m = static_cast<double>(wall->mean_m.x() - 2.0f * out.lvlS_m);
-  const auto far_m = static_cast<double>(wall->mean_m.x() + 2.0f * out.lvlS_m);
-  const double inv_q = 1.0 / static_cast<double>(kCoarseQd_m);
-  const auto u0 = static_cast<double>(wall->origin_m.x()), v0 = static_cast<double>(wall->origin_m.y());
-  const auto w = static_cast<double>(img.width()), h = static_cast<double>(img.height());
+  const PixelGrid grid = grid_of(*wall, kCoarseQd_m, img);
+  const float near_m = wall->mean_m.x() - 2.0f * out.lvlS_m, far_m = wall->mean_m.x() + 2.0f * out.lvlS_m;
   double jsum = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto x = static_cast<double>(cloud.x(i));
-    if (!(x >= near_m && x <= far_m) || !(x > 0)) continue;
-    const auto y = static_cast<double>(cloud.y(i)), z = static_cast<double>(cloud.z(i));
-    const double k = depth / x;
-    const double cu = std::floor((y * k - u0) * inv_q), cv = std::floor((z * k - v0) * inv_q);
-    if (!(cu >= 0 && cv >= 0 && cu < w && cv < h)) continue;
-    if (!img.get(static_cast<std::uint32_t>(cu), static_cast<std::uint32_t>(cv))) continue;
+    const float xf = cloud.x(i);
+    if (!(xf >= near_m && xf <= far_m)) continue;
+    const float yf = cloud.y(i), zf = cloud.z(i);
+    const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall->level_m);
+    if (!px || !img.get(px->x, px->y)) continue;
+    const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
     const double rho2 = x * x + y * y;
     jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
   }
@@ -736,22 +760,15 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
 float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::uint32_t c) const {
   const Span<const Run> runs(lent_.runs.data(), lent_.row_first_run[mask_.height()]);
   const Span<const std::uint32_t> rows(lent_.row_first_run.data(), mask_.height() + 1u);
-  const float level = wall.level_m, inv_q = 1.0f / qd_;
-  const float lo = level - lvls_, hi = level + lvls_;
-  const auto w = static_cast<std::int64_t>(mask_.width()), h = static_cast<std::int64_t>(mask_.height());
+  const PixelGrid grid = grid_of(wall, qd_, mask_);
+  const float lo = wall.level_m - lvls_, hi = wall.level_m + lvls_;
   double sum = 0;
   std::uint32_t n = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float x = cloud.x(i);
-    if (!(x >= lo && x <= hi) || !(x > 0)) continue;
-    const float k = level / x;
-    const auto px = static_cast<std::int64_t>(std::floor((cloud.y(i) * k - wall.origin_m.x()) * inv_q));
-    const auto py = static_cast<std::int64_t>(std::floor((cloud.z(i) * k - wall.origin_m.y()) * inv_q));
-    if (px < 0 || py < 0 || px >= w || py >= h) continue;
-    if (component_at(runs, rows, static_cast<std::uint32_t>(px), static_cast<std::uint32_t>(py)) !=
-        static_cast<std::int32_t>(c)) {
-      continue;
-    }
+    if (!(x >= lo && x <= hi)) continue;
+    const std::optional<Pixel> px = pixel_along_ray(x, cloud.y(i), cloud.z(i), grid, wall.level_m);
+    if (!px || component_at(runs, rows, px->x, px->y) != static_cast<std::int32_t>(c)) continue;
     sum += static_cast<double>(x);
     ++n;
   }
@@ -761,23 +778,19 @@ float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::
 // The fraction of component `c` of the last labelling (in plane p's frame) whose pixel centres,
 // projected along the rays onto the wall's plane, fall on the wall's body.
 float ForwardView::covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const {
-  const float k = std::max(wall.mean_m.x(), lvls_) / std::max(p.mean_m.x(), lvls_);
-  const float inv_q = 1.0f / qd_;
-  const auto w = static_cast<std::int64_t>(body_.width()), h = static_cast<std::int64_t>(body_.height());
+  const PixelGrid grid = grid_of(wall, qd_, body_);
+  // The pixel centres stand at p's depth (and the wall at its own), kept off the scanner.
+  const float depth = std::max(p.mean_m.x(), lvls_), wall_depth = std::max(wall.mean_m.x(), lvls_);
   std::uint64_t on = 0, all = 0;
   for (std::uint32_t r = 0; r < labelled_runs_; ++r) {
     const Run& run = lent_.runs[r];
     if (run.label != c) continue;
     const float zc = p.origin_m.y() + (static_cast<float>(run.row) + 0.5f) * qd_;
-    const auto by = static_cast<std::int64_t>(std::floor((k * zc - wall.origin_m.y()) * inv_q));
     for (std::uint32_t x = run.begin; x < run.end; ++x) {
       ++all;
       const float yc = p.origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_;
-      const auto bx = static_cast<std::int64_t>(std::floor((k * yc - wall.origin_m.x()) * inv_q));
-      if (bx >= 0 && by >= 0 && bx < w && by < h &&
-          body_.get(static_cast<std::uint32_t>(bx), static_cast<std::uint32_t>(by))) {
-        ++on;
-      }
+      const std::optional<Pixel> px = pixel_along_ray(depth, yc, zc, grid, wall_depth);
+      if (px && body_.get(px->x, px->y)) ++on;
     }
   }
   return all == 0 ? 0.0f : static_cast<float>(on) / static_cast<float>(all);
@@ -901,20 +914,14 @@ float ForwardView::shadowed_fraction(const Points& cloud, const PlaneStats& wall
   if (BitImage::words_for(bw, bh) > occluder_words_.size()) return 0;  // never: sized for it
   const BitImage occ(occluder_words_.data(), bw, bh);
   occ.clear();
-  const float inv_q = 1.0f / qd_;
+  const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float xw = wall.mean_m.x();
   const float front = xw - 2.0f * lvls_;
-  const auto gu = static_cast<std::int64_t>(std::lround(wall.origin_m.x() / qd_));
-  const auto gv = static_cast<std::int64_t>(std::lround(wall.origin_m.y() / qd_));
-  const auto w = static_cast<std::int64_t>(mask_.width()), h = static_cast<std::int64_t>(mask_.height());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i), y = cloud.y(i), z = cloud.z(i);
-    if (!(x > 0.05f && x < front) || !std::isfinite(y) || !std::isfinite(z)) continue;
-    const float k = xw / x;
-    const std::int64_t cx = static_cast<std::int64_t>(std::floor(y * k * inv_q)) - gu;
-    const std::int64_t cy = static_cast<std::int64_t>(std::floor(z * k * inv_q)) - gv;
-    if (cx < 0 || cy < 0 || cx >= w || cy >= h) continue;
-    occ.set(static_cast<std::uint32_t>(cx) / block, static_cast<std::uint32_t>(cy) / block);
+    const float x = cloud.x(i);
+    if (!(x > 0.05f && x < front)) continue;
+    const std::optional<Pixel> px = pixel_along_ray(x, cloud.y(i), cloud.z(i), grid, xw);
+    if (px) occ.set(px->x / block, px->y / block);
   }
   std::uint64_t covered = 0, total = 0;
   const auto y0 = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px)));
