@@ -65,6 +65,21 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
   return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
 }
 
+/// Clears pixels x0..x1 (inclusive) of row y: BitImage::set_span's counterpart.
+void reset_span(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint32_t y) {
+  std::uint64_t* r = img.row(y);
+  const std::uint32_t w0 = x0 >> 6, w1 = x1 >> 6;
+  const std::uint64_t m0 = ~std::uint64_t{0} << (x0 & 63u);
+  const std::uint64_t m1 = ~std::uint64_t{0} >> (63u - (x1 & 63u));
+  if (w0 == w1) {
+    r[w0] &= ~(m0 & m1);
+    return;
+  }
+  r[w0] &= ~m0;
+  for (std::uint32_t i = w0 + 1; i < w1; ++i) r[i] = 0;
+  r[w1] &= ~m1;
+}
+
 /// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
 Eigen::Matrix3f alignment_rotation(float yaw_deg, float pitch_deg) {
   const float kDeg = 3.14159265358979f / 180.0f;
@@ -631,14 +646,15 @@ void ForwardView::clip_to_corners(const BitImage& img, const PlaneStats& frame,
   if (sides & kCornerTop) yb = std::min<std::int64_t>(yb, last_inside(r.line_m[1], v0));
   if (sides & kCornerLeft) xa = std::max<std::int64_t>(xa, first_inside(r.line_m[2], u0));
   if (sides & kCornerRight) xb = std::min<std::int64_t>(xb, last_inside(r.line_m[3], u0));
+  if (w == 0) return;
   for (std::int64_t y = 0; y < h; ++y) {
-    std::uint64_t* row = img.row(static_cast<std::uint32_t>(y));
-    if (y < ya || y > yb) {
-      for (std::uint32_t i = 0; i < img.stride(); ++i) row[i] = 0;
+    const auto row = static_cast<std::uint32_t>(y);
+    if (y < ya || y > yb || xa > xb) {
+      reset_span(img, 0, img.width() - 1u, row);
       continue;
     }
-    for (std::int64_t x = 0; x < std::min(xa, w); ++x) row[x >> 6] &= ~(std::uint64_t{1} << (x & 63));
-    for (std::int64_t x = std::max<std::int64_t>(xb + 1, 0); x < w; ++x) row[x >> 6] &= ~(std::uint64_t{1} << (x & 63));
+    if (xa > 0) reset_span(img, 0, static_cast<std::uint32_t>(std::min(xa, w) - 1), row);
+    if (xb < w - 1) reset_span(img, static_cast<std::uint32_t>(std::max<std::int64_t>(xb + 1, 0)), img.width() - 1u, row);
   }
 }
 
@@ -827,7 +843,7 @@ std::uint32_t ForwardView::clear_reveal_spill(const PlaneStats& wall, const Corn
       const bool in_left = (sides & kCornerLeft) && yc < y_lo + strip(y_lo);
       const bool in_right = (sides & kCornerRight) && yc > y_hi - strip(y_hi);
       if (!in_left && !in_right && !in_lintel) continue;
-      body_.row(y)[x >> 6] &= ~(std::uint64_t{1} << (x & 63u));
+      body_.reset(x, y);
       ++cleared;
     }
   }
