@@ -469,31 +469,70 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
 
 namespace {
 
-/// Marks, row by row, the unset pixels of `in` lying in a run of unset pixels whose length is
-/// within [min_len, max_len]; with `columns`, runs down the columns instead. Without a gate `out`
-/// is cleared first; with one, marks are added to `out` only where the gate is set.
-void mark_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
-                    std::uint32_t max_len, bool columns, const BitImage* gate) {
+/// The first pixel at or after x of row `r` (width w) whose value is `set`; w when there is none.
+std::uint32_t next_pixel(const std::uint64_t* r, std::uint32_t x, std::uint32_t w, bool set) {
+  const std::uint32_t words = (w + 63u) / 64u;
+  std::uint32_t i = x >> 6;
+  if (i >= words) return w;
+  std::uint64_t word = (set ? r[i] : ~r[i]) & (~std::uint64_t{0} << (x & 63u));
+  while (word == 0) {
+    if (++i == words) return w;
+    word = set ? r[i] : ~r[i];
+  }
+  return std::min(w, i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(word)));
+}
+
+/// Marks the unset pixels of `in` lying in a run of unset pixels along a row whose length is
+/// within [min_len, max_len]. Without a gate `out` is cleared first; with one, marks are added
+/// to `out` only where the gate is set.
+void mark_row_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
+                        std::uint32_t max_len, const BitImage* gate) {
   if (gate == nullptr) out.clear();
-  const std::uint32_t n_lines = columns ? in.width() : in.height();
-  const std::uint32_t len = columns ? in.height() : in.width();
-  for (std::uint32_t l = 0; l < n_lines; ++l) {
-    std::uint32_t i = 0;
-    while (i < len) {
-      const bool set = columns ? in.get(l, i) : in.get(i, l);
-      if (set) {
-        ++i;
-        continue;
-      }
-      std::uint32_t e = i;
-      while (e < len && !(columns ? in.get(l, e) : in.get(e, l))) ++e;
+  const std::uint32_t w = in.width();
+  for (std::uint32_t y = 0; y < in.height(); ++y) {
+    const std::uint64_t* r = in.row(y);
+    std::uint32_t i = next_pixel(r, 0, w, false);
+    while (i < w) {
+      const std::uint32_t e = next_pixel(r, i, w, true);
       if (e - i >= min_len && e - i <= max_len) {
-        for (std::uint32_t k = i; k < e; ++k) {
-          const std::uint32_t x = columns ? l : k, y = columns ? k : l;
-          if (gate == nullptr || gate->get(x, y)) out.set(x, y);
+        if (gate == nullptr) {
+          out.set_span(i, e - 1u, y);
+        } else {
+          // The run's words, each masked to the run and the gate.
+          for (std::uint32_t k = i >> 6; k <= (e - 1u) >> 6; ++k) {
+            const std::uint64_t lo = k == (i >> 6) ? ~std::uint64_t{0} << (i & 63u) : ~std::uint64_t{0};
+            const std::uint64_t hi = k == ((e - 1u) >> 6) ? ~std::uint64_t{0} >> (63u - ((e - 1u) & 63u)) : ~std::uint64_t{0};
+            out.row(y)[k] |= lo & hi & gate->row(y)[k];
+          }
         }
       }
-      i = e;
+      i = next_pixel(r, e, w, false);
+    }
+  }
+}
+
+/// The same down the columns (no gate; `out` is cleared first), 64 columns a word: a run's start
+/// row is kept per column in `start` (one entry per column), and only qualifying runs are
+/// visited pixel by pixel.
+void mark_column_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
+                           std::uint32_t max_len, Span<std::uint32_t> start) {
+  out.clear();
+  const std::uint32_t h = in.height();
+  for (std::uint32_t i = 0; i < in.stride(); ++i) {
+    const std::uint64_t valid = i + 1u == in.stride() ? in.last_word_mask() : ~std::uint64_t{0};
+    std::uint64_t prev = 0;  // columns inside an unset run
+    for (std::uint32_t y = 0; y <= h; ++y) {
+      const std::uint64_t cur = y < h ? ~in.row(y)[i] & valid : 0;
+      for (std::uint64_t ends = prev & ~cur; ends != 0; ends &= ends - 1u) {
+        const std::uint32_t x = i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(ends));
+        const std::uint32_t y0 = start[x];
+        if (y - y0 < min_len || y - y0 > max_len) continue;
+        for (std::uint32_t k = y0; k < y; ++k) out.set(x, k);
+      }
+      for (std::uint64_t begins = cur & ~prev; begins != 0; begins &= begins - 1u) {
+        start[i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(begins))] = y;
+      }
+      prev = cur;
     }
   }
 }
@@ -524,11 +563,12 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
   // morphology image.
   const BitImage slit(body_words_.data(), w, h), tmp(lent_.image_words.data(), w, h);
   // Vertical slits: thin along the rows, long down the columns; horizontal ones the other way.
-  mark_hole_runs(sep, slit, 1, tmax, false, nullptr);
-  mark_hole_runs(sep, tmp, lmin, h, true, nullptr);
+  const Span<std::uint32_t> starts(heights_.data(), w);  // free until find_notches
+  mark_row_hole_runs(sep, slit, 1, tmax, nullptr);
+  mark_column_hole_runs(sep, tmp, lmin, h, starts);
   and_into(slit, tmp);
-  mark_hole_runs(sep, tmp, 1, tmax, true, nullptr);
-  mark_hole_runs(sep, slit, lmin, w, false, &tmp);
+  mark_column_hole_runs(sep, tmp, 1, tmax, starts);
+  mark_row_hole_runs(sep, slit, lmin, w, &tmp);
   dilate(slit, tmp, r);
   for (std::uint32_t y = 0; y < h; ++y) {
     for (std::uint32_t i = 0; i < sep.stride(); ++i) tmp.row(y)[i] = sep.row(y)[i] & ~tmp.row(y)[i];
