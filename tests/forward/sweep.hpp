@@ -40,9 +40,9 @@ inline SweepCase run_case(ForwardView& fv, std::uint64_t seed, const sim::Random
   c.spacing_m = rs.scanner.spacing_m;
   c.noise_m = rs.scanner.range_noise_m;
   c.wall_true_m2 = truth.wall_visible_area_m2;
-  c.wall_m2 = r.wall.found ? r.wall.area_m2 : 0;
+  c.wall_m2 = r.wall.found ? static_cast<double>(r.wall.area_m2) : 0.0;
   c.door_true_m2 = truth.door_visible_area_m2;
-  c.door_m2 = r.door.area_m2;
+  c.door_m2 = static_cast<double>(r.door.area_m2);
   return c;
 }
 
