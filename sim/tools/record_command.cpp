@@ -108,6 +108,11 @@ void run_record(const RecordCliOptions& o) {
               o.rate_hz > 0 ? " (fixed rate)"
               : o.fd        ? " (CAN FD)"
                             : " (classic CAN)");
+  // The wire has no NaN: such records of the file are not sent, and the user must hear of it.
+  if (in.stats.nan_skipped > 0) {
+    std::fprintf(stderr, "levelscan record: %s: %llu NaN/Inf records not sent\n", in.path.c_str(),
+                 static_cast<unsigned long long>(in.stats.nan_skipped));
+  }
 }
 
 }  // namespace

@@ -487,6 +487,16 @@ TEST(RecordCommand, OptionsAndBadInput) {
                         "--node");
   expect_one_line_error(levelscan("record " + pts.string() + " --out " + log.string() +
                                   " --iface name_far_too_long"), "--iface");
+  // NaN records cannot go on the wire: they are left out, and the user is told how many.
+  const fs::path with_nan = tmp() / "nan.xyz";
+  {
+    std::ofstream f(with_nan);
+    f << "1 2 3\nnan 0 0\n-1.5 0.25 2\n0 inf 1\n";
+  }
+  const CmdRun skipped = levelscan("record " + with_nan.string() + " --out " + log.string());
+  ASSERT_EQ(skipped.rc, 0) << skipped.err;
+  EXPECT_NE(skipped.out.find(": 2 points in 4 frames"), std::string::npos) << skipped.out;
+  EXPECT_NE(skipped.err.find("nan.xyz: 2 NaN/Inf records not sent"), std::string::npos) << skipped.err;
   const fs::path far = tmp() / "far.xyz";
   {
     std::ofstream f(far);
