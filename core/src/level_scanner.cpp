@@ -122,6 +122,22 @@ inline float load_k(const std::uint32_t* cache, std::uint32_t i) {
   return k;
 }
 
+/// Calls f(i, lane) for every i in [0, n): the input in four consecutive quarters (lane j holds
+/// quarter j; the last takes the remainder) visited in lockstep. The bucket sort keeps per-lane
+/// counters, so consecutive calls never update the same counter (no store-to-load wait), while
+/// each lane, and so each bucket's lanes in order, still holds its points in input order.
+template <class F>
+inline void for_each_quartered(std::uint32_t n, F&& f) {
+  const std::uint32_t q = n / 4;
+  for (std::uint32_t k = 0; k < q; ++k) {
+    f(k, 0u);
+    f(q + k, 1u);
+    f(2 * q + k, 2u);
+    f(3 * q + k, 3u);
+  }
+  for (std::uint32_t i = 4 * q; i < n; ++i) f(i, 3u);
+}
+
 /// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
 /// the others and, when kReach, their largest |u| or |v| (to choose tick mode).
 template <bool kReach, class Points>
@@ -198,7 +214,7 @@ LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.
   buckets_.resize(std::min<std::size_t>(static_cast<std::size_t>(caps_.max_levels) * kModeBinsPerLevelStep,
                                         kMaxBuckets) +
                   1);
-  pixel_boxes_.resize(buckets_.size());
+  bucket_slots_.resize(buckets_.size());
   // One spare word per row lets images up to max_image_side wide fit whatever the rounding.
   const std::size_t words = caps_.max_image_pixels / 64u + caps_.max_image_side + 1u;
   image_.resize(words);
@@ -219,7 +235,7 @@ LevelScanner::~LevelScanner() = default;
 std::size_t LevelScanner::workspace_bytes() const {
   return pts_.capacity() * sizeof(SortedPoint) + scratch_.capacity() * sizeof(std::uint32_t) +
          labels_.capacity() * sizeof(std::int16_t) + buckets_.capacity() * sizeof(Bucket) +
-         pixel_boxes_.capacity() * sizeof(PixelBox) +
+         bucket_slots_.capacity() * sizeof(BucketSlot) +
          (image_.capacity() + image_scratch_.capacity()) * sizeof(std::uint64_t) +
          runs_.capacity() * sizeof(Run) +
          (parent_.capacity() + row_first_run_.capacity() + mode_bins_.capacity()) *
@@ -410,16 +426,17 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   while ((static_cast<std::size_t>(max_tick_) >> bucket_shift_) + 1 > buckets_.size() - 1) ++bucket_shift_;
   nbuckets_ = static_cast<std::uint32_t>(max_tick_ >> bucket_shift_) + 1;
   std::fill(buckets_.begin(), buckets_.begin() + nbuckets_ + 1, Bucket{});
+  std::fill(bucket_slots_.begin(), bucket_slots_.begin() + nbuckets_ + 1, BucketSlot{});
 
   // A two-pass counting sort (count, then scatter), then per-bucket sums and boxes from the sorted
   // points. Clean input (no NaN, nothing outside the range) skips every per-point validity test.
   const bool all_valid = valid == n;
-  count_buckets(points, lo, all_valid);
-  bucket_starts();
   inv_q_ = 1.0f / params_.qD_m;
   // Tick mode when every su = floor(fl(c * inv_q) * 2^16) fits int32 with room to spare:
   // |fl(c * inv_q)| <= fl(reach * inv_q), float products being monotonic.
   tick_mode_ = may_tick && reach * inv_q_ < 32767.0f;
+  count_buckets(points, lo, all_valid);
+  bucket_starts();
   if (tick_mode_) {
     scatter_sub_pixel_ticks(points, all_valid);
     bucket_pixel_boxes();
@@ -431,11 +448,19 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   return Status::kOk;
 }
 
+// Bucket counts and starts from the four lane counts; each lane's count becomes the position its
+// next point goes to (lane j's range follows lane j - 1's, so a bucket is in input order).
 void LevelScanner::bucket_starts() {
   std::uint32_t end = 0;
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
-    end += buckets_[b].count;
-    buckets_[b].begin = end;  // the scatter fills each bucket backwards from its end
+    BucketSlot& slot = bucket_slots_[b];
+    buckets_[b].begin = end;
+    for (std::uint32_t& lane : slot.lane) {
+      const std::uint32_t c = lane;
+      lane = end;
+      end += c;
+    }
+    buckets_[b].count = end - buckets_[b].begin;
   }
   buckets_[nbuckets_].begin = end;
 }
@@ -459,7 +484,7 @@ void LevelScanner::count_outside(const Points& points, std::uint32_t n, std::uin
   }
 }
 
-// Ticks of the valid points into scratch_ (kInvalid for the others), bucket counts and sums.
+// Ticks of the valid points into scratch_ (kInvalid for the others), and the bucket lane counts.
 template <class Points>
 void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid) {
   const std::uint32_t n = label_count_;
@@ -468,7 +493,7 @@ void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid
   const double inv_tick = 1.0 / tick_m_;
   const auto max_tick = static_cast<std::int64_t>(max_tick_);
   const std::uint32_t shift = bucket_shift_;
-  Bucket* const buckets = buckets_.data();
+  BucketSlot* const slots = bucket_slots_.data();
   std::uint32_t* const scratch = scratch_.data();
   // A valid k is >= lo (the range's minimum, or a given low end it passed), so the tick's floor is
   // a truncation; the clamp catches the last ulp of (hi - lo) * inv_tick.
@@ -479,13 +504,11 @@ void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid
   // k of point i: cached by pass 1 when computing it costs (then NaN marks a non-finite point).
   auto k_of = [&](std::uint32_t i) { return Points::kComputed ? load_k(scratch, i) : points.k(i); };
   if (all_valid) {
-    for (std::uint32_t i = 0; i < n; ++i) {
+    for_each_quartered(n, [&](std::uint32_t i, std::uint32_t lane) {
       const std::uint32_t t = tick_of(k_of(i));
       scratch[i] = t;
-      Bucket& b = buckets[t >> shift];
-      ++b.count;
-      b.tick_sum += t;
-    }
+      ++slots[t >> shift].lane[lane];
+    });
     return;
   }
   auto valid = [&](std::uint32_t i, float& k) {
@@ -497,33 +520,31 @@ void LevelScanner::count_buckets(const Points& points, double lo, bool all_valid
     points.kuv(i, k, u, v);
     return all_finite(k, u, v) && !(ranged && (k < rlo || k > rhi));
   };
-  for (std::uint32_t i = 0; i < n; ++i) {
+  for_each_quartered(n, [&](std::uint32_t i, std::uint32_t lane) {
     float k;
     if (!valid(i, k)) {
       scratch[i] = kInvalid;
-      continue;
+      return;
     }
     const std::uint32_t t = tick_of(k);
     scratch[i] = t;
-    Bucket& b = buckets[t >> shift];
-    ++b.count;
-    b.tick_sum += t;
-  }
+    ++slots[t >> shift].lane[lane];
+  });
 }
 
-// Stable scatter into bucket order. Walking the input backwards and filling each bucket from its
-// end keeps input order inside a bucket, which keeps min/max ties (+0 vs -0) as a forward pass
-// would see them; every other statistic is an exact integer sum.
+// Stable scatter into bucket order (each bucket in input order, see for_each_quartered), which
+// keeps min/max ties (+0 vs -0) as one forward pass would see them; every other statistic is an
+// exact integer sum.
 template <class Points>
 void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
   const std::uint32_t shift = bucket_shift_;
-  Bucket* const buckets = buckets_.data();
+  BucketSlot* const slots = bucket_slots_.data();
   SortedPoint* const pts = pts_.data();
   const std::uint32_t* const scratch = scratch_.data();
-  for (std::uint32_t i = label_count_; i-- > 0;) {
+  for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) {
     const std::uint32_t t = scratch[i];
-    if (!all_valid && t == kInvalid) continue;
-    const std::uint32_t pos = --buckets[t >> shift].begin;
+    if (!all_valid && t == kInvalid) return;
+    const std::uint32_t pos = slots[t >> shift].lane[lane]++;
     float u, v;
     points.uv(i, u, v);
     SortedPoint& q = pts[pos];
@@ -531,7 +552,7 @@ void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
     q.u = u;
     q.v = v;
     q.index = i;
-  }
+  });
 }
 
 // The same scatter in tick mode: each in-plane coordinate becomes floor(fl(c / qD) * 2^16) (the
@@ -539,7 +560,7 @@ void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
 template <class Points>
 void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid) {
   const std::uint32_t shift = bucket_shift_;
-  Bucket* const buckets = buckets_.data();
+  BucketSlot* const slots = bucket_slots_.data();
   SortedPoint* const pts = pts_.data();
   const std::uint32_t* const scratch = scratch_.data();
   // The record (tick, su, sv, index) is built in four lanes, u and v converted side by side.
@@ -549,8 +570,8 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
   static_assert(sizeof(SortedPoint) == sizeof(Lanes4) && offsetof(SortedPoint, su) == 4 &&
                     offsetof(SortedPoint, sv) == 8 && offsetof(SortedPoint, index) == 12,
                 "a sorted point is the lanes (tick, su, sv, index)");
-  auto put = [&](std::uint32_t i, std::uint32_t t) {
-    const std::uint32_t pos = --buckets[t >> shift].begin;
+  auto put = [&](std::uint32_t i, std::uint32_t lane, std::uint32_t t) {
+    const std::uint32_t pos = slots[t >> shift].lane[lane]++;
     float u, v;
     points.uv(i, u, v);
     const Floats4 x = Floats4{0, u, v, 0} * to_px * to_sub;  // |x| < 2^31: prepare checked
@@ -560,46 +581,52 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
     std::memcpy(&pts[pos], &r, sizeof r);
   };
   if (all_valid) {
-    for (std::uint32_t i = label_count_; i-- > 0;) put(i, scratch[i]);
+    for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) { put(i, lane, scratch[i]); });
     return;
   }
-  for (std::uint32_t i = label_count_; i-- > 0;) {
-    if (scratch[i] != kInvalid) put(i, scratch[i]);
-  }
+  for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) {
+    if (scratch[i] != kInvalid) put(i, lane, scratch[i]);
+  });
 }
 
-// Tick mode: per bucket the box of absolute pixels (count_buckets summed the ticks).
+// Tick mode: per bucket the sum of its ticks and the box of absolute pixels.
 void LevelScanner::bucket_pixel_boxes() {
   const SortedPoint* const pts = pts_.data();
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     Bucket& bk = buckets_[b];
     std::int32_t umin = std::numeric_limits<std::int32_t>::max(), umax = std::numeric_limits<std::int32_t>::min();
     std::int32_t vmin = umin, vmax = umax;
+    std::int64_t tick_sum = 0;
     for (std::uint32_t p = bk.begin, e = bk.begin + bk.count; p < e; ++p) {
       const SortedPoint& q = pts[p];
+      tick_sum += q.tick;
       umin = std::min(umin, q.su);
       umax = std::max(umax, q.su);
       vmin = std::min(vmin, q.sv);
       vmax = std::max(vmax, q.sv);
     }
-    pixel_boxes_[b] = PixelBox{pixel_of(umin), pixel_of(umax), pixel_of(vmin), pixel_of(vmax)};
+    bk.tick_sum = tick_sum;
+    bucket_slots_[b].box = PixelBox{pixel_of(umin), pixel_of(umax), pixel_of(vmin), pixel_of(vmax)};
   }
 }
 
-// Float mode: per bucket the in-plane box (level image frames), from the sorted points, in input
-// order, with the accumulators in registers (count_buckets summed the ticks).
+// Float mode: per bucket the sum of its ticks and the in-plane box (level image frames), from the
+// sorted points, in input order, with the accumulators in registers.
 void LevelScanner::bucket_sums_and_boxes() {
   const SortedPoint* const pts = pts_.data();
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     Bucket& bk = buckets_[b];
     float umin = std::numeric_limits<float>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
+    std::int64_t tick_sum = 0;
     for (std::uint32_t p = bk.begin, e = bk.begin + bk.count; p < e; ++p) {
       const SortedPoint& q = pts[p];
+      tick_sum += q.tick;
       umin = std::min(umin, q.u);
       umax = std::max(umax, q.u);
       vmin = std::min(vmin, q.v);
       vmax = std::max(vmax, q.v);
     }
+    bk.tick_sum = tick_sum;
     bk.u_min = umin;
     bk.u_max = umax;
     bk.v_min = vmin;
@@ -710,7 +737,7 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     for (std::uint32_t b = static_cast<std::uint32_t>(lo) >> bucket_shift_;
          b <= (static_cast<std::uint32_t>(hi) >> bucket_shift_); ++b) {
       if (buckets_[b].count == 0) continue;
-      const PixelBox& box = pixel_boxes_[b];
+      const PixelBox& box = bucket_slots_[b].box;
       pumin = std::min(pumin, box.u_min);
       pumax = std::max(pumax, box.u_max);
       pvmin = std::min(pvmin, box.v_min);

@@ -81,6 +81,14 @@ class LevelScanner {
   struct PixelBox {  // tick mode: a bucket's box in absolute pixels
     std::int32_t u_min = 0, u_max = 0, v_min = 0, v_max = 0;
   };
+  /// Per bucket: while sorting, four partial counts (point i counts in lane i % 4, so that the
+  /// increments of consecutive points never wait on each other's store), then in tick mode the
+  /// four lanes' fill positions; after the sort, its pixel box.
+  union BucketSlot {
+    BucketSlot() : lane{0, 0, 0, 0} {}
+    std::uint32_t lane[4];
+    PixelBox box;
+  };
   struct LevelWindow {
     std::int32_t lo_tick = 0, hi_tick = 0;  // inclusive
     double level_tick = 0;
@@ -172,7 +180,7 @@ class LevelScanner {
   std::vector<SortedPoint> pts_;
   std::vector<std::uint32_t> scratch_;  // per input point bucket, then per level point pixel/label
   std::vector<Bucket> buckets_;
-  std::vector<PixelBox> pixel_boxes_;  // one per bucket
+  std::vector<BucketSlot> bucket_slots_;  // one per bucket
   std::uint32_t nbuckets_ = 0, bucket_shift_ = 0, npoints_ = 0;
   std::int32_t max_tick_ = 0;
   double lo_m_ = 0, tick_m_ = 0;
