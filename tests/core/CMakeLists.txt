@@ -6,6 +6,6 @@ gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 
 # Replaces the global allocator to prove scans allocate nothing once the workspace exists.
 add_executable(test_core_alloc test_no_alloc.cpp)
-target_link_libraries(test_core_alloc PRIVATE levelscan::core GTest::gtest)
+target_link_libraries(test_core_alloc PRIVATE levelscan::core levelscan::alloc_counter GTest::gtest)
 levelscan_warnings(test_core_alloc)
 add_test(NAME core_no_allocation COMMAND test_core_alloc)

@@ -18,7 +18,8 @@ gtest_discover_tests(test_decompose TEST_PREFIX "decompose." DISCOVERY_TIMEOUT 6
 # Replaces the global allocator to prove a whole decomposition allocates nothing after the
 # workspace exists.
 add_executable(test_decompose_alloc test_decompose_no_alloc.cpp)
-target_link_libraries(test_decompose_alloc PRIVATE levelscan::core GTest::gtest)
+target_link_libraries(test_decompose_alloc PRIVATE levelscan::core levelscan::alloc_counter
+  GTest::gtest)
 levelscan_warnings(test_decompose_alloc)
 add_test(NAME decompose.no_allocation COMMAND test_decompose_alloc)
 set_tests_properties(decompose.no_allocation PROPERTIES LABELS decompose TIMEOUT 300)

@@ -1,71 +1,19 @@
 // Proves that a whole decomposition allocates nothing once the workspace exists: every
-// allocation function of this binary is replaced by a counting one, and begin, the sweep over
-// every orientation, absorb, finish, render_plane and plane_points must count zero.
+// allocation function of this binary is replaced by a counting one (tests/support/alloc_counter),
+// and begin, the sweep over every orientation, absorb, finish, render_plane and plane_points must
+// count zero.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "decompose_fixtures.hpp"
 #include "levelscan/core/decompose.hpp"
 #include "paper_cloud.hpp"
 
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void __libc_free(void*);
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void note() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" void* malloc(std::size_t n) {
-  note();
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) {
-  note();
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  note();
-  return __libc_realloc(p, n);
-}
-extern "C" void free(void* p) { __libc_free(p); }
-void* operator new(std::size_t n) {
-  note();
-  void* p = __libc_malloc(n ? n : 1);
-  if (!p) std::abort();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  note();
-  return __libc_malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-
 namespace levelscan {
 namespace {
-
-TEST(DecomposeNoAllocation, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  std::vector<int>* v = new std::vector<int>(10);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 2);  // the counter can fail
-}
 
 TEST(DecomposeNoAllocation, WholeDecompositionsAllocateNothing) {
   const std::vector<float> paper = testing::to_metres(testing::make_paper_cloud().xyz_cm);
@@ -76,8 +24,7 @@ TEST(DecomposeNoAllocation, WholeDecompositionsAllocateNothing) {
   std::vector<std::uint64_t> words(1 << 16);
   std::vector<std::uint32_t> idx(n);
   long planes = 0;
-  g_allocations = 0;
-  g_counting = true;
+  const std::size_t before = test::allocation_count();
   const std::vector<float>* clouds[] = {&paper, &noisy};
   for (const std::vector<float>* c : clouds) {
     for (float step : {20.0f, 45.0f}) {
@@ -103,8 +50,8 @@ TEST(DecomposeNoAllocation, WholeDecompositionsAllocateNothing) {
   DecomposeParams bad = testing::paper_params();
   bad.step_h_deg = 0;
   if (a.begin(CloudView::interleaved(paper.data(), n), bad) != Status::kInvalidArgument) std::abort();
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const std::size_t allocations = test::allocation_count() - before;
+  EXPECT_EQ(allocations, 0u);
   EXPECT_GT(planes, 8);  // the decompositions found planes
 }
 

@@ -12,7 +12,8 @@ levelscan_warnings(test_firmware)
 gtest_discover_tests(test_firmware TEST_PREFIX "firmware." DISCOVERY_TIMEOUT 60)
 
 add_executable(test_firmware_no_alloc no_alloc_test.cpp)
-target_link_libraries(test_firmware_no_alloc PRIVATE levelscan_fw_test_support GTest::gtest_main)
+target_link_libraries(test_firmware_no_alloc PRIVATE levelscan_fw_test_support
+  levelscan::alloc_counter GTest::gtest_main)
 levelscan_warnings(test_firmware_no_alloc)
 gtest_discover_tests(test_firmware_no_alloc TEST_PREFIX "firmware." DISCOVERY_TIMEOUT 60)
 
