@@ -9,7 +9,8 @@
 
 #include "levelscan/core/decompose.hpp"
 #include "levelscan/sim/parallel_decomposer.hpp"
-#include "paper_cloud.hpp"  // tests/decompose: the paper-like cloud (section 3, Table 1)
+#include "paper_cloud.hpp"   // tests/decompose: the paper-like cloud (section 3, Table 1)
+#include "paper_params.hpp"  // tests/decompose: the decomposition tests' parameters for it
 #include "support/bench_report.hpp"
 #include "support/plain_pass.hpp"
 
@@ -27,47 +28,10 @@ CloudView paper_view() {
   return CloudView::interleaved(xyz.data(), xyz.size() / 3);
 }
 
-/// The decomposition tests' parameters for this cloud (tests/decompose/decompose_fixtures.hpp):
-/// lvlS 3 cm, qD 4 cm, kernels of one pixel, planes from 0.02 m2 and 20 points.
-DecomposeParams paper_params(float step_deg) {
-  DecomposeParams p;
-  p.step_h_deg = step_deg;
-  p.step_v_deg = step_deg;
-  p.scan.lvlS_m = 0.03f;
-  p.scan.qD_m = 0.04f;
-  p.scan.close_px = 1;
-  p.scan.open_px = 1;
-  p.scan.min_area_m2 = 0.02f;
-  p.scan.min_points = 20;
-  return p;
-}
-
-DecomposeCapacities paper_caps(std::size_t points) {
-  DecomposeCapacities c;
-  c.scan.max_points = static_cast<std::uint32_t>(points);
-  c.scan.max_image_pixels = 1u << 20;
-  c.scan.max_image_side = 2048;
-  c.scan.max_levels = 8192;
-  c.scan.max_planes = 1024;
-  return c;
-}
-
-void plain(benchmark::State& state, const std::string& name) {
-  const CloudView cloud = paper_view();
-  IterationTimes times(name);
-  for (auto _ : state) {
-    times.start();
-    CoordinateSums s = plain_pass(cloud);
-    benchmark::DoNotOptimize(s);
-    times.stop();
-  }
-  times.publish(state, cloud.size());
-}
-
 void decompose(benchmark::State& state, const std::string& name, float step_deg) {
   const CloudView cloud = paper_view();
-  Decomposer d(paper_caps(cloud.size()));
-  const DecomposeParams params = paper_params(step_deg);
+  Decomposer d(testing::caps_for(cloud.size()));
+  const DecomposeParams params = testing::paper_params(step_deg);
   if (d.run(cloud, params) != Status::kOk) {
     state.SkipWithError(("decompose failed: " + std::string(to_string(d.summary().status))).c_str());
     return;
@@ -89,8 +53,8 @@ void decompose(benchmark::State& state, const std::string& name, float step_deg)
 /// this one reports in its "median" column (see the note).
 void decompose_mt(benchmark::State& state, const std::string& name, float step_deg) {
   const CloudView cloud = paper_view();
-  sim::ParallelDecomposer pd(paper_caps(cloud.size()), 2);
-  const DecomposeParams params = paper_params(step_deg);
+  sim::ParallelDecomposer pd(testing::caps_for(cloud.size()), 2);
+  const DecomposeParams params = testing::paper_params(step_deg);
   if (pd.run(cloud, params) != Status::kOk) {
     state.SkipWithError("parallel decompose failed");
     return;
@@ -107,7 +71,8 @@ void decompose_mt(benchmark::State& state, const std::string& name, float step_d
 }
 
 void register_all() {
-  add("plain/paper_cloud", "", [](benchmark::State& st) { plain(st, "plain/paper_cloud"); });
+  add("plain/paper_cloud", "",
+      [](benchmark::State& st) { time_plain_pass(st, "plain/paper_cloud", paper_view()); });
   for (float step : {10.0f, 5.0f}) {
     const std::string s = "decompose/paper_cloud:step" + std::to_string(static_cast<int>(step));
     add(s, "plain/paper_cloud", [s, step](benchmark::State& st) { decompose(st, s, step); })
@@ -127,7 +92,4 @@ void register_all() {
 }  // namespace
 }  // namespace levelscan::bench
 
-int main(int argc, char** argv) {
-  levelscan::bench::register_all();
-  return levelscan::bench::run_main(argc, argv, "bench_decompose");
-}
+LEVELSCAN_BENCH_MAIN(register_all, "bench_decompose")

@@ -124,21 +124,11 @@ void feed(benchmark::State& state, const std::string& name, bool fd, Part part) 
   times.publish(state, frames.size() > 2 ? cached_room_scan(kPoints).size() : 0);
 }
 
-void plain(benchmark::State& state, const std::string& name) {
-  const CloudView cloud = cached_room_scan(kPoints).view();
-  IterationTimes times(name);
-  for (auto _ : state) {
-    times.start();
-    CoordinateSums s = plain_pass(cloud);
-    benchmark::DoNotOptimize(s);
-    times.stop();
-  }
-  times.publish(state, cloud.size());
-}
-
 void register_all() {
   const std::string base = "plain/points:200000";
-  add(base, "", [base](benchmark::State& st) { plain(st, base); });
+  add(base, "", [base](benchmark::State& st) {
+    time_plain_pass(st, base, cached_room_scan(kPoints).view());
+  });
   for (bool fd : {false, true}) {
     const std::string tag = fd ? "fd:200000" : "classic:200000";
     const struct {
@@ -172,7 +162,4 @@ void register_all() {
 }  // namespace
 }  // namespace levelscan::bench
 
-int main(int argc, char** argv) {
-  levelscan::bench::register_all();
-  return levelscan::bench::run_main(argc, argv, "bench_firmware");
-}
+LEVELSCAN_BENCH_MAIN(register_all, "bench_firmware")

@@ -31,17 +31,6 @@ Capacities caps_for(std::size_t points) {
   return c;
 }
 
-void plain(benchmark::State& state, const std::string& name, const CloudView& cloud) {
-  IterationTimes times(name);
-  for (auto _ : state) {
-    times.start();
-    CoordinateSums s = plain_pass(cloud);
-    benchmark::DoNotOptimize(s);
-    times.stop();
-  }
-  times.publish(state, cloud.size());
-}
-
 void forward(benchmark::State& state, const std::string& name, const CloudView& cloud,
              bool self_align) {
   ForwardView fv(caps_for(cloud.size()));
@@ -70,7 +59,7 @@ void forward(benchmark::State& state, const std::string& name, const CloudView& 
 /// plain/<tag>, forward/<tag> (defaults: self-alignment on) and forward_noalign/<tag>.
 void add_pair(const std::string& tag, std::function<CloudView()> cloud) {
   const std::string p = "plain/" + tag, f = "forward/" + tag, g = "forward_noalign/" + tag;
-  add(p, "", [p, cloud](benchmark::State& st) { plain(st, p, cloud()); });
+  add(p, "", [p, cloud](benchmark::State& st) { time_plain_pass(st, p, cloud()); });
   add(f, p, [f, cloud](benchmark::State& st) { forward(st, f, cloud(), true); });
   add(g, p, [g, cloud](benchmark::State& st) { forward(st, g, cloud(), false); });
 }
@@ -108,7 +97,4 @@ void register_all() {
 }  // namespace
 }  // namespace levelscan::bench
 
-int main(int argc, char** argv) {
-  levelscan::bench::register_all();
-  return levelscan::bench::run_main(argc, argv, "bench_forward");
-}
+LEVELSCAN_BENCH_MAIN(register_all, "bench_forward")

@@ -71,3 +71,11 @@ void add_note(const std::string& text);
 int run_main(int argc, char** argv, const char* title);
 
 }  // namespace levelscan::bench
+
+/// The main() of a benchmark binary (as BENCHMARK_MAIN() is Google Benchmark's):
+/// levelscan::bench::register_fn() adds the benchmarks, run_main runs them under `title`.
+#define LEVELSCAN_BENCH_MAIN(register_fn, title)          \
+  int main(int argc, char** argv) {                       \
+    levelscan::bench::register_fn();                      \
+    return levelscan::bench::run_main(argc, argv, title); \
+  }

@@ -2,8 +2,12 @@
 /// The memory-speed floor every benchmark is compared with: one plain pass over the same points
 /// that sums their coordinates (what computing a centroid costs), read through the same view.
 #include <cstddef>
+#include <string>
+
+#include <benchmark/benchmark.h>
 
 #include "levelscan/core/cloud_view.hpp"
+#include "bench_report.hpp"
 
 namespace levelscan::bench {
 
@@ -21,6 +25,20 @@ inline CoordinateSums plain_pass(const CloudView& cloud) {
     s.z += static_cast<double>(cloud.z(i));
   }
   return s;
+}
+
+/// The baseline benchmark: plain_pass over `cloud` every iteration, each timed and filed under
+/// `name` (IterationTimes).
+inline void time_plain_pass(benchmark::State& state, const std::string& name,
+                            const CloudView& cloud) {
+  IterationTimes times(name);
+  for (auto _ : state) {
+    times.start();
+    CoordinateSums s = plain_pass(cloud);
+    benchmark::DoNotOptimize(s);
+    times.stop();
+  }
+  times.publish(state, cloud.size());
 }
 
 }  // namespace levelscan::bench

@@ -1,39 +1,15 @@
 #pragma once
-// Shared set-up of the decomposition tests: parameters for the paper-like cloud, capacities
-// sized to a cloud, and a field-by-field comparison of two decompositions.
+// Shared set-up of the decomposition tests: parameters for the paper-like cloud and capacities
+// sized to a cloud (paper_params.hpp), and a field-by-field comparison of two decompositions.
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <vector>
 
 #include "levelscan/core/decompose.hpp"
+#include "paper_params.hpp"
 
 namespace levelscan::testing {
-
-/// The paper-like cloud loaded with --units cm: lvlS 3 cm (noise 0.6 cm plus up to 2.5 degrees
-/// of misalignment over a metre), qD 4 cm (samples 2.7 cm apart), kernels of one pixel.
-inline DecomposeParams paper_params(float step_deg = 5.0f) {
-  DecomposeParams p;
-  p.step_h_deg = step_deg;
-  p.step_v_deg = step_deg;
-  p.scan.lvlS_m = 0.03f;
-  p.scan.qD_m = 0.04f;
-  p.scan.close_px = 1;
-  p.scan.open_px = 1;
-  p.scan.min_area_m2 = 0.02f;
-  p.scan.min_points = 20;
-  return p;
-}
-
-inline DecomposeCapacities caps_for(std::size_t points) {
-  DecomposeCapacities c;
-  c.scan.max_points = static_cast<std::uint32_t>(points);
-  c.scan.max_image_pixels = 1u << 20;
-  c.scan.max_image_side = 2048;
-  c.scan.max_levels = 8192;
-  c.scan.max_planes = 1024;
-  return c;
-}
 
 /// Every reported field, bit for bit, and every label.
 inline void expect_identical(const Decomposer& a, const Decomposer& b) {
