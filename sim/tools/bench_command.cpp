@@ -152,7 +152,7 @@ double mib(std::size_t bytes) { return static_cast<double>(bytes) / (1024.0 * 10
 
 void run_bench(const BenchOptions& o) {
   sim::Units units = sim::Units::kMetres;
-  if (!sim::parse_units(o.units, &units)) fail("--units must be m, cm or mm (got " + o.units + ")");
+  if (std::string error; !parse_units_option(o.units, units, error)) fail(error);
   if (o.repetitions < 1 || o.repetitions > 100000) fail("--repetitions must be 1..100000");
   if (o.decompose_repetitions < 1 || o.decompose_repetitions > 1000) {
     fail("--decompose-repetitions must be 1..1000");
@@ -171,7 +171,7 @@ void run_bench(const BenchOptions& o) {
     fail("no scans: give point files, or --data DIR with .pcd files (default sim/data, "
          "run from the repository root)");
   }
-  const Progress progress(o.quiet ? -1 : o.progress ? 1 : 0);
+  const Progress progress = Progress::from_flags(o.progress, o.quiet);
 
   Capacities caps;
   caps.max_points = o.capacity_points;

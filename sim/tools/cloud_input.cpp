@@ -5,7 +5,15 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "number_text.hpp"
+
 namespace levelscan::tools {
+
+bool parse_units_option(const std::string& text, sim::Units& out, std::string& error) {
+  if (sim::parse_units(text, &out)) return true;
+  error = "--units must be m, cm or mm (got " + text + ")";
+  return false;
+}
 
 bool load_cloud(const std::string& path, sim::Units units, const Progress& progress,
                 LoadedCloud& out, std::string& error) {
@@ -48,14 +56,6 @@ CloudBox bounding_box(const CloudView& cloud) {
 namespace {
 
 int axis_index(Axis a) { return static_cast<int>(a); }
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-/// Options and parameters are floats: printed without an implicit promotion (-Wdouble-promotion).
-std::string num(float v) { return num(static_cast<double>(v)); }
 
 /// Ceiling of a non-negative extent in cells, saturated to 2^40 (beyond every limit).
 double cells(double extent_m, double cell_m) {

@@ -19,6 +19,10 @@ struct LoadedCloud {
   double load_ms = 0;
 };
 
+/// The --units option's text as a unit; false with "--units must be m, cm or mm (got TEXT)" in
+/// `error` for any other.
+bool parse_units_option(const std::string& text, sim::Units& out, std::string& error);
+
 /// Reads `path` (any format pointio knows) in `units`. False with pointio's one-line message
 /// ("FILE: line N: ..." / "FILE: byte N: ...") in `error`; also false for a file with no points.
 bool load_cloud(const std::string& path, sim::Units units, const Progress& progress,

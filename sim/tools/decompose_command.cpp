@@ -6,10 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
-#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -21,6 +19,7 @@
 #include "commands.hpp"
 #include "levelscan/core/decompose.hpp"
 #include "levelscan/sim/parallel_decomposer.hpp"
+#include "number_text.hpp"
 #include "plane_json.hpp"
 #include "plane_table.hpp"
 #include "png_image.hpp"
@@ -56,14 +55,6 @@ struct DecomposeOptions {
   std::fprintf(stderr, "levelscan decompose: %s\n", message.c_str());
   throw CLI::RuntimeError(code);
 }
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-/// Options and parameters are floats: printed without an implicit promotion (-Wdouble-promotion).
-std::string num(float v) { return num(static_cast<double>(v)); }
 
 void check_options(const DecomposeOptions& o) {
   const auto in_range = [](const char* name, float v, float lo, bool lo_open, float hi) {
@@ -144,17 +135,13 @@ bool decompose_capacities(const LoadedCloud& in, const DecomposeParams& p, Decom
   return true;
 }
 
-json vec3(const Eigen::Vector3f& v) {
-  return json::array({json_number(v.x()), json_number(v.y()), json_number(v.z())});
-}
-
 json decomposed_json(const DecomposedPlane& p) {
   json j = plane_json(p.stats, RotationDeg{p.h_deg, p.v_deg});
   j["number"] = p.number;
   j["orientation"] = p.orientation;
   j["scan_plane"] = p.scan_plane;
-  j["normal"] = vec3(p.normal);
-  j["centroid_m"] = vec3(p.centroid_m);
+  j["normal"] = json_vec3(p.normal);
+  j["centroid_m"] = json_vec3(p.centroid_m);
   j["rms_m"] = json_number(p.rms_m);
   j["candidates"] = p.candidates;
   json rot = json::array();
@@ -164,7 +151,7 @@ json decomposed_json(const DecomposedPlane& p) {
   }
   j["rotation_matrix"] = rot;
   json outline = json::array();
-  for (std::uint16_t k = 0; k < p.outline_count; ++k) outline.push_back(vec3(p.outline_m[k]));
+  for (std::uint16_t k = 0; k < p.outline_count; ++k) outline.push_back(json_vec3(p.outline_m[k]));
   j["outline_m"] = outline;
   return j;
 }
@@ -243,14 +230,8 @@ json make_json(const LoadedCloud& in, const DecomposeParams& p, const Decomposer
                const DecomposeCapacities& caps, const Run& run, double total_ms, bool images) {
   json j;
   j["command"] = "decompose";
-  j["input"] = {
-      {"path", in.path},
-      {"units", sim::to_string(in.units)},
-      {"points", in.cloud.size()},
-      {"rejected", in.stats.nan_skipped + d.summary().points_rejected + d.summary().points_over_capacity},
-      {"records_read", in.stats.points_read},
-      {"nan_skipped", in.stats.nan_skipped},
-  };
+  j["input"] = input_json(
+      in, std::uint64_t{d.summary().points_rejected} + d.summary().points_over_capacity);
   json params = scan_params_json(p.scan);
   params["step_h_deg"] = json_number(p.step_h_deg);
   params["step_v_deg"] = json_number(p.step_v_deg);
@@ -323,11 +304,9 @@ bool write_top_view(const LoadedCloud& in, const Decomposer& d, const std::strin
 void write_images(const DecomposeOptions& o, const LoadedCloud& in, Decomposer& d, Run& run,
                   const Progress& progress) {
   const Stopwatch clock;
-  std::error_code ec;
-  std::filesystem::create_directories(o.images_dir, ec);
-  if (ec) fail("--images " + o.images_dir + ": cannot create the directory: " + ec.message());
-  progress.note("writing images to %s", o.images_dir.c_str());
   std::string error;
+  if (!create_images_dir(o.images_dir, error)) fail(error);
+  progress.note("writing images to %s", o.images_dir.c_str());
   std::vector<std::uint64_t> words;
   for (const DecomposedPlane& q : d.planes()) {
     words.assign(BitImage::words_for(q.stats.image_width, q.stats.image_height), 0);
@@ -351,8 +330,8 @@ void run_decompose(const DecomposeOptions& o) {
   const Stopwatch total;
   check_options(o);
   sim::Units units = sim::Units::kMetres;
-  if (!sim::parse_units(o.units, &units)) fail("--units must be m, cm or mm (got " + o.units + ")");
-  const Progress progress(o.quiet ? -1 : o.progress ? 1 : 0);
+  if (std::string error; !parse_units_option(o.units, units, error)) fail(error);
+  const Progress progress = Progress::from_flags(o.progress, o.quiet);
 
   LoadedCloud in;
   std::string error;

@@ -15,11 +15,23 @@ json json_number(float v) {
   return std::strtod(buf, nullptr);
 }
 
-namespace {
-
-json vec3(const Eigen::Vector3f& v) {
+json json_vec3(const Eigen::Vector3f& v) {
   return json::array({json_number(v.x()), json_number(v.y()), json_number(v.z())});
 }
+
+json input_json(const LoadedCloud& in, std::uint64_t core_rejected) {
+  return {
+      {"path", in.path},
+      {"units", sim::to_string(in.units)},
+      {"points", in.cloud.size()},
+      {"rejected", in.stats.nan_skipped + core_rejected},
+      {"records_read", in.stats.points_read},
+      {"nan_skipped", in.stats.nan_skipped},
+  };
+}
+
+namespace {
+
 json vec2(const Eigen::Vector2f& v) { return json::array({json_number(v.x()), json_number(v.y())}); }
 
 }  // namespace
@@ -35,14 +47,14 @@ json plane_json(const PlaneStats& p, RotationDeg rotation) {
       {"perimeter_m", json_number(p.perimeter_m)},
       {"spacing_m", json_number(p.spacing_m)},
       {"origin_m", vec2(p.origin_m)},
-      {"mean_m", vec3(p.mean_m)},
-      {"var_m2", vec3(p.var_m2)},
-      {"std_m", vec3(p.std_m)},
-      {"mode_m", vec3(p.mode_m)},
+      {"mean_m", json_vec3(p.mean_m)},
+      {"var_m2", json_vec3(p.var_m2)},
+      {"std_m", json_vec3(p.std_m)},
+      {"mode_m", json_vec3(p.mode_m)},
       {"points", p.points},
       {"pixels", p.pixels},
-      {"bbox_min_m", vec3(p.bbox_min_m)},
-      {"bbox_max_m", vec3(p.bbox_max_m)},
+      {"bbox_min_m", json_vec3(p.bbox_min_m)},
+      {"bbox_max_m", json_vec3(p.bbox_max_m)},
       {"rotation_deg", {{"h", json_number(rotation.h_deg)}, {"v", json_number(rotation.v_deg)}}},
       {"image",
        {{"width", p.image_width},

@@ -3,6 +3,7 @@
 /// Lengths in metres, areas in m^2; vectors are [x, y, z], image-axis pairs [u, v].
 #include <nlohmann/json.hpp>
 
+#include "cloud_input.hpp"
 #include "levelscan/core/config.hpp"
 #include "levelscan/core/results.hpp"
 #include "levelscan/core/scan_params.hpp"
@@ -12,6 +13,12 @@ namespace levelscan::tools {
 
 /// A float as a JSON number with 7 significant digits (what a float holds), null if not finite.
 nlohmann::json json_number(float v);
+/// [x, y, z] of json_number.
+nlohmann::json json_vec3(const Eigen::Vector3f& v);
+
+/// The "input" object of a command's JSON: path, units, points, rejected (the reader's NaN/Inf
+/// records plus `core_rejected`, what the engine refused), records_read, nan_skipped.
+nlohmann::json input_json(const LoadedCloud& in, std::uint64_t core_rejected);
 
 /// One plane-table row: id, level_m, area_m2, origin_m, mean/var/std/mode, points, pixels, bbox,
 /// rotation_deg {h, v}, and the raster area, perimeter, spacing and pixel box behind the area.

@@ -4,6 +4,8 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 
 #include <png.h>
 
@@ -54,6 +56,14 @@ bool write_rows(const std::string& path, std::uint32_t width, std::uint32_t heig
 }
 
 }  // namespace
+
+bool create_images_dir(const std::string& dir, std::string& error) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!ec) return true;
+  error = "--images " + dir + ": cannot create the directory: " + ec.message();
+  return false;
+}
 
 bool write_png(const std::string& path, const RgbImage& img, std::string& error) {
   if (img.rgb.size() != std::size_t{3} * img.width * img.height) {

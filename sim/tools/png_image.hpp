@@ -26,6 +26,10 @@ struct RgbImage {
   }
 };
 
+/// Creates the --images folder `dir` (and its parents). False with "--images DIR: cannot create
+/// the directory: why" in `error`.
+bool create_images_dir(const std::string& dir, std::string& error);
+
 /// Writes `img` as an RGB PNG. False with a one-line message naming the file.
 bool write_png(const std::string& path, const RgbImage& img, std::string& error);
 

@@ -10,6 +10,10 @@ class Progress {
  public:
   /// `mode`: -1 quiet, 0 automatic (stderr is a terminal), 1 always.
   explicit Progress(int mode);
+  /// The mode a command's --progress and --quiet flags ask for (--quiet wins; neither: automatic).
+  static Progress from_flags(bool progress, bool quiet) {
+    return Progress(quiet ? -1 : progress ? 1 : 0);
+  }
   /// "levelscan: <printf text>" and a newline, when enabled.
   void note(const char* fmt, ...) const __attribute__((format(printf, 2, 3)));
   bool enabled() const { return enabled_; }

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <memory>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -17,8 +16,10 @@
 #include "commands.hpp"
 #include "levelscan/core/forward_view.hpp"
 #include "levelscan/core/level_scanner.hpp"
+#include "number_text.hpp"
 #include "plane_json.hpp"
 #include "plane_table.hpp"
+#include "png_image.hpp"
 #include "progress.hpp"
 #include "scan_images.hpp"
 
@@ -57,14 +58,6 @@ struct ScanOptions {
   std::fprintf(stderr, "levelscan scan: %s\n", message.c_str());
   throw CLI::RuntimeError(code);
 }
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-/// Options and parameters are floats: printed without an implicit promotion (-Wdouble-promotion).
-std::string num(float v) { return num(static_cast<double>(v)); }
 
 /// Parameters out of their domain, named as the user typed them.
 void check_options(const ScanOptions& o) {
@@ -205,14 +198,7 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
                const Capacities& caps, const ScanSummary& s, double total_ms) {
   json j;
   j["command"] = "scan";
-  j["input"] = {
-      {"path", in.path},
-      {"units", sim::to_string(in.units)},
-      {"points", in.cloud.size()},
-      {"rejected", in.stats.nan_skipped + s.points_rejected + s.points_over_capacity},
-      {"records_read", in.stats.points_read},
-      {"nan_skipped", in.stats.nan_skipped},
-  };
+  j["input"] = input_json(in, std::uint64_t{s.points_rejected} + s.points_over_capacity);
   json params = scan_params_json(run.scanner->params());
   params["auto_tune"] = run.auto_tune;
   params["self_align"] = run.forward && !o.no_align;
@@ -235,8 +221,7 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
     if (!door.is_null()) {
       // center_m is (u, v) in the aligned frame, as the core reports it; position_m is the
       // centre in the input's frame.
-      const Eigen::Vector3f at = run.door_position_m();
-      door["position_m"] = json::array({json_number(at.x()), json_number(at.y()), json_number(at.z())});
+      door["position_m"] = json_vec3(run.door_position_m());
     }
     j["door"] = door;
     const ForwardResult& f = run.fwd;
@@ -266,11 +251,9 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
 void write_images(const ScanOptions& o, const LoadedCloud& in, ScanRun& run,
                   const Progress& progress) {
   const Stopwatch clock;
-  std::error_code ec;
-  std::filesystem::create_directories(o.images_dir, ec);
-  if (ec) fail("--images " + o.images_dir + ": cannot create the directory: " + ec.message());
-  progress.note("writing images to %s", o.images_dir.c_str());
   std::string error;
+  if (!create_images_dir(o.images_dir, error)) fail(error);
+  progress.note("writing images to %s", o.images_dir.c_str());
   if (!write_plane_images(*run.scanner, o.images_dir, run.images, error)) fail(error);
   OverviewMarks marks;
   if (run.forward) {
@@ -295,8 +278,8 @@ void run_scan(const ScanOptions& o) {
   const Stopwatch total;
   check_options(o);
   sim::Units units = sim::Units::kMetres;
-  if (!sim::parse_units(o.units, &units)) fail("--units must be m, cm or mm (got " + o.units + ")");
-  const Progress progress(o.quiet ? -1 : o.progress ? 1 : 0);
+  if (std::string error; !parse_units_option(o.units, units, error)) fail(error);
+  const Progress progress = Progress::from_flags(o.progress, o.quiet);
 
   LoadedCloud in;
   std::string error;
