@@ -4,21 +4,15 @@
 
 namespace levelscan::protocol {
 
-const AssemblerEvent* AssemblerEvents::completed() const {
-  for (std::uint8_t i = 0; i < count; ++i) {
-    if (events[i].kind == AssemblerEvent::Kind::kScanComplete) return &events[i];
-  }
-  return nullptr;
-}
-
-const AssemblerEvent* AssemblerEvents::dropped() const {
-  for (std::uint8_t i = 0; i < count; ++i) {
-    if (events[i].kind == AssemblerEvent::Kind::kScanDropped) return &events[i];
-  }
-  return nullptr;
-}
-
 namespace {
+
+/// The first of `events` of this kind, or nullptr.
+const AssemblerEvent* first_of(const AssemblerEvents& events, AssemblerEvent::Kind kind) {
+  for (std::uint8_t i = 0; i < events.count; ++i) {
+    if (events.events[i].kind == kind) return &events.events[i];
+  }
+  return nullptr;
+}
 
 void push(AssemblerEvents& out, const AssemblerEvent& ev) {
   // At most two events can happen per call (a drop, then a refused start); keep the first two.
@@ -26,6 +20,14 @@ void push(AssemblerEvents& out, const AssemblerEvent& ev) {
 }
 
 }  // namespace
+
+const AssemblerEvent* AssemblerEvents::completed() const {
+  return first_of(*this, AssemblerEvent::Kind::kScanComplete);
+}
+
+const AssemblerEvent* AssemblerEvents::dropped() const {
+  return first_of(*this, AssemblerEvent::Kind::kScanDropped);
+}
 
 ScanAssembler::ScanAssembler(const ProtocolConfig& cfg, float* xyz_buffer,
                              std::uint32_t capacity_points, std::uint32_t timeout_us)
@@ -65,6 +67,18 @@ AssemblerEvents ScanAssembler::consume(const bus::CanFrame& frame, std::uint64_t
     ++counters_.frames_malformed;
     if (receiving_) drop(DropReason::kMalformedFrame, out);
   };
+  // Points and ScanEnd frames count only inside a scan: one outside any is stray.
+  auto in_scan = [&](bool decoded) {
+    if (!decoded) {
+      malformed();
+      return false;
+    }
+    if (!receiving_) {
+      ++counters_.frames_stray;
+      return false;
+    }
+    return true;
+  };
   switch (kind) {
     case MessageKind::kScanStart: {
       const Result<ScanStart> start = decode_scan_start(frame);
@@ -78,11 +92,7 @@ AssemblerEvents ScanAssembler::consume(const bus::CanFrame& frame, std::uint64_t
     }
     case MessageKind::kPoints: {
       const Result<PointFrame> msg = decode_points(frame);
-      if (!msg.ok()) {
-        malformed();
-      } else if (!receiving_) {
-        ++counters_.frames_stray;
-      } else {
+      if (in_scan(msg.ok())) {
         last_t_us_ = t_us;
         on_points(*msg, out);
       }
@@ -90,11 +100,7 @@ AssemblerEvents ScanAssembler::consume(const bus::CanFrame& frame, std::uint64_t
     }
     case MessageKind::kPointsFd: {
       const Result<PointsFdFrame> msg = decode_points_fd(frame);
-      if (!msg.ok()) {
-        malformed();
-      } else if (!receiving_) {
-        ++counters_.frames_stray;
-      } else {
+      if (in_scan(msg.ok())) {
         last_t_us_ = t_us;
         on_points_fd(*msg, out);
       }
@@ -102,13 +108,7 @@ AssemblerEvents ScanAssembler::consume(const bus::CanFrame& frame, std::uint64_t
     }
     case MessageKind::kScanEnd: {
       const Result<ScanEnd> msg = decode_scan_end(frame);
-      if (!msg.ok()) {
-        malformed();
-      } else if (!receiving_) {
-        ++counters_.frames_stray;
-      } else {
-        on_scan_end(*msg, out);
-      }
+      if (in_scan(msg.ok())) on_scan_end(*msg, out);
       break;
     }
     default:
