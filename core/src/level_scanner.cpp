@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 namespace levelscan {
 
@@ -79,6 +80,10 @@ struct PlainPoints {
   static constexpr bool kComputed = false;  // reading k again is as cheap as caching it
   const float *kc, *uc, *vc;
   std::size_t st;
+  /// The view's x channel when it is one interleaved x y z array (the fast passes load a point's
+  /// coordinates as one vector), else null; k, u and v are then lanes ki, ui and vi of a point.
+  const float* xyz;
+  int ki, ui, vi;
   float k(std::size_t i) const { return kc[i * st]; }
   void uv(std::size_t i, float& u, float& v) const {
     u = uc[i * st];
@@ -136,6 +141,91 @@ inline void for_each_quartered(std::uint32_t n, F&& f) {
     f(3 * q + k, 3u);
   }
   for (std::uint32_t i = 4 * q; i < n; ++i) f(i, 3u);
+}
+/// The same, with the last point (always visited last, in lane 3) given to `last` instead of f.
+template <class F, class G>
+inline void for_each_quartered(std::uint32_t n, F&& f, G&& last) {
+  if (n == 0) return;
+  const std::uint32_t q = n / 4;
+  const std::uint32_t full = n % 4 == 0 ? q - 1 : q;  // lockstep steps that end before n - 1
+  for (std::uint32_t k = 0; k < full; ++k) {
+    f(k, 0u);
+    f(q + k, 1u);
+    f(2 * q + k, 2u);
+    f(3 * q + k, 3u);
+  }
+  if (n % 4 == 0) {
+    f(q - 1, 0u);
+    f(2 * q - 1, 1u);
+    f(3 * q - 1, 2u);
+  } else {
+    for (std::uint32_t i = 4 * q; i + 1 < n; ++i) f(i, 3u);
+  }
+  last(n - 1, 3u);
+}
+
+/// Per-lane minimum and maximum (minps/maxps: for finite lanes the order-free min and max).
+inline Floats4 lanes_min(Floats4 a, Floats4 b) { return a < b ? a : b; }
+inline Floats4 lanes_max(Floats4 a, Floats4 b) { return a > b ? a : b; }
+
+/// Pass 1 over an interleaved x y z array, four points (three vectors) a step, with no chain
+/// longer than one vector operation: per lane the least and largest value and the sum of c - c
+/// (0 while every value is finite, NaN after). It stands for measure_extent only when every value
+/// is finite (nothing to reject) and neither k extreme is zero (measure_extent keeps whichever of
+/// +0 and -0 comes first); otherwise it returns false and the caller runs measure_extent.
+bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax, float& reach) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  Floats4 lo[3], hi[3], bad[3];
+  for (int q = 0; q < 3; ++q) {
+    lo[q] = Floats4{kInf, kInf, kInf, kInf};
+    hi[q] = -lo[q];
+    bad[q] = Floats4{0, 0, 0, 0};
+  }
+  const std::uint32_t blocks = n / 4;
+  for (std::uint32_t j = 0; j < blocks; ++j) {
+    const float* const block = p.xyz + 12 * static_cast<std::size_t>(j);
+    for (int q = 0; q < 3; ++q) {
+      Floats4 a;
+      std::memcpy(&a, block + 4 * q, sizeof a);
+      lo[q] = lanes_min(a, lo[q]);
+      hi[q] = lanes_max(a, hi[q]);
+      bad[q] += a - a;
+    }
+  }
+  // Lane l of vector q holds coordinate (4 q + l) mod 3; the last n mod 4 points one by one.
+  float cmin[3] = {kInf, kInf, kInf}, cmax[3] = {-kInf, -kInf, -kInf};
+  float sum_bad = 0;
+  for (int q = 0; q < 3; ++q) {
+    for (int l = 0; l < 4; ++l) {
+      const int c = (4 * q + l) % 3;
+      cmin[c] = std::min(cmin[c], lo[q][l]);
+      cmax[c] = std::max(cmax[c], hi[q][l]);
+      sum_bad += bad[q][l];
+    }
+  }
+  for (std::uint32_t i = 4 * blocks; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const float x = p.xyz[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(c)];
+      sum_bad += x - x;
+      cmin[c] = std::min(cmin[c], x);
+      cmax[c] = std::max(cmax[c], x);
+    }
+  }
+  if (sum_bad != 0.0f || cmin[p.ki] == 0.0f || cmax[p.ki] == 0.0f) return false;  // NaN != 0
+  kmin = cmin[p.ki];
+  kmax = cmax[p.ki];
+  reach = std::max({0.0f, std::fabs(cmin[p.ui]), std::fabs(cmax[p.ui]), std::fabs(cmin[p.vi]),
+                    std::fabs(cmax[p.vi])});
+  return true;
+}
+
+/// The fast pass 1 where the points allow it (see measure_interleaved).
+template <class Points>
+bool fast_extent(const Points&, std::uint32_t, float&, float&, float&) {
+  return false;
+}
+bool fast_extent(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax, float& reach) {
+  return p.xyz != nullptr && measure_interleaved(p, n, kmin, kmax, reach);
 }
 
 /// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
@@ -340,8 +430,13 @@ Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* 
   other_axes(params_.axis, ua_, va_);
   Status prepared = Status::kOk;
   if (rotation == nullptr) {
+    const float* const x = cloud.channel(Axis::kX);
+    const bool interleaved = cloud.stride() == 3 && cloud.channel(Axis::kY) == x + 1 &&
+                             cloud.channel(Axis::kZ) == x + 2;
     prepared = prepare(PlainPoints{cloud.channel(params_.axis), cloud.channel(ua_),
-                                   cloud.channel(va_), cloud.stride()},
+                                   cloud.channel(va_), cloud.stride(), interleaved ? x : nullptr,
+                                   static_cast<int>(params_.axis), static_cast<int>(ua_),
+                                   static_cast<int>(va_)},
                        cloud.size());
   } else {
     const Eigen::Matrix3f& r = *rotation;
@@ -392,6 +487,8 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   const bool may_tick = !params_.project_from_origin && params_.footprint_rad <= 0;
   if (ranged) {
     count_outside(points, n, rejected, outside, reach);  // the range is given: no min or max
+  } else if (fast_extent(points, n, kmin, kmax, reach)) {
+    // clean interleaved input: nothing rejected
   } else if (may_tick) {
     measure_extent<true>(points, n, rejected, kmin, kmax, reach, scratch_.data());
   } else {
@@ -563,6 +660,7 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
   BucketSlot* const slots = bucket_slots_.data();
   SortedPoint* const pts = pts_.data();
   const std::uint32_t* const scratch = scratch_.data();
+  const std::uint32_t n = label_count_;
   // The record (tick, su, sv, index) is built in four lanes, u and v converted side by side.
   const Floats4 to_px = {0, inv_q_, inv_q_, 0};
   constexpr auto kSub = static_cast<float>(kSubPixelTicks);
@@ -570,21 +668,65 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
   static_assert(sizeof(SortedPoint) == sizeof(Lanes4) && offsetof(SortedPoint, su) == 4 &&
                     offsetof(SortedPoint, sv) == 8 && offsetof(SortedPoint, index) == 12,
                 "a sorted point is the lanes (tick, su, sv, index)");
-  auto put = [&](std::uint32_t i, std::uint32_t lane, std::uint32_t t) {
+  // x holds (0, u, v, 0): |x| < 2^31 (prepare checked), so the conversion truncates exactly.
+  // Captures by value: the stores to pts_ cannot then make the compiler reload them.
+  auto store = [=](std::uint32_t i, std::uint32_t lane, std::uint32_t t, Floats4 x) {
     const std::uint32_t pos = slots[t >> shift].lane[lane]++;
+    Lanes4 r = __builtin_convertvector(x, Lanes4);  // truncation
+    r += x < __builtin_convertvector(r, Floats4);   // -1 where it rounded up: floor
+    SortedPoint& q = pts[pos];
+    std::memcpy(&q, &r, sizeof r);
+    q.tick = static_cast<std::int32_t>(t);
+    q.index = i;
+  };
+  auto put = [&](std::uint32_t i, std::uint32_t lane, std::uint32_t t) {
     float u, v;
     points.uv(i, u, v);
-    const Floats4 x = Floats4{0, u, v, 0} * to_px * to_sub;  // |x| < 2^31: prepare checked
-    Lanes4 r = __builtin_convertvector(x, Lanes4);            // truncation
-    r += x < __builtin_convertvector(r, Floats4);             // -1 where it rounded up: floor
-    r += Lanes4{static_cast<std::int32_t>(t), 0, 0, static_cast<std::int32_t>(i)};
-    std::memcpy(&pts[pos], &r, sizeof r);
+    store(i, lane, t, Floats4{0, u, v, 0} * to_px * to_sub);
   };
+  if constexpr (std::is_same_v<Points, PlainPoints>) {
+    if (points.xyz != nullptr) {
+      // One interleaved point is one unaligned load (x, y, z, next x); the lanes of u and v go to
+      // 1 and 2 and the others are cleared. The last point would read past the array: put().
+      const float* const xyz = points.xyz;
+      const Lanes4 keep_uv = {0, -1, -1, 0};
+      auto each = [&](auto clean, auto lanes_of_uv) {
+        auto one = [=](std::uint32_t i, std::uint32_t lane) {
+          const std::uint32_t t = scratch[i];
+          if (!decltype(clean)::value && t == kInvalid) return;
+          Lanes4 bits;
+          std::memcpy(&bits, xyz + 3 * static_cast<std::size_t>(i), sizeof bits);
+          bits = lanes_of_uv(bits) & keep_uv;
+          Floats4 a;
+          std::memcpy(&a, &bits, sizeof a);
+          store(i, lane, t, a * to_px * to_sub);
+        };
+        for_each_quartered(n, one, [&](std::uint32_t i, std::uint32_t lane) {
+          if (scratch[i] != kInvalid) put(i, lane, scratch[i]);
+        });
+      };
+      auto each_axis = [&](auto clean) {
+        if (points.ui == 1 && points.vi == 2) {
+          each(clean, [](Lanes4 b) { return b; });
+        } else if (points.ui == 0 && points.vi == 2) {
+          each(clean, [](Lanes4 b) { return __builtin_shufflevector(b, b, 3, 0, 2, 3); });
+        } else {
+          each(clean, [](Lanes4 b) { return __builtin_shufflevector(b, b, 3, 0, 1, 3); });
+        }
+      };
+      if (all_valid) {
+        each_axis(std::true_type{});
+      } else {
+        each_axis(std::false_type{});
+      }
+      return;
+    }
+  }
   if (all_valid) {
-    for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) { put(i, lane, scratch[i]); });
+    for_each_quartered(n, [&](std::uint32_t i, std::uint32_t lane) { put(i, lane, scratch[i]); });
     return;
   }
-  for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) {
+  for_each_quartered(n, [&](std::uint32_t i, std::uint32_t lane) {
     if (scratch[i] != kInvalid) put(i, lane, scratch[i]);
   });
 }
@@ -974,6 +1116,11 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   }
   if (!any) return Status::kOk;
 
+  // Tick mode looks each point's component up in a label image painted from the runs when the
+  // scratch words hold one (every level point then needs no per-point component); otherwise in
+  // the runs, the component kept per point.
+  label_image_ = tick_mode_ && static_cast<std::uint64_t>(f.width) * f.height <= scratch_.size();
+  if (label_image_) paint_label_image(f);
   if (tick_mode_) {
     accumulate_ticks(w, f);
   } else {
@@ -1009,8 +1156,22 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
     accepted_any = true;
   }
   if (!accepted_any || !params_.label_points) return Status::kOk;
-  label_points(w);
+  label_points(w, f);
   return Status::kOk;
+}
+
+// Pixel (x, y) of the frame holds its component when that is a candidate, else kInvalid.
+void LevelScanner::paint_label_image(const LevelFrame& f) {
+  std::uint32_t* const image = scratch_.data();
+  const std::size_t width = f.width;
+  std::fill(image, image + width * f.height, kInvalid);
+  const Accum* const accums = accums_.data();
+  for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
+    const Run& run = runs_[r];
+    if (accums[run.label].plane == -2) continue;
+    std::uint32_t* const row = image + run.row * width;
+    std::fill(row + run.begin, row + run.end, std::uint32_t{run.label});
+  }
 }
 
 // Most squares of in-plane sub-pixel ticks a 64-bit partial sum can take without overflow. The
@@ -1200,6 +1361,8 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
                     offsetof(SortedPoint, sv) == 8,
                 "a sorted point loads as the lanes (tick, su, sv, index)");
   const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
+  const std::uint32_t* const label_image = label_image_ ? scratch_.data() : nullptr;
+  const std::size_t width = f.width;
   PartialTicks part;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
@@ -1210,15 +1373,19 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
     const std::uint32_t su = static_cast<std::uint32_t>(q.su) - su0;
     const std::uint32_t sv = static_cast<std::uint32_t>(q.sv) - sv0;
     const std::uint32_t x = su >> 16, y = sv >> 16;
-    if (y != run.row || x < run.begin || x >= run.end) {
-      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
-        run.row = kNoRow;
-        component[p] = kInvalid;
-        continue;
+    if (label_image != nullptr) {
+      label = label_image[y * width + x];
+    } else {
+      if (y != run.row || x < run.begin || x >= run.end) {
+        if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+          run.row = kNoRow;
+          component[p] = kInvalid;
+          continue;
+        }
+        label = accums[run.label].plane == -2 ? kInvalid : static_cast<std::uint32_t>(run.label);
       }
-      label = accums[run.label].plane == -2 ? kInvalid : static_cast<std::uint32_t>(run.label);
+      component[p] = label;
     }
-    component[p] = label;
     if (label == kInvalid) continue;
     if (label != cur || part.count == limit) {
       if (cur != kInvalid) add_partial_ticks(accums[cur], base, part);
@@ -1250,7 +1417,11 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
 }
 
 // Eq. 10: a point keeps the label of the largest plane it was part of.
-void LevelScanner::label_points(const LevelWindow& w) {
+void LevelScanner::label_points(const LevelWindow& w, const LevelFrame& f) {
+  if (label_image_) {
+    label_points_by_image(w, f);
+    return;
+  }
   const Accum* const accums = accums_.data();
   const std::uint32_t* const component = scratch_.data();
   std::int16_t* const labels = labels_.data();
@@ -1265,6 +1436,38 @@ void LevelScanner::label_points(const LevelWindow& w) {
     const SortedPoint& q = pts[p];
     if (!range.contains(q.tick)) continue;
     const std::uint32_t c = component[p];
+    if (c == kInvalid) continue;
+    if (c != last) {
+      last = c;
+      id = accums[c].plane < 0 ? kNoLabel : static_cast<std::int16_t>(accums[c].plane);
+      area = id == kNoLabel ? 0.0f : planes[static_cast<std::size_t>(id)].area_m2;
+    }
+    if (id == kNoLabel) continue;
+    std::int16_t& lab = labels[q.index];
+    if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
+  }
+}
+
+// label_points() with each point's component from the label image.
+void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame& f) {
+  const Accum* const accums = accums_.data();
+  const std::uint32_t* const label_image = scratch_.data();
+  const std::size_t width = f.width;
+  std::int16_t* const labels = labels_.data();
+  const PlaneStats* const planes = planes_.data();
+  const SortedPoint* const pts = pts_.data();
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
+  const auto sv0 = static_cast<std::uint32_t>(f.grid_v * kSubPixelTicks);
+  std::uint32_t last = kInvalid;
+  std::int16_t id = kNoLabel;
+  float area = 0;
+  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+    const SortedPoint& q = pts[p];
+    if (!range.contains(q.tick)) continue;
+    const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
+    const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
+    const std::uint32_t c = label_image[y * width + x];
     if (c == kInvalid) continue;
     if (c != last) {
       last = c;

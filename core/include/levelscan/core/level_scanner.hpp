@@ -143,7 +143,9 @@ class LevelScanner {
   bool find_run(std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const;
   std::uint32_t partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const;
   static std::uint32_t partial_tick_limit(const LevelFrame& f);
-  void label_points(const LevelWindow& w);
+  void label_points(const LevelWindow& w, const LevelFrame& f);
+  void paint_label_image(const LevelFrame& f);
+  void label_points_by_image(const LevelWindow& w, const LevelFrame& f);
   void finish_plane(const Accum& a, const ComponentShape& sh, const LevelWindow& w,
                     const LevelFrame& f, std::uint32_t level_index, PlaneStats& ps) const;
   float to_axis_m(double tick) const;
@@ -176,6 +178,7 @@ class LevelScanner {
     std::uint32_t index;  // input index
   };
   bool tick_mode_ = false;
+  bool label_image_ = false;  // this level's components are in a label image in scratch_
   float inv_q_ = 0;  // 1 / qD in float: the pixel mapping's factor
   std::vector<SortedPoint> pts_;
   std::vector<std::uint32_t> scratch_;  // per input point bucket, then per level point pixel/label
