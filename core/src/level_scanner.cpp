@@ -173,7 +173,9 @@ inline Floats4 lanes_max(Floats4 a, Floats4 b) { return a > b ? a : b; }
 /// (0 while every value is finite, NaN after). It stands for measure_extent only when every value
 /// is finite (nothing to reject) and neither k extreme is zero (measure_extent keeps whichever of
 /// +0 and -0 comes first); otherwise it returns false and the caller runs measure_extent.
-bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax, float& reach) {
+/// Each point's k goes to k_cache (as measure_extent does for computed points).
+bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax, float& reach,
+                         std::uint32_t* k_cache) {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   Floats4 lo[3], hi[3], bad[3];
   for (int q = 0; q < 3; ++q) {
@@ -191,6 +193,8 @@ bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, flo
       hi[q] = lanes_max(a, hi[q]);
       bad[q] += a - a;
     }
+    const Floats4 k = {block[p.ki], block[3 + p.ki], block[6 + p.ki], block[9 + p.ki]};
+    std::memcpy(k_cache + 4 * static_cast<std::size_t>(j), &k, sizeof k);
   }
   // Lane l of vector q holds coordinate (4 q + l) mod 3; the last n mod 4 points one by one.
   float cmin[3] = {kInf, kInf, kInf}, cmax[3] = {-kInf, -kInf, -kInf};
@@ -210,6 +214,7 @@ bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, flo
       cmin[c] = std::min(cmin[c], x);
       cmax[c] = std::max(cmax[c], x);
     }
+    store_k(k_cache, i, p.xyz[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(p.ki)]);
   }
   if (sum_bad != 0.0f || cmin[p.ki] == 0.0f || cmax[p.ki] == 0.0f) return false;  // NaN != 0
   kmin = cmin[p.ki];
@@ -221,11 +226,22 @@ bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, flo
 
 /// The fast pass 1 where the points allow it (see measure_interleaved).
 template <class Points>
-bool fast_extent(const Points&, std::uint32_t, float&, float&, float&) {
+bool fast_extent(const Points&, std::uint32_t, float&, float&, float&, std::uint32_t*) {
   return false;
 }
-bool fast_extent(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax, float& reach) {
-  return p.xyz != nullptr && measure_interleaved(p, n, kmin, kmax, reach);
+bool fast_extent(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax, float& reach,
+                 std::uint32_t* k_cache) {
+  return p.xyz != nullptr && measure_interleaved(p, n, kmin, kmax, reach, k_cache);
+}
+
+/// Ticks of points whose k are cached, in place: t = min(floor((k - lo) * inv_tick), max_tick).
+/// Every k is in [lo, hi], so the product is in [0, max_tick + 1] and its int32 truncation is the
+/// floor; a plain map, so the compiler vectorises it.
+void ticks_in_place(std::uint32_t* cache, std::uint32_t n, double lo, double inv_tick, std::int32_t max_tick) {
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto t = static_cast<std::int32_t>((static_cast<double>(load_k(cache, i)) - lo) * inv_tick);
+    cache[i] = static_cast<std::uint32_t>(std::min(t, max_tick));
+  }
 }
 
 /// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
@@ -485,10 +501,12 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   const bool ranged = params_.has_range;
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
   const bool may_tick = !params_.project_from_origin && params_.footprint_rad <= 0;
+  bool k_cached = Points::kComputed;  // scratch_ holds each point's k (NaN when invalid)
   if (ranged) {
     count_outside(points, n, rejected, outside, reach);  // the range is given: no min or max
-  } else if (fast_extent(points, n, kmin, kmax, reach)) {
-    // clean interleaved input: nothing rejected
+  } else if (fast_extent(points, n, kmin, kmax, reach, scratch_.data())) {
+    // clean interleaved input: nothing rejected, every k cached
+    k_cached = true;
   } else if (may_tick) {
     measure_extent<true>(points, n, rejected, kmin, kmax, reach, scratch_.data());
   } else {
@@ -532,7 +550,12 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   // Tick mode when every su = floor(fl(c * inv_q) * 2^16) fits int32 with room to spare:
   // |fl(c * inv_q)| <= fl(reach * inv_q), float products being monotonic.
   tick_mode_ = may_tick && reach * inv_q_ < 32767.0f;
-  count_buckets(points, lo, all_valid);
+  if (all_valid && k_cached) {
+    ticks_in_place(scratch_.data(), n, lo, 1.0 / tick_m_, max_tick_);
+    count_ticks();
+  } else {
+    count_buckets(points, lo, all_valid);
+  }
   bucket_starts();
   if (tick_mode_) {
     scatter_sub_pixel_ticks(points, all_valid);
@@ -543,6 +566,14 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   }
   npoints_ = valid;
   return Status::kOk;
+}
+
+// The bucket lane counts of the ticks in scratch_ (every point valid).
+void LevelScanner::count_ticks() {
+  const std::uint32_t shift = bucket_shift_;
+  BucketSlot* const slots = bucket_slots_.data();
+  const std::uint32_t* const ticks = scratch_.data();
+  for_each_quartered(label_count_, [=](std::uint32_t i, std::uint32_t lane) { ++slots[ticks[i] >> shift].lane[lane]; });
 }
 
 // Bucket counts and starts from the four lane counts; each lane's count becomes the position its

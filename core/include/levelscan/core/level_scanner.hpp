@@ -109,6 +109,7 @@ class LevelScanner {
                      std::uint32_t& outside, float& reach);
   template <class Points>
   void count_buckets(const Points& points, double lo, bool all_valid);
+  void count_ticks();
   void bucket_starts();
   template <class Points>
   void scatter_into_buckets(const Points& points, bool all_valid);
