@@ -85,6 +85,36 @@ Status check_names(OpenError* why, const char* chip_label, const char* line_name
   return Status::kOk;
 }
 
+Status check_status_names(OpenError* why, const GpiodStatusOptions& options) {
+  LEVELSCAN_TRY(check_names(why, options.chip_label, options.busy_line, "busy"));
+  if (options.ready_line != nullptr && options.ready_line[0] == '\0') {
+    return fail(why, Status::kInvalidArgument, "empty ready line name", options.chip_label,
+                nullptr, 0);
+  }
+  if (options.ready_line != nullptr && std::strcmp(options.ready_line, options.busy_line) == 0) {
+    return fail(why, Status::kInvalidArgument, "busy and ready are the same line",
+                options.chip_label, options.ready_line, 0);
+  }
+  return Status::kOk;
+}
+
+const char* consumer_or_default(const char* consumer) {
+  return consumer != nullptr ? consumer : "levelscan";
+}
+
+Status fail_line_lookup(OpenError* why, const char* chip, const char* line, int err) {
+  const int e = err != 0 ? err : ENOENT;
+  return fail(why, classify_errno(e),
+              e == ENOENT ? "no line with this name on the chip" : "line lookup failed", chip, line,
+              e);
+}
+
+Status fail_line_in_use(OpenError* why, const char* chip, const char* line, const char* user) {
+  char what[96];
+  std::snprintf(what, sizeof what, "line already in use by '%s'", user != nullptr ? user : "?");
+  return fail(why, Status::kUnavailable, what, chip, line, EBUSY);
+}
+
 }  // namespace detail
 
 std::uint64_t map_event_time_us(std::uint64_t event_ns, std::uint64_t mono_now_ns,

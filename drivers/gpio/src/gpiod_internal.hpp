@@ -32,4 +32,18 @@ int set_nonblocking(int fd);
 /// Checks the names every open needs; kOk or kInvalidArgument (with `why` filled).
 Status check_names(OpenError* why, const char* chip_label, const char* line_name, const char* role);
 
+/// Checks a status output's names: chip and busy line given, the ready line (when given) neither
+/// empty nor the busy line; kOk or kInvalidArgument (with `why` filled).
+Status check_status_names(OpenError* why, const GpiodStatusOptions& options);
+
+/// The user name a request shows in gpioinfo: `consumer`, or "levelscan" for none.
+const char* consumer_or_default(const char* consumer);
+
+/// Line `line` not found on chip `chip`: `err` from the lookup (0: taken as ENOENT) classified,
+/// with `why` saying whether the line is missing or the lookup failed.
+Status fail_line_lookup(OpenError* why, const char* chip, const char* line, int err);
+
+/// Line `line` already requested by `user` (nullptr: unknown): kUnavailable with EBUSY.
+Status fail_line_in_use(OpenError* why, const char* chip, const char* line, const char* user);
+
 }  // namespace levelscan::gpio::detail

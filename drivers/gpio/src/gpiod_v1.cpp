@@ -4,8 +4,6 @@
 #include <gpiod.h>
 
 #include <cerrno>
-#include <cstdio>
-#include <cstring>
 
 #include "gpiod_internal.hpp"
 
@@ -41,18 +39,23 @@ Status find_free_line(gpiod_chip* chip, const char* label, const char* name, gpi
                       OpenError* why) {
   errno = 0;
   line = gpiod_chip_find_line(chip, name);
-  if (line == nullptr) {
-    const int e = errno != 0 ? errno : ENOENT;
-    return detail::fail(why, detail::classify_errno(e),
-                        e == ENOENT ? "no line with this name on the chip" : "line lookup failed",
-                        label, name, e);
-  }
+  if (line == nullptr) return detail::fail_line_lookup(why, label, name, errno);
   if (gpiod_line_is_used(line)) {
-    char what[96];
-    const char* user = gpiod_line_consumer(line);
-    std::snprintf(what, sizeof what, "line already in use by '%s'", user != nullptr ? user : "?");
-    return detail::fail(why, Status::kUnavailable, what, label, name, EBUSY);
+    return detail::fail_line_in_use(why, label, name, gpiod_line_consumer(line));
   }
+  return Status::kOk;
+}
+
+/// Finds line `name` on `chip` and requests it as an output showing `idle`.
+Status request_output(gpiod_chip* chip, const char* label, const char* name, const char* consumer,
+                      int idle, gpiod_line*& line, unsigned& offset, OpenError* why) {
+  gpiod_line* l = nullptr;
+  LEVELSCAN_TRY(find_free_line(chip, label, name, l, why));
+  if (gpiod_line_request_output(l, consumer, idle) != 0) {
+    return detail::fail(why, Status::kUnavailable, "output request failed", label, name, errno);
+  }
+  line = l;
+  offset = gpiod_line_offset(l);
   return Status::kOk;
 }
 
@@ -82,7 +85,7 @@ Result<GpiodTriggerInput> GpiodTriggerInput::open(const GpiodTriggerOptions& opt
   in.offset_ = gpiod_line_offset(in.line_);
 
   gpiod_line_request_config config{};
-  config.consumer = options.consumer != nullptr ? options.consumer : "levelscan";
+  config.consumer = detail::consumer_or_default(options.consumer);
   config.request_type =
       request_type_for(physical_edges(options.config.edges, options.config.active_low));
   config.flags = 0;
@@ -146,40 +149,19 @@ void GpiodStatusOutput::release() {
 Result<GpiodStatusOutput> GpiodStatusOutput::open(const GpiodStatusOptions& options,
                                                   OpenError* why) {
   if (why != nullptr) *why = OpenError{};
-  LEVELSCAN_TRY(detail::check_names(why, options.chip_label, options.busy_line, "busy"));
-  if (options.ready_line != nullptr && options.ready_line[0] == '\0') {
-    return detail::fail(why, Status::kInvalidArgument, "empty ready line name", options.chip_label,
-                        nullptr, 0);
-  }
-  if (options.ready_line != nullptr && std::strcmp(options.ready_line, options.busy_line) == 0) {
-    return detail::fail(why, Status::kInvalidArgument, "busy and ready are the same line",
-                        options.chip_label, options.ready_line, 0);
-  }
+  LEVELSCAN_TRY(detail::check_status_names(why, options));
   GpiodStatusOutput out;
   out.two_lines_ = options.ready_line != nullptr;
   out.active_low_ = options.active_low;
   const char* label = options.chip_label;
-  const char* consumer = options.consumer != nullptr ? options.consumer : "levelscan";
+  const char* consumer = detail::consumer_or_default(options.consumer);
   const int idle = options.active_low ? 1 : 0;
   LEVELSCAN_TRY(open_chip(label, out.chip_, why));
-
-  gpiod_line* busy = nullptr;
-  LEVELSCAN_TRY(find_free_line(out.chip_, label, options.busy_line, busy, why));
-  if (gpiod_line_request_output(busy, consumer, idle) != 0) {
-    return detail::fail(why, Status::kUnavailable, "output request failed", label,
-                        options.busy_line, errno);
-  }
-  out.busy_ = busy;
-  out.busy_offset_ = gpiod_line_offset(busy);
+  LEVELSCAN_TRY(request_output(out.chip_, label, options.busy_line, consumer, idle, out.busy_,
+                               out.busy_offset_, why));
   if (out.two_lines_) {
-    gpiod_line* ready = nullptr;
-    LEVELSCAN_TRY(find_free_line(out.chip_, label, options.ready_line, ready, why));
-    if (gpiod_line_request_output(ready, consumer, idle) != 0) {
-      return detail::fail(why, Status::kUnavailable, "output request failed", label,
-                          options.ready_line, errno);
-    }
-    out.ready_ = ready;
-    out.ready_offset_ = gpiod_line_offset(ready);
+    LEVELSCAN_TRY(request_output(out.chip_, label, options.ready_line, consumer, idle, out.ready_,
+                                 out.ready_offset_, why));
   }
   out.open_ = true;
   return out;

@@ -76,12 +76,7 @@ Status find_free_line(gpiod_chip* chip, const char* label, const char* name, uns
                       OpenError* why) {
   errno = 0;
   const int o = gpiod_chip_get_line_offset_from_name(chip, name);
-  if (o < 0) {
-    const int e = errno != 0 ? errno : ENOENT;
-    return detail::fail(why, detail::classify_errno(e),
-                        e == ENOENT ? "no line with this name on the chip" : "line lookup failed",
-                        label, name, e);
-  }
+  if (o < 0) return detail::fail_line_lookup(why, label, name, errno);
   offset = static_cast<unsigned>(o);
   gpiod_line_info* info = gpiod_chip_get_line_info(chip, offset);
   if (info == nullptr) {
@@ -89,10 +84,7 @@ Status find_free_line(gpiod_chip* chip, const char* label, const char* name, uns
   }
   Status s = Status::kOk;
   if (gpiod_line_info_is_used(info)) {
-    char what[96];
-    const char* user = gpiod_line_info_get_consumer(info);
-    std::snprintf(what, sizeof what, "line already in use by '%s'", user != nullptr ? user : "?");
-    s = detail::fail(why, Status::kUnavailable, what, label, name, EBUSY);
+    s = detail::fail_line_in_use(why, label, name, gpiod_line_info_get_consumer(info));
   }
   gpiod_line_info_free(info);
   return s;
@@ -149,8 +141,7 @@ Result<GpiodTriggerInput> GpiodTriggerInput::open(const GpiodTriggerOptions& opt
   gpiod_line_settings_set_edge_detection(
       cfg.settings,
       edge_detection_for(physical_edges(options.config.edges, options.config.active_low)));
-  gpiod_request_config_set_consumer(cfg.request,
-                                    options.consumer != nullptr ? options.consumer : "levelscan");
+  gpiod_request_config_set_consumer(cfg.request, detail::consumer_or_default(options.consumer));
   const unsigned int offset = in.offset_;
   if (gpiod_line_config_add_line_settings(cfg.lines, &offset, 1, cfg.settings) != 0) {
     return detail::fail(why, Status::kUnavailable, "line config failed", label, name, errno);
@@ -223,15 +214,7 @@ void GpiodStatusOutput::release() {
 Result<GpiodStatusOutput> GpiodStatusOutput::open(const GpiodStatusOptions& options,
                                                   OpenError* why) {
   if (why != nullptr) *why = OpenError{};
-  LEVELSCAN_TRY(detail::check_names(why, options.chip_label, options.busy_line, "busy"));
-  if (options.ready_line != nullptr && options.ready_line[0] == '\0') {
-    return detail::fail(why, Status::kInvalidArgument, "empty ready line name", options.chip_label,
-                        nullptr, 0);
-  }
-  if (options.ready_line != nullptr && std::strcmp(options.ready_line, options.busy_line) == 0) {
-    return detail::fail(why, Status::kInvalidArgument, "busy and ready are the same line",
-                        options.chip_label, options.ready_line, 0);
-  }
+  LEVELSCAN_TRY(detail::check_status_names(why, options));
   GpiodStatusOutput out;
   out.two_lines_ = options.ready_line != nullptr;
   out.active_low_ = options.active_low;
@@ -249,8 +232,7 @@ Result<GpiodStatusOutput> GpiodStatusOutput::open(const GpiodStatusOptions& opti
   gpiod_line_settings_set_direction(cfg.settings, GPIOD_LINE_DIRECTION_OUTPUT);
   gpiod_line_settings_set_output_value(
       cfg.settings, options.active_low ? GPIOD_LINE_VALUE_ACTIVE : GPIOD_LINE_VALUE_INACTIVE);
-  gpiod_request_config_set_consumer(cfg.request,
-                                    options.consumer != nullptr ? options.consumer : "levelscan");
+  gpiod_request_config_set_consumer(cfg.request, detail::consumer_or_default(options.consumer));
   const unsigned int offsets[2] = {out.busy_offset_, out.ready_offset_};
   if (gpiod_line_config_add_line_settings(cfg.lines, offsets, out.two_lines_ ? 2 : 1,
                                           cfg.settings) != 0) {
