@@ -307,6 +307,7 @@ struct LevelScanner::Accum {
   std::uint32_t mode_u = 0, mode_v = 0;  // offsets of the u column and v row bins in mode_bins_
   std::uint32_t col_bin0 = 0, row_bin0 = 0;  // mode_bins_ index of pixel column / row 0
   std::int32_t plane = -1;
+  std::uint8_t image_label = 0;  // candidate number in the label image
 };
 
 LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.valid()) {
@@ -1147,11 +1148,13 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   }
   if (!any) return Status::kOk;
 
-  // Tick mode looks each point's component up in a label image painted from the runs when the
-  // scratch words hold one (every level point then needs no per-point component); otherwise in
-  // the runs, the component kept per point.
-  label_image_ = tick_mode_ && static_cast<std::uint64_t>(f.width) * f.height <= scratch_.size();
-  if (label_image_) paint_label_image(f);
+  // Tick mode looks each point's component up in a label image painted from the runs (a byte a
+  // pixel, small enough to stay in L1 for typical levels) when the scratch words hold one and
+  // there are at most kMaxImageLabels candidates; otherwise in the runs, keeping the component
+  // per point.
+  label_image_ = tick_mode_ && static_cast<std::uint64_t>(f.width) * f.height <=
+                                   scratch_.size() * sizeof(std::uint32_t);
+  if (label_image_) label_image_ = paint_label_image(f);
   if (tick_mode_) {
     accumulate_ticks(w, f);
   } else {
@@ -1191,18 +1194,28 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   return Status::kOk;
 }
 
-// Pixel (x, y) of the frame holds its component when that is a candidate, else kInvalid.
-void LevelScanner::paint_label_image(const LevelFrame& f) {
-  std::uint32_t* const image = scratch_.data();
+// Byte (x, y) of the frame, in the scratch words, holds the candidate number of its component
+// (image_labels_[number] is the component), kNoImageLabel when it is not a candidate. False when
+// there are more candidates than a byte numbers.
+bool LevelScanner::paint_label_image(const LevelFrame& f) {
+  Accum* const accums = accums_.data();
+  std::uint32_t candidates = 0;
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    if (accums[c].plane == -2) continue;
+    if (candidates == kMaxImageLabels) return false;
+    accums[c].image_label = static_cast<std::uint8_t>(candidates);
+    image_labels_[candidates++] = c;
+  }
+  // Bytes of the scratch words: unsigned char may alias them.
+  auto* const image = reinterpret_cast<unsigned char*>(scratch_.data());
   const std::size_t width = f.width;
-  std::fill(image, image + width * f.height, kInvalid);
-  const Accum* const accums = accums_.data();
+  std::memset(image, kNoImageLabel, width * f.height);
   for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
     const Run& run = runs_[r];
     if (accums[run.label].plane == -2) continue;
-    std::uint32_t* const row = image + run.row * width;
-    std::fill(row + run.begin, row + run.end, std::uint32_t{run.label});
+    std::memset(image + run.row * width + run.begin, accums[run.label].image_label, run.end - run.begin);
   }
+  return true;
 }
 
 // Most squares of in-plane sub-pixel ticks a 64-bit partial sum can take without overflow. The
@@ -1371,6 +1384,10 @@ std::uint32_t LevelScanner::partial_tick_limit(const LevelFrame& f) {
 // accumulate() in tick mode: the pixel and the sub-pixel position come from the point's ticks,
 // so the loop is integer work only.
 void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
+  if (label_image_) {
+    accumulate_ticks_by_image(w, f);
+    return;
+  }
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   const std::int32_t base = range.lo;  // max(w.lo_tick, 0)
   const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
@@ -1392,8 +1409,6 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
                     offsetof(SortedPoint, sv) == 8,
                 "a sorted point loads as the lanes (tick, su, sv, index)");
   const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
-  const std::uint32_t* const label_image = label_image_ ? scratch_.data() : nullptr;
-  const std::size_t width = f.width;
   PartialTicks part;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
@@ -1404,19 +1419,15 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
     const std::uint32_t su = static_cast<std::uint32_t>(q.su) - su0;
     const std::uint32_t sv = static_cast<std::uint32_t>(q.sv) - sv0;
     const std::uint32_t x = su >> 16, y = sv >> 16;
-    if (label_image != nullptr) {
-      label = label_image[y * width + x];
-    } else {
-      if (y != run.row || x < run.begin || x >= run.end) {
-        if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
-          run.row = kNoRow;
-          component[p] = kInvalid;
-          continue;
-        }
-        label = accums[run.label].plane == -2 ? kInvalid : static_cast<std::uint32_t>(run.label);
+    if (y != run.row || x < run.begin || x >= run.end) {
+      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+        run.row = kNoRow;
+        component[p] = kInvalid;
+        continue;
       }
-      component[p] = label;
+      label = accums[run.label].plane == -2 ? kInvalid : static_cast<std::uint32_t>(run.label);
     }
+    component[p] = label;
     if (label == kInvalid) continue;
     if (label != cur || part.count == limit) {
       if (cur != kInvalid) add_partial_ticks(accums[cur], base, part);
@@ -1445,6 +1456,111 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
     ++bins[row_base + y];
   }
   if (cur != kInvalid) add_partial_ticks(accums[cur], base, part);
+}
+
+namespace {
+
+typedef std::uint64_t U64x2 __attribute__((vector_size(16)));
+
+/// Lanes 0 and 2 squared as 64-bit lanes (one pmuludq on x86-64).
+inline U64x2 square_even(ULanes4 a) {
+#if defined(__SSE2__)
+  typedef int I4 __attribute__((vector_size(16)));
+  I4 ai;
+  std::memcpy(&ai, &a, sizeof ai);
+  return reinterpret_cast<U64x2>(__builtin_ia32_pmuludq128(ai, ai));
+#else
+  return U64x2{std::uint64_t{a[0]} * a[0], std::uint64_t{a[2]} * a[2]};
+#endif
+}
+
+/// The four lanes as two pairs of 64-bit lanes: (a0, a1) and (a2, a3).
+inline U64x2 widen_low(ULanes4 a) {
+  const ULanes4 z = {0, 0, 0, 0};
+  const ULanes4 w = __builtin_shufflevector(a, z, 0, 4, 1, 4);
+  U64x2 r;
+  std::memcpy(&r, &w, sizeof r);
+  return r;
+}
+inline U64x2 widen_high(ULanes4 a) {
+  const ULanes4 z = {0, 0, 0, 0};
+  const ULanes4 w = __builtin_shufflevector(a, z, 2, 4, 3, 4);
+  U64x2 r;
+  std::memcpy(&r, &w, sizeof r);
+  return r;
+}
+
+}  // namespace
+
+// accumulate_ticks() with components from the label image: no run state, and the sums and squares
+// of (tk, su, sv) in vector lanes, so that the loop's running values all stay in registers.
+void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f) {
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  const std::int32_t base = range.lo;
+  const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
+  const auto sv0 = static_cast<std::uint32_t>(f.grid_v * kSubPixelTicks);
+  const std::uint32_t limit = partial_tick_limit(f);
+  std::uint32_t* const bins = mode_bins_.data();
+  Accum* const accums = accums_.data();
+  const SortedPoint* const pts = pts_.data();
+  const auto* const label_image = reinterpret_cast<const unsigned char*>(scratch_.data());
+  const std::size_t width = f.width;
+  const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
+  const ULanes4 index_mask = {~0u, ~0u, ~0u, 0};  // the index lane's square is not wanted
+  std::uint32_t cur = kNoImageLabel, count = 0;  // cur: the candidate number `part` belongs to
+  std::uint32_t* k_bins = nullptr;
+  std::uint32_t col_base = 0, row_base = 0;  // mode_bins_[col_base + x] (modulo 2^32), x in the frame
+  U64x2 sum_ku = {0, 0}, sum_v = {0, 0}, sq_kv = {0, 0}, sq_u = {0, 0};
+  Lanes4 lo = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF}, hi = {0, 0, 0, 0};
+  auto flush = [&] {
+    PartialTicks part;
+    part.count = count;
+    part.sum_k = sum_ku[0];
+    part.sum_u = sum_ku[1];
+    part.sum_v = sum_v[0];
+    part.sq_k = sq_kv[0];
+    part.sq_v = sq_kv[1];
+    part.sq_u = sq_u[0];
+    part.lo = lo;
+    part.hi = hi;
+    add_partial_ticks(accums[image_labels_[cur]], base, part);
+  };
+  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+    ULanes4 d;
+    std::memcpy(&d, &pts[p], sizeof d);
+    d -= origin;  // (tk, su, sv, index): window- and frame-relative, in [0, 2^31) (modulo 2^32)
+    const std::uint32_t tk = d[0];
+    if (tk > range.span) continue;
+    const std::uint32_t x = d[1] >> 16, y = d[2] >> 16;
+    const std::uint32_t label = label_image[y * width + x];
+    if (label == kNoImageLabel) continue;
+    if (label != cur || count == limit) {
+      if (cur != kNoImageLabel) flush();
+      cur = label;
+      count = 0;
+      sum_ku = sum_v = sq_kv = sq_u = U64x2{0, 0};
+      lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+      hi = Lanes4{0, 0, 0, 0};
+      Accum& a = accums[image_labels_[cur]];
+      k_bins = a.k_bins;
+      col_base = a.col_bin0;
+      row_base = a.row_bin0;
+    }
+    ++count;
+    const ULanes4 m = d & index_mask;
+    sum_ku += widen_low(m);
+    sum_v += widen_high(m);
+    sq_kv += square_even(m);
+    sq_u += square_even(__builtin_shufflevector(m, m, 1, 3, 3, 3));
+    Lanes4 sd;
+    std::memcpy(&sd, &d, sizeof sd);
+    lo = lanes_min(lo, sd);
+    hi = lanes_max(hi, sd);
+    ++k_bins[tk / kModeBinTicks];  // tk <= span <= 2 kTicksPerLevelStep: bin <= 16
+    ++bins[col_base + x];
+    ++bins[row_base + y];
+  }
+  if (cur != kNoImageLabel) flush();
 }
 
 // Eq. 10: a point keeps the label of the largest plane it was part of.
@@ -1482,7 +1598,7 @@ void LevelScanner::label_points(const LevelWindow& w, const LevelFrame& f) {
 // label_points() with each point's component from the label image.
 void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame& f) {
   const Accum* const accums = accums_.data();
-  const std::uint32_t* const label_image = scratch_.data();
+  const auto* const label_image = reinterpret_cast<const unsigned char*>(scratch_.data());
   const std::size_t width = f.width;
   std::int16_t* const labels = labels_.data();
   const PlaneStats* const planes = planes_.data();
@@ -1490,7 +1606,7 @@ void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame&
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
   const auto sv0 = static_cast<std::uint32_t>(f.grid_v * kSubPixelTicks);
-  std::uint32_t last = kInvalid;
+  std::uint32_t last = kNoImageLabel;
   std::int16_t id = kNoLabel;
   float area = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
@@ -1499,10 +1615,11 @@ void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame&
     const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
     const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
     const std::uint32_t c = label_image[y * width + x];
-    if (c == kInvalid) continue;
+    if (c == kNoImageLabel) continue;
     if (c != last) {
       last = c;
-      id = accums[c].plane < 0 ? kNoLabel : static_cast<std::int16_t>(accums[c].plane);
+      const Accum& a = accums[image_labels_[c]];
+      id = a.plane < 0 ? kNoLabel : static_cast<std::int16_t>(a.plane);
       area = id == kNoLabel ? 0.0f : planes[static_cast<std::size_t>(id)].area_m2;
     }
     if (id == kNoLabel) continue;

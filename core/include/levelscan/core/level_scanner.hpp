@@ -138,6 +138,7 @@ class LevelScanner {
   Status fill_small_holes(const BitImage& img, const BitImage& inverted);
   void accumulate(const LevelWindow& w, const LevelFrame& f);
   void accumulate_ticks(const LevelWindow& w, const LevelFrame& f);
+  void accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f);
   static void add_partial(Accum& a, PartialSums part);
   struct PartialTicks;  // the same in tick mode
   static void add_partial_ticks(Accum& a, std::int32_t base, PartialTicks part);
@@ -145,7 +146,7 @@ class LevelScanner {
   std::uint32_t partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const;
   static std::uint32_t partial_tick_limit(const LevelFrame& f);
   void label_points(const LevelWindow& w, const LevelFrame& f);
-  void paint_label_image(const LevelFrame& f);
+  bool paint_label_image(const LevelFrame& f);
   void label_points_by_image(const LevelWindow& w, const LevelFrame& f);
   void finish_plane(const Accum& a, const ComponentShape& sh, const LevelWindow& w,
                     const LevelFrame& f, std::uint32_t level_index, PlaneStats& ps) const;
@@ -180,6 +181,10 @@ class LevelScanner {
   };
   bool tick_mode_ = false;
   bool label_image_ = false;  // this level's components are in a label image in scratch_
+  /// Candidates a byte label image numbers (kNoImageLabel marks the other pixels), and the
+  /// component of each number.
+  static constexpr std::uint32_t kMaxImageLabels = 255, kNoImageLabel = 255;
+  std::uint32_t image_labels_[kMaxImageLabels] = {};
   float inv_q_ = 0;  // 1 / qD in float: the pixel mapping's factor
   std::vector<SortedPoint> pts_;
   std::vector<std::uint32_t> scratch_;  // per input point bucket, then per level point pixel/label
