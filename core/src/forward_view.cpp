@@ -23,6 +23,9 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
 constexpr std::size_t kAlignPoints = 30000;
 constexpr float kAlignSearchStop_deg = 0.5f;
+/// The wall's plane fit: least-squares passes, each within this many robust sigmas.
+constexpr int kFitPasses = 5;
+constexpr double kFitCut = 1.5;
 /// Occlusion is judged in blocks of at least this many pixels a side.
 constexpr std::uint32_t kMinOcclusionBlock_px = 4;
 /// A recessed leaf candidate at about the wall's depth lying over the wall's body more than this
@@ -78,6 +81,20 @@ void reset_span(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::ui
   r[w0] &= ~m0;
   for (std::uint32_t i = w0 + 1; i < w1; ++i) r[i] = 0;
   r[w1] &= ~m1;
+}
+
+/// Whether any of pixels x0..x1 (inclusive) of row y is set.
+bool span_any(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint32_t y) {
+  const std::uint64_t* r = img.row(y);
+  const std::uint32_t w0 = x0 >> 6, w1 = x1 >> 6;
+  const std::uint64_t m0 = ~std::uint64_t{0} << (x0 & 63u);
+  const std::uint64_t m1 = ~std::uint64_t{0} >> (63u - (x1 & 63u));
+  if (w0 == w1) return (r[w0] & m0 & m1) != 0;
+  if ((r[w0] & m0) != 0 || (r[w1] & m1) != 0) return true;
+  for (std::uint32_t i = w0 + 1; i < w1; ++i) {
+    if (r[i] != 0) return true;
+  }
+  return false;
 }
 
 /// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
@@ -234,43 +251,199 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse) {
   return best;
 }
 
-// The wall's normal from its points (least squares x = a + b y + c z, refitted without the
-// points beyond 2.5 sigma, three times: strips of floor and side walls, a leaf just behind the
-// wall, each pull the first fit, and one trim leaves part of them in), in the frame of `sub`,
-// the points the scanner last scanned.
-bool ForwardView::fit_wall_normal(const Points& sub, Eigen::Vector3f& normal) const {
-  const Span<const PlaneStats> planes = scanner_.planes();
-  if (planes.empty()) return false;
-  std::uint16_t wall = 0;
-  for (const PlaneStats& p : planes) {
-    if (p.area_m2 > planes[wall].area_m2) wall = p.id;
-  }
-  const Span<const std::int16_t> labels = scanner_.labels();
-  double cut = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d coef = Eigen::Vector3d::Zero();
-  for (int pass = 0; pass < 4; ++pass) {
+// The wall's plane x = a + b y + c z from the points within 2 lvlS of plane `wall` of the last
+// scan (pixels qd_m) whose rays meet `img`, its image (every such point when img is empty): the
+// densest layer of them along X, then least squares within kFitCut robust sigmas (1.4826 times
+// the median absolute residual, from a histogram), kFitPasses times. Not the wall plane's own
+// points: range noise can split the wall over two level windows, and the part in one window,
+// cut along X, is tilted and shifted by whatever else shares that window (a leaf just behind,
+// strips of floor); nor a cut from the RMS, which those inflate.
+bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img,
+                                 float qd_m, float lvls_m, WallFit& fit) const {
+  const PixelGrid grid = grid_of(wall, qd_m, img);
+  const double window = 2.0 * static_cast<double>(lvls_m);  // about the plane's mean, both ways
+  Eigen::Vector3d coef(static_cast<double>(wall.mean_m.x()), 0.0, 0.0);
+  // The points near the wall, relative to the plane x = coef . (1, y, z): calls f(a, x, r).
+  auto for_near = [&](auto&& f) {
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const float xf = pts.x(i), yf = pts.y(i), zf = pts.z(i);
+      const Eigen::Vector3d a(1.0, static_cast<double>(yf), static_cast<double>(zf));
+      const double r = static_cast<double>(xf) - a.dot(coef);
+      if (!(std::fabs(r) <= window)) continue;
+      if (img.width() > 0) {
+        const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
+        if (!px || !img.get(px->x, px->y)) continue;
+      }
+      f(a, static_cast<double>(xf), r);
+    }
+  };
+  // The wall is the densest layer of those points about a plane: the mode of their residuals,
+  // smoothed over 11 mm (a level window cut off-centre also holds the leaf behind the wall or a
+  // box's face). Two first planes: x = the plane's mean, and the least-squares plane through all
+  // of them, which follows a wall that the search left a little turned (and so spread over X)
+  // but can also run from a leaf at the bottom to the wall at the top; the denser layer wins.
+  constexpr std::uint32_t kBins = 1024;
+  std::uint32_t hist[kBins];
+  const double bin_m = std::max(2.0 * window / kBins, 1e-4);
+  auto densest_layer = [&](double& offset_m) {
+    std::fill(hist, hist + kBins, 0u);
+    for_near([&](const Eigen::Vector3d&, double, double r) {
+      ++hist[std::min(static_cast<std::uint32_t>((r + window) / bin_m), kBins - 1u)];
+    });
+    const auto half = static_cast<std::uint32_t>(std::ceil(0.0055 / bin_m));
+    std::uint32_t best_bin = 0, best_count = 0, run = 0;
+    for (std::uint32_t k = 0; k < kBins + half; ++k) {  // run = the bins k - 2 half .. k
+      if (k < kBins) run += hist[k];
+      if (k >= 2 * half + 1) run -= hist[k - 2 * half - 1];
+      if (k >= half && run > best_count) {
+        best_count = run;
+        best_bin = k - half;
+      }
+    }
+    offset_m = (static_cast<double>(best_bin) + 0.5) * bin_m - window;
+    return best_count;
+  };
+  double offset = 0;
+  const std::uint32_t flat_count = densest_layer(offset);
+  const Eigen::Vector3d flat = coef + Eigen::Vector3d(offset, 0, 0);
+  Eigen::Matrix3d ata0 = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb0 = Eigen::Vector3d::Zero();
+  std::uint32_t used0 = 0;
+  for_near([&](const Eigen::Vector3d& a, double x, double) {
+    ata0 += a * a.transpose();
+    atb0 += a * x;
+    ++used0;
+  });
+  if (used0 < 10) return false;
+  coef = ata0.ldlt().solve(atb0);
+  const std::uint32_t fitted_count = densest_layer(offset);
+  coef.x() += offset;
+  if (flat_count >= fitted_count) coef = flat;
+  // Then least squares within kFitCut robust sigmas (1.4826 times the median absolute residual)
+  // about the last plane: a tight cut, because a plane pulled part way towards a leaf 2 cm behind
+  // spreads the wall's residuals and a loose one keeps it there; for a plane's symmetric noise
+  // any cut is unbiased.
+  double sigma = 0.5 * static_cast<double>(lvls_m);
+  for (int pass = 0; pass < kFitPasses; ++pass) {
+    std::fill(hist, hist + kBins, 0u);
+    std::uint32_t total = 0;
+    for_near([&](const Eigen::Vector3d&, double, double r) {
+      ++hist[std::min(static_cast<std::uint32_t>(std::fabs(r) / bin_m), kBins - 1u)];
+      ++total;
+    });
+    std::uint32_t k = 0, below = 0;
+    while (k + 1 < kBins && 2 * (below + hist[k]) < total) below += hist[k++];
+    sigma = 1.4826 * (static_cast<double>(k) + 0.5) * bin_m;
+    const double cut = std::max(kFitCut * sigma, 1e-3);
     Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
     Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    double sse = 0;
-    std::size_t used = 0;
-    for (std::size_t i = 0; i < sub.size() && i < labels.size(); ++i) {
-      if (labels[i] != static_cast<std::int16_t>(wall)) continue;
-      const Eigen::Vector3d q = Eigen::Vector3f(sub.x(i), sub.y(i), sub.z(i)).cast<double>();
-      const Eigen::Vector3d a(1.0, q.y(), q.z());
-      const double r = q.x() - a.dot(coef);
-      if (pass > 0 && std::fabs(r) > cut) continue;
+    std::uint32_t used = 0;
+    for_near([&](const Eigen::Vector3d& a, double x, double r) {
+      if (std::fabs(r) > cut) return;
       ata += a * a.transpose();
-      atb += a * q.x();
-      sse += r * r;
+      atb += a * x;
       ++used;
-    }
+    });
     if (used < 10) return false;
     coef = ata.ldlt().solve(atb);
-    cut = 2.5 * std::sqrt(sse / static_cast<double>(used));
-    if (pass == 0) cut = std::max(cut, 1e-4);
   }
-  normal = Eigen::Vector3f(1.0f, static_cast<float>(-coef.y()), static_cast<float>(-coef.z())).normalized();
+  fit.coef = coef;
+  fit.sigma_m = sigma;
   return true;
+}
+
+// The wall's normal in the frame of `sub`, the points the coarse scan `coarse` last scanned.
+bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal) const {
+  const Span<const PlaneStats> planes = scanner_.planes();
+  if (planes.empty()) return false;
+  std::uint16_t id = 0;
+  for (const PlaneStats& p : planes) {
+    if (p.area_m2 > planes[id].area_m2) id = p.id;
+  }
+  // Every point near the plane, not only those whose rays meet its image: a wall the search
+  // left turned lies in the plane's level window only in a band, whose points, cut along X,
+  // hardly show the turn.
+  WallFit fit;
+  if (!fit_wall_plane(sub, planes[id], BitImage(), coarse.qD_m, coarse.lvlS_m, fit)) return false;
+  normal = Eigen::Vector3f(1.0f, static_cast<float>(-fit.coef.y()), static_cast<float>(-fit.coef.z())).normalized();
+  return true;
+}
+
+// The wall's mask again, from the points within lvlS of its fitted plane rather than those of
+// its level window, which range noise can cut off-centre on the wall (leaving holes where the
+// wall's points fell into the next window, and taking in a leaf just behind): drawn like the
+// scanner draws a level (pixel, sample cell, close, open, small holes filled), then the parts
+// that overlap the wall plane's own image are kept. `mask_` holds that image on entry.
+Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp) {
+  // The fit from every stride-th point, as the alignment's; the mask from all.
+  const std::size_t stride = std::max<std::size_t>(1, pts.size() / kAlignPoints);
+  const CloudView& c = pts.cloud;
+  const Points sub{CloudView(c.channel(Axis::kX), c.channel(Axis::kY), c.channel(Axis::kZ),
+                             (c.size() + stride - 1) / stride, c.stride() * stride),
+                   pts.r, pts.turned};
+  WallFit fit;
+  if (!fit_wall_plane(sub, wall, mask_, qd_, lvls_, fit)) return Status::kOk;  // keep the plane's image
+  const std::uint32_t w = mask_.width(), h = mask_.height();
+  const BitImage img(other_words_.data(), w, h), tmp(body_words_.data(), w, h);
+  img.clear();
+  const PixelGrid grid = grid_of(wall, qd_, mask_);
+  const float depth = wall.level_m, half = 0.5f * footprint_;
+  const auto slab = static_cast<double>(lvls_);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const float x = pts.x(i), y = pts.y(i), z = pts.z(i);
+    const double r = static_cast<double>(x) - (fit.coef.x() + fit.coef.y() * static_cast<double>(y) + fit.coef.z() * static_cast<double>(z));
+    if (!(std::fabs(r) <= slab)) continue;
+    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth);
+    if (!px) continue;
+    img.set(px->x, px->y);
+    if (half <= 0) continue;
+    // The sample cell on the plane x = depth, as the scanner splats it.
+    const float k = depth / x, u = y * k, v = z * k;
+    const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
+    const float hu = half * rho2 / depth, hv = half * (rho2 + v * v) / rho;
+    const float fx0 = std::ceil((u - hu - grid.u0) * grid.inv_q - 0.5f), fx1 = std::floor((u + hu - grid.u0) * grid.inv_q - 0.5f);
+    const float fy0 = std::ceil((v - hv - grid.v0) * grid.inv_q - 0.5f), fy1 = std::floor((v + hv - grid.v0) * grid.inv_q - 0.5f);
+    if (!(fx1 >= fx0 && fy1 >= fy0)) continue;
+    const float wmax = static_cast<float>(w - 1u), hmax = static_cast<float>(h - 1u);
+    const auto xa = static_cast<std::uint32_t>(std::clamp(fx0, 0.0f, wmax)), xb = static_cast<std::uint32_t>(std::clamp(fx1, 0.0f, wmax));
+    const auto ya = static_cast<std::uint32_t>(std::clamp(fy0, 0.0f, hmax)), yb = static_cast<std::uint32_t>(std::clamp(fy1, 0.0f, hmax));
+    for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
+  }
+  close_image(img, tmp, sp.close_px);
+  open_image(img, tmp, sp.open_px);
+  if (sp.fill_holes_max_m2 > 0) {
+    // Enclosed background parts up to that area are sampling holes.
+    const std::uint64_t last = img.last_word_mask();
+    for (std::uint32_t y = 0; y < h; ++y) {
+      for (std::uint32_t i = 0; i < img.stride(); ++i) tmp.row(y)[i] = ~img.row(y)[i];
+      tmp.row(y)[img.stride() - 1] &= last;
+    }
+    std::uint32_t n = 0;
+    LEVELSCAN_TRY(label(tmp, n));
+    const double max_px = static_cast<double>(sp.fill_holes_max_m2) / qd2();
+    for (std::uint32_t k = 0; k < labelled_runs_; ++k) {
+      const Run& run = lent_.runs[k];
+      const ComponentShape& sh = lent_.shapes[run.label];
+      const bool enclosed = sh.min_x > 0 && sh.min_y > 0 && sh.max_x + 1 < w && sh.max_y + 1 < h;
+      if (enclosed && static_cast<double>(sh.pixels) <= max_px) img.set_span(run.begin, run.end - 1u, run.row);
+    }
+  }
+  // Keep the parts that overlap the plane's own image (flags in the labelling's union-find
+  // scratch, free once it has labelled: a part has at least one run).
+  std::uint32_t n = 0;
+  LEVELSCAN_TRY(label(img, n));
+  const Span<std::uint32_t> overlaps = lent_.parent;
+  std::fill(overlaps.begin(), overlaps.begin() + n, 0u);
+  for (std::uint32_t k = 0; k < labelled_runs_; ++k) {
+    const Run& run = lent_.runs[k];
+    if (span_any(mask_, run.begin, run.end - 1u, run.row)) overlaps[run.label] = 1;
+  }
+  mask_.clear();
+  for (std::uint32_t k = 0; k < labelled_runs_; ++k) {
+    const Run& run = lent_.runs[k];
+    if (overlaps[run.label] != 0) mask_.set_span(run.begin, run.end - 1u, run.row);
+  }
+  return Status::kOk;
 }
 
 // Pattern search over (yaw, pitch) on a subsample: a wall turned by a few degrees spreads over
@@ -322,13 +495,12 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   }
   // Refine from the wall's own points, twice (the second fit sees the whole wall in one level).
   const float kDeg = 3.14159265358979f / 180.0f;
-  coarse.label_points = true;
   for (int it = 0; it < 2; ++it) {
     const Points& turned = turned_by(yaw, pitch);
     const Status s = scan(turned, coarse);
     ++scans;
     Eigen::Vector3f n_rot;
-    if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(turned, n_rot)) break;
+    if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(turned, coarse, n_rot)) break;
     const Eigen::Matrix3f& r = turned.r;
     // Rz(yaw) Ry(pitch) n = +X  <=>  n = (cos p cos y, -sin y, sin p cos y).
     const Eigen::Vector3f n = r.transpose() * n_rot;
@@ -384,6 +556,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   out.wall_corners = wc.sides;
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
+  if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
   clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);
   // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's

@@ -105,6 +105,40 @@ TEST(ForwardSweep, DenseScansAreTighter) {
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
+TEST(ForwardSweep, NoisyWallsCutByTheirLevelWindowAreWhole) {
+  // 8-10 mm range noise, leaves 5-7 cm behind: the level windows fall off-centre on the wall, which
+  // splits it over two of them or shares one with the leaf behind (these scenes read -1.7%,
+  // -33%, +6.1% and -4.0% when the wall was the level's plane alone, and the alignment then
+  // turned 6143 by 0.7 degrees).
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {6026u, 6069u, 6143u, 6195u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, square_view());
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;
+    EXPECT_LE(std::fabs(c.door_err()), 0.025) << seed;
+  }
+}
+
+TEST(ForwardSweep, AShallowRecessDoesNotTurnTheAlignment) {
+  // A leaf 5.8 cm behind the wall, no noise: turned by 1.5 degrees the wall and the leaf share a
+  // coarse level and make a larger plane than the wall alone, and the search stops there; the
+  // refinement must come back to the square view (it stayed at -1.2 degrees of yaw).
+  const sim::RandomScene rs = sim::draw_scene(5014, square_view());
+  std::vector<float> xyz;
+  sim::SceneTruth truth;
+  ASSERT_EQ(sim::generate(rs.scene, rs.scanner, 5014, xyz, truth), Status::kOk);
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  ForwardResult r;
+  ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, r), Status::kOk);
+  EXPECT_LE(std::fabs(r.yaw_deg), 0.05f);
+  EXPECT_LE(std::fabs(r.pitch_deg), 0.05f);
+  EXPECT_LE(std::fabs(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1), 0.005);
+}
+
 TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   // Up to 10 degrees of yaw and 5 of pitch: unaligned, the wall smears over several levels.
   sim::RandomSceneOptions opt;

@@ -116,7 +116,14 @@ class ForwardView {
   Status align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
                Points& aligned);
   float wall_area_at(const Points& sub, const ScanParams& coarse);
-  bool fit_wall_normal(const Points& sub, Eigen::Vector3f& normal) const;
+  struct WallFit {
+    Eigen::Vector3d coef = Eigen::Vector3d::Zero();  // x = coef . (1, y, z)
+    double sigma_m = 0;                               // robust sigma of the residuals
+  };
+  bool fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img, float qd_m,
+                      float lvls_m, WallFit& fit) const;
+  bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal) const;
+  Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad);
   struct Corners {
