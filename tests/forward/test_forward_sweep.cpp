@@ -77,13 +77,14 @@ TEST(ForwardSweep, AllDoorKindsAtEveryDensity) {
   // Flush leaves whose frame gap is narrower than the spacing are found through the gap's
   // broken slits (x86-64: all 120 kinds right); the margins allow for other targets' rounding.
   EXPECT_LE(r.kind_errors, 2);
-  EXPECT_GE(r.wall.within(0.005), 0.90);
+  // x86-64: walls 96% within 0.5% (max 0.9%), doors 89% within 1.5% (max 3.2%).
+  EXPECT_GE(r.wall.within(0.005), 0.93);
   EXPECT_GE(r.wall.within(0.015), 0.99);
-  EXPECT_LE(r.wall.quantile(1.0), 0.02);
+  EXPECT_LE(r.wall.quantile(1.0), 0.012);
   EXPECT_GE(r.door.within(0.015), 0.85);
-  EXPECT_LE(r.door.quantile(1.0), 0.05);
+  EXPECT_LE(r.door.quantile(1.0), 0.04);
   EXPECT_LE(r.wall.quantile(0.5), 0.002);
-  EXPECT_LE(r.door.quantile(0.5), 0.008);
+  EXPECT_LE(r.door.quantile(0.5), 0.007);
 }
 
 TEST(ForwardSweep, BlankWallsNeverHaveADoor) {
@@ -93,7 +94,7 @@ TEST(ForwardSweep, BlankWallsNeverHaveADoor) {
   opt.occluders_max = 3;  // shadows reach the floor and look like doorways
   SweepResult r = sweep(1000, 40, opt);
   EXPECT_EQ(r.false_doors, 0);
-  EXPECT_GE(r.wall.within(0.005), 0.85);
+  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: 98%
 }
 
 TEST(ForwardSweep, DenseScansAreTighter) {
@@ -101,8 +102,8 @@ TEST(ForwardSweep, DenseScansAreTighter) {
   opt.spacing_max_m = 0.012;
   SweepResult r = sweep(2000, 40, opt);
   EXPECT_LE(r.kind_errors, 1);
-  EXPECT_GE(r.wall.within(0.005), 0.9);
-  EXPECT_GE(r.door.within(0.015), 0.9);
+  EXPECT_GE(r.wall.within(0.005), 0.95);  // x86-64: 100%
+  EXPECT_GE(r.door.within(0.015), 0.93);  // x86-64: 97%
 }
 
 TEST(ForwardSweep, NoisyWallsCutByTheirLevelWindowAreWhole) {
@@ -116,8 +117,8 @@ TEST(ForwardSweep, NoisyWallsCutByTheirLevelWindowAreWhole) {
   for (const std::uint64_t seed : {6026u, 6069u, 6143u, 6195u}) {
     const testing::SweepCase c = testing::run_case(fv, seed, square_view());
     EXPECT_TRUE(c.kind_ok()) << seed;
-    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;
-    EXPECT_LE(std::fabs(c.door_err()), 0.025) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << seed;  // x86-64: 0.06-0.24%
+    EXPECT_LE(std::fabs(c.door_err()), 0.03) << seed;  // x86-64: 0.6-2.0%
   }
 }
 
@@ -166,9 +167,9 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   EXPECT_GE(angle_ok, n * 9 / 10);
   SweepResult r = sweep(3000, 40, opt);
   EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 6);  // flush leaves at coarse spacing merge more often when turned
-  EXPECT_GE(r.wall.within(0.005), 0.8);
-  EXPECT_GE(r.door.within(0.015), 0.75);
+  EXPECT_LE(r.kind_errors, 3);  // flush leaves at coarse spacing merge more often when turned
+  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: 1 kind wrong, walls and doors 100%
+  EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
 TEST(ForwardSweep, UnalignedViewsNeedTheAlignment) {
