@@ -50,8 +50,8 @@ inline std::vector<RefPlane> reference_scan(const std::vector<float>& xyz, const
   std::vector<RefPlane> planes;
   if (idx.empty()) return planes;
   if (p.has_range) {
-    lo = p.range_lo_m;
-    hi = p.range_hi_m;
+    lo = static_cast<double>(p.range_lo_m);
+    hi = static_cast<double>(p.range_hi_m);
   }
   const double tick_m = static_cast<double>(p.lvlS_m) / kTicksPerLevelStep;
   const double inv_tick = 1.0 / tick_m;
@@ -64,7 +64,7 @@ inline std::vector<RefPlane> reference_scan(const std::vector<float>& xyz, const
   }
   const double step = kTicksPerLevelStep;
   const float inv_q = 1.0f / p.qD_m;
-  const double qd = p.qD_m;
+  const auto qd = static_cast<double>(p.qD_m);
   double drl = 0;
   std::uint32_t level_index = 0;
   while (drl <= static_cast<double>(max_tick)) {
@@ -236,7 +236,8 @@ inline std::vector<RefPlane> reference_scan(const std::vector<float>& xyz, const
         rp.std[d] = std::sqrt(std::max(0.0, s2[d] / rp.points - rp.mean[d] * rp.mean[d]));
       }
       const double perim = rp.boundary_edges * qd;
-      double s = p.spacing_m, area = raster;
+      auto s = static_cast<double>(p.spacing_m);
+      double area = raster;
       if (s <= 0) {
         for (int it = 0; it < 3; ++it) {
           s = std::sqrt(std::max(area, 0.0) / rp.points);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -195,6 +196,84 @@ TEST(LabelScratch, IsSizedForTheCapacitiesAndDoesNotLeakIntoScans) {
   std::memset(scratch.parent.data(), 0xA5, scratch.parent.size() * sizeof(std::uint32_t));
   ASSERT_EQ(s.scan(view, params_for(5)), Status::kOk);
   expect_same_scan(reference, s);
+}
+
+/// The same points as three separate channels (stride 1): the scanner's generic passes, where an
+/// interleaved x y z array takes its vector passes.
+struct Channels {
+  std::vector<float> x, y, z;
+  explicit Channels(const std::vector<float>& xyz) {
+    for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
+      x.push_back(xyz[i]);
+      y.push_back(xyz[i + 1]);
+      z.push_back(xyz[i + 2]);
+    }
+  }
+  CloudView view() const { return CloudView(x.data(), y.data(), z.data(), x.size(), 1); }
+};
+
+TEST(ScanPaths, InterleavedAndChannelViewsGiveIdenticalScans) {
+  for (std::uint32_t seed = 1; seed <= 24; ++seed) {
+    std::vector<float> xyz = testing::random_cloud(seed, 300 + seed);  // every n mod 4
+    if (seed % 3 == 1) {  // non-finite points: the vector pass hands over to the exact one
+      const float nan = std::numeric_limits<float>::quiet_NaN();
+      xyz.insert(xyz.begin() + 42, {0.5f, nan, 0.5f, std::numeric_limits<float>::infinity(), 0.0f, 0.0f});
+    }
+    const Channels channels(xyz);
+    const ScanParams p = params_for(seed);
+    LevelScanner interleaved, separate;
+    const Status si = interleaved.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p);
+    ASSERT_EQ(si, Status::kOk) << "seed " << seed;
+    ASSERT_EQ(separate.scan(channels.view(), p), si) << "seed " << seed;
+    EXPECT_EQ(interleaved.summary().points_rejected, seed % 3 == 1 ? 2u : 0u) << "seed " << seed;
+    expect_same_scan(interleaved, separate);
+  }
+}
+
+// Tick-mode levels look components up in a byte label image kept in the per-point scratch words
+// when it fits there (a pixel a byte); with room for just the points it often does not, and the
+// run lookups take over: the results must not change.
+TEST(ScanPaths, LevelsTooLargeForTheLabelImageGiveTheSameScan) {
+  Capacities roomy;
+  roomy.max_points = 1u << 19;  // 2 MB of scratch words: every label image fits
+  roomy.max_image_pixels = 1u << 22;
+  roomy.max_image_side = 2048;
+  LevelScanner large(roomy);
+  std::size_t fallback_planes = 0;
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    const std::vector<float> xyz = testing::random_cloud(seed, 300);
+    const CloudView view = CloudView::interleaved(xyz.data(), xyz.size() / 3);
+    const ScanParams p = params_for(seed);  // the clutter spreads levels over metres of pixels
+    Capacities tight = roomy;
+    tight.max_points = static_cast<std::uint32_t>(view.size());
+    LevelScanner small(tight);
+    ASSERT_EQ(small.scan(view, p), large.scan(view, p)) << "seed " << seed;
+    expect_same_scan(small, large);
+    for (const PlaneStats& ps : small.planes()) {
+      if (std::size_t{ps.image_width} * ps.image_height > 4 * view.size()) ++fallback_planes;
+    }
+  }
+  EXPECT_GT(fallback_planes, 0u);  // some planes did come from levels without a label image
+}
+
+// Of +0 and -0 as the least k, the range keeps the first point's, as one sequential pass does;
+// the vector pass 1 sees them in lanes (point 1 in lane 3, point 4 in lane 0), not in order.
+TEST(ScanPaths, AZeroRangeEndKeepsTheSignOfTheFirstZero) {
+  for (const bool negative_first : {true, false}) {
+    std::vector<float> xyz;
+    testing::add_wall_x(xyz, 0.01f, 0.0f, 0.0f, 0.3f, 0.2f, 0.02f, 0.002f);
+    xyz[3 * 1] = negative_first ? -0.0f : 0.0f;
+    xyz[3 * 4] = negative_first ? 0.0f : -0.0f;
+    const Channels channels(xyz);
+    ScanParams p;
+    LevelScanner interleaved, separate;
+    ASSERT_EQ(interleaved.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p), Status::kOk);
+    ASSERT_EQ(separate.scan(channels.view(), p), Status::kOk);
+    EXPECT_EQ(interleaved.summary().range_lo_m, 0.0f);
+    EXPECT_EQ(std::signbit(interleaved.summary().range_lo_m), negative_first);
+    EXPECT_EQ(std::signbit(separate.summary().range_lo_m), negative_first);
+    expect_same_scan(interleaved, separate);
+  }
 }
 
 }  // namespace
