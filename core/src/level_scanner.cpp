@@ -1152,9 +1152,14 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   // pixel, small enough to stay in L1 for typical levels) when the scratch words hold one and
   // there are at most kMaxImageLabels candidates; otherwise in the runs, keeping the component
   // per point.
-  label_image_ = tick_mode_ && static_cast<std::uint64_t>(f.width) * f.height <=
-                                   scratch_.size() * sizeof(std::uint32_t);
+  const std::uint64_t scratch_bytes = scratch_.size() * sizeof(std::uint32_t);
+  const std::uint64_t image_bytes = static_cast<std::uint64_t>(f.width) * f.height;
+  label_image_ = tick_mode_ && image_bytes <= scratch_bytes;
   if (label_image_) label_image_ = paint_label_image(f);
+  // After the image, when they fit, the accumulation leaves each window point's candidate number
+  // (kNoImageLabel when it has none) for label_points.
+  const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  point_labels_ = label_image_ && image_bytes + (range.end - range.begin) <= scratch_bytes;
   if (tick_mode_) {
     accumulate_ticks(w, f);
   } else {
@@ -1503,8 +1508,9 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   std::uint32_t* const bins = mode_bins_.data();
   Accum* const accums = accums_.data();
   const SortedPoint* const pts = pts_.data();
-  const auto* const label_image = reinterpret_cast<const unsigned char*>(scratch_.data());
+  auto* const label_image = reinterpret_cast<unsigned char*>(scratch_.data());
   const std::size_t width = f.width;
+  unsigned char* const point_labels = point_labels_ ? label_image + width * f.height : nullptr;
   const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
   const ULanes4 index_mask = {~0u, ~0u, ~0u, 0};  // the index lane's square is not wanted
   std::uint32_t cur = kNoImageLabel, count = 0;  // cur: the candidate number `part` belongs to
@@ -1530,9 +1536,13 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     std::memcpy(&d, &pts[p], sizeof d);
     d -= origin;  // (tk, su, sv, index): window- and frame-relative, in [0, 2^31) (modulo 2^32)
     const std::uint32_t tk = d[0];
-    if (tk > range.span) continue;
+    if (tk > range.span) {
+      if (point_labels != nullptr) point_labels[p - range.begin] = kNoImageLabel;
+      continue;
+    }
     const std::uint32_t x = d[1] >> 16, y = d[2] >> 16;
     const std::uint32_t label = label_image[y * width + x];
+    if (point_labels != nullptr) point_labels[p - range.begin] = static_cast<unsigned char>(label);
     if (label == kNoImageLabel) continue;
     if (label != cur || count == limit) {
       if (cur != kNoImageLabel) flush();
@@ -1609,12 +1619,17 @@ void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame&
   std::uint32_t last = kNoImageLabel;
   std::int16_t id = kNoLabel;
   float area = 0;
+  const unsigned char* const point_labels = point_labels_ ? label_image + width * f.height : nullptr;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint& q = pts[p];
-    if (!range.contains(q.tick)) continue;
-    const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
-    const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
-    const std::uint32_t c = label_image[y * width + x];
+    std::uint32_t c = kNoImageLabel;
+    if (point_labels != nullptr) {  // as the accumulation found it
+      c = point_labels[p - range.begin];
+    } else if (range.contains(q.tick)) {
+      const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
+      const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
+      c = label_image[y * width + x];
+    }
     if (c == kNoImageLabel) continue;
     if (c != last) {
       last = c;

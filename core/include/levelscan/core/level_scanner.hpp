@@ -181,6 +181,7 @@ class LevelScanner {
   };
   bool tick_mode_ = false;
   bool label_image_ = false;  // this level's components are in a label image in scratch_
+  bool point_labels_ = false;  // and its window points' candidate numbers after the image
   /// Candidates a byte label image numbers (kNoImageLabel marks the other pixels), and the
   /// component of each number.
   static constexpr std::uint32_t kMaxImageLabels = 255, kNoImageLabel = 255;
