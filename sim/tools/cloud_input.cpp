@@ -64,15 +64,18 @@ double cells(double extent_m, double cell_m) {
 
 }  // namespace
 
+bool within_point_limit(const LoadedCloud& in, std::string& error) {
+  if (in.cloud.size() <= kMaxPointsLimit) return true;
+  error = in.path + ": " + std::to_string(in.cloud.size()) + " points exceed the core's limit of " +
+          std::to_string(kMaxPointsLimit) + " (decimate the cloud)";
+  return false;
+}
+
 bool capacities_for(const LoadedCloud& in, const ScanParams& params, bool auto_qd,
                     Capacities& out, std::string& error) {
   out = Capacities{};
+  if (!within_point_limit(in, error)) return false;
   const std::size_t n = in.cloud.size();
-  if (n > kMaxPointsLimit) {
-    error = in.path + ": " + std::to_string(n) + " points exceed the core's limit of " +
-            std::to_string(kMaxPointsLimit) + " (decimate the cloud)";
-    return false;
-  }
   out.max_points = static_cast<std::uint32_t>(std::max<std::size_t>(n, 1));
   out.max_planes = kMaxPlanesLimit;
 

@@ -34,6 +34,10 @@ struct CloudBox {
 };
 CloudBox bounding_box(const CloudView& cloud);
 
+/// False with "FILE: N points exceed the core's limit of M (decimate the cloud)" in `error` when
+/// the cloud has more points than any workspace can hold (config.hpp: kMaxPointsLimit).
+bool within_point_limit(const LoadedCloud& in, std::string& error);
+
 /// Capacities for scanning `cloud` with `params`: points = the cloud's size, levels enough for
 /// its extent at lvlS, level images large enough for its extent at qD, or, with `auto_qd` (the
 /// forward view chooses qD and fits it to the image capacity), the default image capacity. False

@@ -102,12 +102,8 @@ DecomposeParams params_from(const DecomposeOptions& o) {
 bool decompose_capacities(const LoadedCloud& in, const DecomposeParams& p, DecomposeCapacities& out,
                           std::string& error) {
   out = DecomposeCapacities{};
+  if (!within_point_limit(in, error)) return false;
   const std::size_t n = in.cloud.size();
-  if (n > kMaxPointsLimit) {
-    error = in.path + ": " + std::to_string(n) + " points exceed the core's limit of " +
-            std::to_string(kMaxPointsLimit) + " (decimate the cloud)";
-    return false;
-  }
   const CloudBox box = bounding_box(in.cloud.view());
   const double diag = static_cast<double>((box.max_m - box.min_m).norm());
   const double levels = std::ceil(diag / static_cast<double>(p.scan.lvlS_m)) + 2.0;

@@ -48,7 +48,7 @@ protocol::AxisHint parse_hint(const std::string& s) {
 
 void run_record(const RecordCliOptions& o) {
   sim::Units units = sim::Units::kMetres;
-  if (!sim::parse_units(o.units, &units)) fail("--units must be m, cm or mm (got " + o.units + ")");
+  if (std::string error; !parse_units_option(o.units, units, error)) fail(error);
   if (o.node > 255) fail("--node must be 0..255 (got " + std::to_string(o.node) + ")");
   if (o.seq > 65535) fail("--seq must be 0..65535 (got " + std::to_string(o.seq) + ")");
   if (!(o.rate_hz >= 0) || o.rate_hz > 1e7) fail("--rate-hz must be 0 (bus timing) or up to 1e7");
@@ -82,7 +82,7 @@ void run_record(const RecordCliOptions& o) {
   opt.rate_hz = o.rate_hz;
   opt.decimate = o.decimate;
 
-  const Progress progress(o.quiet ? -1 : o.progress ? 1 : 0);
+  const Progress progress = Progress::from_flags(o.progress, o.quiet);
   LoadedCloud in;
   std::string error;
   if (!load_cloud(o.file, units, progress, in, error)) fail(error);
