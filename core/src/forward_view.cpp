@@ -22,6 +22,8 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// The alignment search scans a subsample of about this many points; it stops stepping at
 /// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
 constexpr std::size_t kAlignPoints = 30000;
+/// Most points a stride-th subsample for about kAlignPoints holds (stride = n / kAlignPoints).
+constexpr std::size_t kMaxFitPoints = 2 * kAlignPoints + 1;
 constexpr float kAlignSearchStop_deg = 0.5f;
 /// The wall's plane fit: least-squares passes, each within this many robust sigmas.
 constexpr int kFitPasses = 5;
@@ -120,6 +122,7 @@ ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner
   occluder_words_.resize(blocks / 64u + c.max_image_side / kMinOcclusionBlock_px + 8u);
   column_bottom_.resize(c.max_image_side);
   heights_.resize(c.max_image_side);
+  ray_bits_.resize(kMaxFitPoints / 64u + 1u);
 }
 
 ForwardView::~ForwardView() = default;
@@ -128,7 +131,8 @@ std::size_t ForwardView::workspace_bytes() const {
   return scanner_.workspace_bytes() +
          (mask_words_.capacity() + body_words_.capacity() + other_words_.capacity() +
           occluder_words_.capacity()) * sizeof(std::uint64_t) +
-         (column_bottom_.capacity() + heights_.capacity()) * sizeof(std::uint32_t) + sizeof(*this);
+         (column_bottom_.capacity() + heights_.capacity()) * sizeof(std::uint32_t) +
+         ray_bits_.capacity() * sizeof(std::uint64_t) + sizeof(*this);
 }
 
 // The scanner dots its matrix's rows with the view's (x, y, z) from left to right. Given the
@@ -251,6 +255,32 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse) {
   return best;
 }
 
+
+namespace {
+/// The normal equations of least squares x = c . (1, y, z), summed entry by entry: the same sums,
+/// in the same order, as adding (1, y, z)(1, y, z)^T and (1, y, z) x per point.
+struct NormalSums {
+  double y = 0, z = 0, yy = 0, yz = 0, zz = 0, x = 0, yx = 0, zx = 0;
+  std::uint32_t used = 0;
+  void add(double py, double pz, double px) {
+    y += py;
+    z += pz;
+    yy += py * py;
+    yz += py * pz;
+    zz += pz * pz;
+    x += px;
+    yx += py * px;
+    zx += pz * px;
+    ++used;
+  }
+  Eigen::Vector3d solve() const {
+    Eigen::Matrix3d ata;
+    ata << static_cast<double>(used), y, z, y, yy, yz, z, yz, zz;
+    return ata.ldlt().solve(Eigen::Vector3d(x, yx, zx));
+  }
+};
+}  // namespace
+
 // The wall's plane x = a + b y + c z from the points within 2 lvlS of plane `wall` of the last
 // scan (pixels qd_m) whose rays meet `img`, its image (every such point when img is empty): the
 // densest layer of them along X, then least squares within kFitCut robust sigmas (1.4826 times
@@ -259,22 +289,46 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse) {
 // cut along X, is tilted and shifted by whatever else shares that window (a leaf just behind,
 // strips of floor); nor a cut from the RMS, which those inflate.
 bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img,
-                                 float qd_m, float lvls_m, WallFit& fit) const {
+                                 float qd_m, float lvls_m, WallFit& fit) {
   const PixelGrid grid = grid_of(wall, qd_m, img);
   const double window = 2.0 * static_cast<double>(lvls_m);  // about the plane's mean, both ways
   Eigen::Vector3d coef(static_cast<double>(wall.mean_m.x()), 0.0, 0.0);
-  // The points near the wall, relative to the plane x = coef . (1, y, z): calls f(a, x, r).
-  auto for_near = [&](auto&& f) {
+  // Which points' rays meet `img` does not depend on the plane: found once, as bits, so that the
+  // dozen passes below neither project a point again nor visit those that miss.
+  const bool masked = img.width() > 0;
+  const bool cached = masked && pts.size() <= ray_bits_.size() * 64u;
+  const std::size_t nwords = (pts.size() + 63u) / 64u;
+  if (cached) {
+    std::fill(ray_bits_.begin(), ray_bits_.begin() + static_cast<std::ptrdiff_t>(nwords), std::uint64_t{0});
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      const float xf = pts.x(i), yf = pts.y(i), zf = pts.z(i);
-      const Eigen::Vector3d a(1.0, static_cast<double>(yf), static_cast<double>(zf));
-      const double r = static_cast<double>(xf) - a.dot(coef);
-      if (!(std::fabs(r) <= window)) continue;
-      if (img.width() > 0) {
-        const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
-        if (!px || !img.get(px->x, px->y)) continue;
+      const std::optional<Pixel> px = pixel_along_ray(pts.x(i), pts.y(i), pts.z(i), grid, wall.level_m);
+      if (px && img.get(px->x, px->y)) ray_bits_[i >> 6] |= std::uint64_t{1} << (i & 63u);
+    }
+  }
+  // The points near the wall, relative to the plane x = coef . (1, y, z): calls f(a, x, r), in
+  // input order.
+  // Scalar doubles, not Eigen vectors: per point those went through the stack, and the loads
+  // waited on the stores. The residual is (1, y, z) . coef summed as Eigen's dot sums it.
+  auto visit = [&](std::size_t i, auto&& f) {
+    const float xf = pts.x(i), yf = pts.y(i), zf = pts.z(i);
+    const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
+    const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
+    if (!(std::fabs(r) <= window)) return;
+    if (masked && !cached) {
+      const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
+      if (!px || !img.get(px->x, px->y)) return;
+    }
+    f(y, z, x, r);
+  };
+  auto for_near = [&](auto&& f) {
+    if (!cached) {
+      for (std::size_t i = 0; i < pts.size(); ++i) visit(i, f);
+      return;
+    }
+    for (std::size_t w = 0; w < nwords; ++w) {
+      for (std::uint64_t bits = ray_bits_[w]; bits != 0; bits &= bits - 1u) {
+        visit(w * 64u + static_cast<std::size_t>(__builtin_ctzll(bits)), f);
       }
-      f(a, static_cast<double>(xf), r);
     }
   };
   // The wall is the densest layer of those points about a plane: the mode of their residuals,
@@ -287,7 +341,7 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   const double bin_m = std::max(2.0 * window / kBins, 1e-4);
   auto densest_layer = [&](double& offset_m) {
     std::fill(hist, hist + kBins, 0u);
-    for_near([&](const Eigen::Vector3d&, double, double r) {
+    for_near([&](double, double, double, double r) {
       ++hist[std::min(static_cast<std::uint32_t>((r + window) / bin_m), kBins - 1u)];
     });
     const auto half = static_cast<std::uint32_t>(std::ceil(0.0055 / bin_m));
@@ -306,16 +360,10 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   double offset = 0;
   const std::uint32_t flat_count = densest_layer(offset);
   const Eigen::Vector3d flat = coef + Eigen::Vector3d(offset, 0, 0);
-  Eigen::Matrix3d ata0 = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d atb0 = Eigen::Vector3d::Zero();
-  std::uint32_t used0 = 0;
-  for_near([&](const Eigen::Vector3d& a, double x, double) {
-    ata0 += a * a.transpose();
-    atb0 += a * x;
-    ++used0;
-  });
-  if (used0 < 10) return false;
-  coef = ata0.ldlt().solve(atb0);
+  NormalSums all;
+  for_near([&](double y, double z, double x, double) { all.add(y, z, x); });
+  if (all.used < 10) return false;
+  coef = all.solve();
   const std::uint32_t fitted_count = densest_layer(offset);
   coef.x() += offset;
   if (flat_count >= fitted_count) coef = flat;
@@ -327,7 +375,7 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   for (int pass = 0; pass < kFitPasses; ++pass) {
     std::fill(hist, hist + kBins, 0u);
     std::uint32_t total = 0;
-    for_near([&](const Eigen::Vector3d&, double, double r) {
+    for_near([&](double, double, double, double r) {
       ++hist[std::min(static_cast<std::uint32_t>(std::fabs(r) / bin_m), kBins - 1u)];
       ++total;
     });
@@ -335,17 +383,12 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
     while (k + 1 < kBins && 2 * (below + hist[k]) < total) below += hist[k++];
     sigma = 1.4826 * (static_cast<double>(k) + 0.5) * bin_m;
     const double cut = std::max(kFitCut * sigma, 1e-3);
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    std::uint32_t used = 0;
-    for_near([&](const Eigen::Vector3d& a, double x, double r) {
-      if (std::fabs(r) > cut) return;
-      ata += a * a.transpose();
-      atb += a * x;
-      ++used;
+    NormalSums inside;
+    for_near([&](double y, double z, double x, double r) {
+      if (std::fabs(r) <= cut) inside.add(y, z, x);
     });
-    if (used < 10) return false;
-    coef = ata.ldlt().solve(atb);
+    if (inside.used < 10) return false;
+    coef = inside.solve();
   }
   fit.coef = coef;
   fit.sigma_m = sigma;
@@ -353,7 +396,7 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
 }
 
 // The wall's normal in the frame of `sub`, the points the coarse scan `coarse` last scanned.
-bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal) const {
+bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal) {
   const Span<const PlaneStats> planes = scanner_.planes();
   if (planes.empty()) return false;
   std::uint16_t id = 0;

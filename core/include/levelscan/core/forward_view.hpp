@@ -121,8 +121,8 @@ class ForwardView {
     double sigma_m = 0;                               // robust sigma of the residuals
   };
   bool fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img, float qd_m,
-                      float lvls_m, WallFit& fit) const;
-  bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal) const;
+                      float lvls_m, WallFit& fit);
+  bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal);
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad);
@@ -159,6 +159,7 @@ class ForwardView {
   LevelScanner::LabelScratch lent_;
   std::vector<std::uint64_t> mask_words_, body_words_, other_words_, occluder_words_;
   std::vector<std::uint32_t> column_bottom_, heights_;
+  std::vector<std::uint64_t> ray_bits_;  // fit_wall_plane: per subsample point, its ray meets the image
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0;  // of the current analysis
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
