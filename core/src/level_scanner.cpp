@@ -169,7 +169,7 @@ inline Floats4 lanes_min(Floats4 a, Floats4 b) { return a < b ? a : b; }
 inline Floats4 lanes_max(Floats4 a, Floats4 b) { return a > b ? a : b; }
 
 /// Pass 1 over an interleaved x y z array, four points (three vectors) a step, with no chain
-/// longer than one vector operation: per lane the least and largest value and the sum of c - c
+/// longer than one vector operation: per lane the least and largest value and the sum of c * 0
 /// (0 while every value is finite, NaN after). It stands for measure_extent only when every value
 /// is finite (nothing to reject) and neither k extreme is zero (measure_extent keeps whichever of
 /// +0 and -0 comes first); otherwise it returns false and the caller runs measure_extent.
@@ -186,12 +186,12 @@ bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, flo
   const std::uint32_t blocks = n / 4;
   for (std::uint32_t j = 0; j < blocks; ++j) {
     const float* const block = p.xyz + 12 * static_cast<std::size_t>(j);
-    for (int q = 0; q < 3; ++q) {
+    for (std::size_t q = 0; q < 3; ++q) {
       Floats4 a;
       std::memcpy(&a, block + 4 * q, sizeof a);
       lo[q] = lanes_min(a, lo[q]);
       hi[q] = lanes_max(a, hi[q]);
-      bad[q] += a - a;
+      bad[q] += a * 0.0f;  // 0 (or -0) for a finite value, NaN for NaN and +-Inf
     }
     const Floats4 k = {block[p.ki], block[3 + p.ki], block[6 + p.ki], block[9 + p.ki]};
     std::memcpy(k_cache + 4 * static_cast<std::size_t>(j), &k, sizeof k);
@@ -210,7 +210,7 @@ bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, flo
   for (std::uint32_t i = 4 * blocks; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
       const float x = p.xyz[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(c)];
-      sum_bad += x - x;
+      sum_bad += x * 0.0f;
       cmin[c] = std::min(cmin[c], x);
       cmax[c] = std::max(cmax[c], x);
     }
@@ -1541,6 +1541,7 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
       continue;
     }
     const std::uint32_t x = d[1] >> 16, y = d[2] >> 16;
+    // NOLINTNEXTLINE(clang-analyzer-core.NullDereference): scratch_ has max_points >= 1 words
     const std::uint32_t label = label_image[y * width + x];
     if (point_labels != nullptr) point_labels[p - range.begin] = static_cast<unsigned char>(label);
     if (label == kNoImageLabel) continue;
