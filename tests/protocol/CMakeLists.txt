@@ -3,9 +3,8 @@ add_executable(test_protocol
   crc32_test.cpp
   codec_test.cpp
   assembler_test.cpp
-  alloc_count.cpp
 )
-target_link_libraries(test_protocol PRIVATE levelscan::protocol GTest::gtest_main)
+target_link_libraries(test_protocol PRIVATE levelscan::protocol levelscan::alloc_counter GTest::gtest_main)
 levelscan_warnings(test_protocol)
 gtest_discover_tests(test_protocol TEST_PREFIX "protocol." DISCOVERY_TIMEOUT 60)
 

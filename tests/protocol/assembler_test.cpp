@@ -5,11 +5,9 @@
 #include <random>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "levelscan/protocol/codec.hpp"
 #include "levelscan/protocol/crc32.hpp"
-
-// Every allocation in this test binary is counted (alloc_count.cpp).
-long allocation_count();
 
 namespace lp = levelscan::protocol;
 using levelscan::Status;
@@ -553,7 +551,7 @@ TEST(ScanAssembler, ConsumeAllocatesNothing) {
     scans.push_back(scan_frames(make_points(4000, 41 + i), 1, i % 2 == 1));
   }
   scans[2][100].len = 3;  // and a broken one
-  const long before = allocation_count();
+  const std::size_t before = levelscan::test::allocation_count();
   std::uint64_t t = 0;
   int completed = 0;
   for (const auto& s : scans) {
@@ -562,7 +560,7 @@ TEST(ScanAssembler, ConsumeAllocatesNothing) {
       if (ev.completed() != nullptr) ++completed;
     }
   }
-  EXPECT_EQ(allocation_count() - before, 0);
+  EXPECT_EQ(levelscan::test::allocation_count() - before, 0u);
   EXPECT_EQ(completed, 3);
 }
 
