@@ -118,7 +118,4 @@ void register_all() {
 }  // namespace
 }  // namespace levelscan::bench
 
-int main(int argc, char** argv) {
-  levelscan::bench::register_all();
-  return levelscan::bench::run_main(argc, argv, "bench_pointio");
-}
+LEVELSCAN_BENCH_MAIN(register_all, "bench_pointio")

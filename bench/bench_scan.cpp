@@ -44,18 +44,6 @@ Capacities caps_for(std::size_t points) {
   return c;
 }
 
-void plain(benchmark::State& state, const std::string& name, std::size_t n) {
-  const RoomScan& scan = cached_room_scan(n);
-  IterationTimes times(name);
-  for (auto _ : state) {
-    times.start();
-    CoordinateSums s = plain_pass(scan.view());
-    benchmark::DoNotOptimize(s);
-    times.stop();
-  }
-  times.publish(state, scan.size());
-}
-
 /// The scan as the forward view and the decomposition run it, through scan(cloud, params, R),
 /// which rotates inside its passes. R is the identity so that the scene, and so every level and
 /// plane, is the sweep's own: the difference to `sweep` is the rotation's cost alone.
@@ -90,7 +78,7 @@ void sweep(benchmark::State& state, const std::string& name, std::size_t n, floa
 void register_all() {
   for (std::size_t n : kPointCounts) {
     const std::string p = points_name("plain", n), s = points_name("sweep", n);
-    add(p, "", [p, n](benchmark::State& st) { plain(st, p, n); });
+    add(p, "", [p, n](benchmark::State& st) { time_plain_pass(st, p, cached_room_scan(n).view()); });
     add(s, p, [s, n](benchmark::State& st) { sweep(st, s, n, 0.02f); });
   }
   set_goal(points_name("sweep", kHeadlinePoints), 2.0, 10.0);
@@ -113,7 +101,4 @@ void register_all() {
 }  // namespace
 }  // namespace levelscan::bench
 
-int main(int argc, char** argv) {
-  levelscan::bench::register_all();
-  return levelscan::bench::run_main(argc, argv, "bench_scan");
-}
+LEVELSCAN_BENCH_MAIN(register_all, "bench_scan")
