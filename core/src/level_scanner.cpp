@@ -448,8 +448,9 @@ Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* 
   Status prepared = Status::kOk;
   if (rotation == nullptr) {
     const float* const x = cloud.channel(Axis::kX);
-    const bool interleaved = cloud.stride() == 3 && cloud.channel(Axis::kY) == x + 1 &&
-                             cloud.channel(Axis::kZ) == x + 2;
+    // (x is null for an empty view: no arithmetic on it then)
+    const bool interleaved = x != nullptr && cloud.stride() == 3 &&
+                             cloud.channel(Axis::kY) == x + 1 && cloud.channel(Axis::kZ) == x + 2;
     prepared = prepare(PlainPoints{cloud.channel(params_.axis), cloud.channel(ua_),
                                    cloud.channel(va_), cloud.stride(), interleaved ? x : nullptr,
                                    static_cast<int>(params_.axis), static_cast<int>(ua_),
