@@ -976,9 +976,11 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
 // A frame of wd x hd pixels whose first pixel is grid cell (gu, gv), if the workspace holds it.
 Status LevelScanner::grid_frame(double gu, double gv, double wd, double hd, LevelFrame& f) const {
   const auto qd = static_cast<double>(params_.qD_m);
-  // The grid origin becomes an int64 pixel index: a level lying further out than 2^40 pixels
-  // (finite but absurd coordinates, e.g. 1e30 m) cannot be imaged, like one too large.
-  constexpr double kMaxGridCells = 1099511627776.0;  // 2^40
+  // A level further out than 2^31 pixels (finite but absurd coordinates, e.g. 1e30 m) cannot be
+  // imaged, like one too large: a float there is coarser than 128 pixels, and the float origin
+  // u0 may lie that far from its points. Within the bound every in-plane sub-pixel tick of
+  // accumulate() stays below 2^31 + 2^24, so its square fits 64 bits.
+  constexpr double kMaxGridCells = 2147483648.0;  // 2^31
   if (!(std::fabs(gu) <= kMaxGridCells && std::fabs(gv) <= kMaxGridCells &&
         wd <= caps_.max_image_side && hd <= caps_.max_image_side &&
         static_cast<double>(BitImage::words_for(static_cast<std::uint32_t>(std::min(wd, 1e6)), 1)) * hd <=
@@ -1336,8 +1338,8 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
     part.sum_u += su;
     part.sum_v += sv;
     part.sq_k += static_cast<std::uint64_t>(static_cast<std::int64_t>(tk) * tk);
-    part.sq_u += static_cast<std::uint64_t>(su * su);
-    part.sq_v += static_cast<std::uint64_t>(sv * sv);
+    part.sq_u += static_cast<std::uint64_t>(su) * static_cast<std::uint64_t>(su);  // = su^2 mod 2^64
+    part.sq_v += static_cast<std::uint64_t>(sv) * static_cast<std::uint64_t>(sv);
     part.min_k = std::min(part.min_k, q.tick);
     part.max_k = std::max(part.max_k, q.tick);
     part.min_u = std::min(part.min_u, q.u);

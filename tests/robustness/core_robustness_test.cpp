@@ -34,6 +34,37 @@ TEST(RobustCore, LevelFarBeyondTheGridIsUnscannedNotCast) {
   EXPECT_EQ(scanner.planes().size(), 0u);
 }
 
+// Found by core_decompose: a level ~2e10 m out with qD = 2 cm lies 1e12 grid cells from the
+// origin, inside the old 2^40-cell bound. There a float holds coordinates only to 2048 m, so the
+// image origin was up to 1024 m (3.4e9 sub-pixel ticks) from its points, and accumulate()'s
+// int64 square of that overflowed (UB, level_scanner.cpp "su * su"). A level beyond 2^31 cells,
+// where a float cannot tell pixels apart anyway, is not imaged now: counted as unscanned.
+TEST(RobustCore, LevelWhereFloatsCannotTellPixelsApartIsUnscanned) {
+  std::vector<float> far;
+  for (int i = 0; i < 64; ++i) far.push_back(1.0e10f + 1.7e8f * static_cast<float>(i));
+  far.insert(far.end(), {1.0e9f, 1.0e8f, 1.0e7f});
+  for (const float far_m : far) {
+    std::vector<float> xyz;
+    for (int j = 0; j < 100; ++j) xyz.insert(xyz.end(), {1.0f, far_m, 0.005f * static_cast<float>(j)});
+    LevelScanner scanner(small_caps());
+    ScanParams p;
+    p.min_points = 1;
+    p.min_area_m2 = 0;
+    p.close_px = 0;
+    p.open_px = 0;
+    const Status s = scanner.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p);
+    SCOPED_TRACE(far_m);
+    if (far_m < 1.0e8f) {  // 5e8 cells: still imaged (a float resolves 1 m there, 50 pixels)
+      EXPECT_EQ(s, Status::kOk);
+      EXPECT_EQ(scanner.planes().size(), 1u);
+      continue;
+    }
+    EXPECT_EQ(s, Status::kResourceExhausted);
+    EXPECT_EQ(scanner.summary().points_unscanned, 100u);
+    EXPECT_EQ(scanner.planes().size(), 0u);
+  }
+}
+
 TEST(RobustCore, FarLevelDoesNotSpoilTheNearOne) {
   std::vector<float> xyz;
   for (int i = 0; i < 20; ++i) {
