@@ -279,6 +279,26 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
   return Status::kOk;
 }
 
+Status fill_enclosed_holes(const BitImage& img, const BitImage& inverted, double max_pixels,
+                           Span<Run> runs, Span<std::uint32_t> parent,
+                           Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes) {
+  const std::uint64_t last = img.last_word_mask();
+  for (std::uint32_t y = 0; y < img.height(); ++y) {
+    for (std::uint32_t i = 0; i < img.stride(); ++i) inverted.row(y)[i] = ~img.row(y)[i];
+    inverted.row(y)[img.stride() - 1] &= last;
+  }
+  Labelling bg;
+  LEVELSCAN_TRY(label_components(inverted, runs, parent, row_first_run, shapes, bg));
+  for (std::uint32_t r = 0; r < bg.runs; ++r) {
+    const Run& run = runs[r];
+    const ComponentShape& sh = shapes[run.label];
+    const bool enclosed = sh.min_x > 0 && sh.min_y > 0 && sh.max_x + 1 < img.width() &&
+                          sh.max_y + 1 < img.height();
+    if (enclosed && static_cast<double>(sh.pixels) <= max_pixels) img.set_span(run.begin, run.end - 1u, run.row);
+  }
+  return Status::kOk;
+}
+
 std::int32_t component_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
                           std::uint32_t x, std::uint32_t y) {
   const std::int32_t r = run_at(runs, row_first_run, x, y);

@@ -356,25 +356,9 @@ Decomposer::Fit Decomposer::fit_points(std::uint32_t root, const Eigen::Vector3f
 
 void Decomposer::fill_small_holes(const BitImage& img, const BitImage& inverted) {
   const double qd = static_cast<double>(scan_.qD_m);
-  const double max_px = static_cast<double>(scan_.fill_holes_max_m2) / (qd * qd);
-  const std::uint64_t last = img.last_word_mask();
-  for (std::uint32_t y = 0; y < img.height(); ++y) {
-    for (std::uint32_t i = 0; i < img.stride(); ++i) inverted.row(y)[i] = ~img.row(y)[i];
-    inverted.row(y)[img.stride() - 1] &= last;
-  }
-  Labelling bg;
-  if (label_components(inverted, lent_.runs, lent_.parent, lent_.row_first_run, lent_.shapes, bg) !=
-      Status::kOk) {
-    return;  // too fragmented to fill: the holes stay, which only lowers the area
-  }
-  for (std::uint32_t r = 0; r < bg.runs; ++r) {
-    const Run& run = lent_.runs[r];
-    const ComponentShape& sh = lent_.shapes[run.label];
-    const bool enclosed = sh.min_x > 0 && sh.min_y > 0 && sh.max_x + 1 < img.width() &&
-                          sh.max_y + 1 < img.height();
-    if (!enclosed || static_cast<double>(sh.pixels) > max_px) continue;
-    for (std::uint32_t x = run.begin; x < run.end; ++x) img.set(x, run.row);
-  }
+  // Too fragmented to fill: the holes stay, which only lowers the area.
+  (void)fill_enclosed_holes(img, inverted, static_cast<double>(scan_.fill_holes_max_m2) / (qd * qd),
+                            lent_.runs, lent_.parent, lent_.row_first_run, lent_.shapes);
 }
 
 Status Decomposer::raster_points(std::uint32_t root, const Eigen::Matrix3f& r, bool only_root,

@@ -190,5 +190,72 @@ TEST(BitImage, LabellingReportsTooManyRuns) {
             Status::kResourceExhausted);
 }
 
+// Reference: flood each 8-connected background part; fill it when it touches no edge and is
+// small enough.
+Dense naive_fill_holes(const Dense& in, std::size_t max_pixels) {
+  const int h = static_cast<int>(in.size()), w = static_cast<int>(in[0].size());
+  Dense out = in;
+  std::vector<int> seen(static_cast<std::size_t>(w * h), 0);
+  for (int y0 = 0; y0 < h; ++y0) {
+    for (int x0 = 0; x0 < w; ++x0) {
+      if (in[static_cast<std::size_t>(y0)][static_cast<std::size_t>(x0)] || seen[static_cast<std::size_t>(y0 * w + x0)]) continue;
+      std::vector<std::pair<int, int>> part{{x0, y0}};
+      seen[static_cast<std::size_t>(y0 * w + x0)] = 1;
+      bool edge = false;
+      for (std::size_t k = 0; k < part.size(); ++k) {
+        const auto [cx, cy] = part[k];
+        edge = edge || cx == 0 || cy == 0 || cx == w - 1 || cy == h - 1;
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = cx + dx, yy = cy + dy;
+            if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+            const auto i = static_cast<std::size_t>(yy * w + xx);
+            if (in[static_cast<std::size_t>(yy)][static_cast<std::size_t>(xx)] || seen[i]) continue;
+            seen[i] = 1;
+            part.emplace_back(xx, yy);
+          }
+        }
+      }
+      if (edge || part.size() > max_pixels) continue;
+      for (const auto& [px, py] : part) out[static_cast<std::size_t>(py)][static_cast<std::size_t>(px)] = 1;
+    }
+  }
+  return out;
+}
+
+TEST(BitImage, HoleFillingMatchesFloodFillOnRandomImages) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto w = static_cast<std::uint32_t>(1 + rng() % 140), h = static_cast<std::uint32_t>(1 + rng() % 40);
+    const Dense d = random_dense(rng, w, h, 0.5 + 0.45 * (trial % 5) / 4.0);
+    const std::size_t max_pixels = static_cast<std::size_t>(trial % 7) * 3;
+    Img im(w, h), inv(w, h);
+    load(d, im.img);
+    std::vector<levelscan::Run> runs(w * h);
+    std::vector<std::uint32_t> parent(w * h), rows(h + 1);
+    std::vector<ComponentShape> shapes(w * h);
+    ASSERT_EQ(fill_enclosed_holes(im.img, inv.img, static_cast<double>(max_pixels), Span<levelscan::Run>(runs),
+                                  Span<std::uint32_t>(parent), Span<std::uint32_t>(rows),
+                                  Span<ComponentShape>(shapes)),
+              Status::kOk);
+    ASSERT_EQ(store(im.img), naive_fill_holes(d, max_pixels)) << "trial " << trial;
+  }
+}
+
+TEST(BitImage, HoleFillingTooFragmentedLeavesTheImage) {
+  Img im(64, 5), inv(64, 5);
+  for (std::uint32_t y = 0; y < 5; ++y) {
+    for (std::uint32_t x = y % 2; x < 64; x += 2) im.img.set(x, y);  // a checkerboard: 160 holes
+  }
+  const Dense before = store(im.img);
+  std::vector<levelscan::Run> runs(16);
+  std::vector<std::uint32_t> parent(16), rows(6);
+  std::vector<ComponentShape> shapes(16);
+  EXPECT_EQ(fill_enclosed_holes(im.img, inv.img, 1e9, Span<levelscan::Run>(runs), Span<std::uint32_t>(parent),
+                                Span<std::uint32_t>(rows), Span<ComponentShape>(shapes)),
+            Status::kResourceExhausted);
+  EXPECT_EQ(store(im.img), before);
+}
+
 }  // namespace
 }  // namespace levelscan

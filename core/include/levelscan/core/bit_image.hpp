@@ -101,6 +101,15 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
                         Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes,
                         Labelling& out);
 
+/// Sets every background part of `img` that touches no image edge and has at most `max_pixels`
+/// pixels: sampling holes. Background parts are 8-connected, so a hole that meets the outside only
+/// at a corner counts as outside and stays (the conservative side). `inverted` is scratch of img's
+/// size; the spans are label_components()'s. kResourceExhausted, img unchanged, when the
+/// background is too fragmented to label.
+Status fill_enclosed_holes(const BitImage& img, const BitImage& inverted, double max_pixels,
+                           Span<Run> runs, Span<std::uint32_t> parent,
+                           Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes);
+
 /// The component at pixel (x, y), or -1 when the pixel is unset. O(log runs in that row).
 std::int32_t component_at(Span<const Run> runs, Span<const std::uint32_t> row_first_run,
                           std::uint32_t x, std::uint32_t y);
