@@ -22,8 +22,6 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// The alignment search scans a subsample of about this many points; it stops stepping at
 /// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
 constexpr std::size_t kAlignPoints = 30000;
-/// Most points a stride-th subsample for about kAlignPoints holds (stride = n / kAlignPoints).
-constexpr std::size_t kMaxFitPoints = 2 * kAlignPoints + 1;
 constexpr float kAlignSearchStop_deg = 0.5f;
 /// The wall's plane fit: least-squares passes, each within this many robust sigmas.
 constexpr int kFitPasses = 5;
@@ -122,7 +120,6 @@ ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner
   occluder_words_.resize(blocks / 64u + c.max_image_side / kMinOcclusionBlock_px + 8u);
   column_bottom_.resize(c.max_image_side);
   heights_.resize(c.max_image_side);
-  ray_bits_.resize(kMaxFitPoints / 64u + 1u);
 }
 
 ForwardView::~ForwardView() = default;
@@ -131,8 +128,7 @@ std::size_t ForwardView::workspace_bytes() const {
   return scanner_.workspace_bytes() +
          (mask_words_.capacity() + body_words_.capacity() + other_words_.capacity() +
           occluder_words_.capacity()) * sizeof(std::uint64_t) +
-         (column_bottom_.capacity() + heights_.capacity()) * sizeof(std::uint32_t) +
-         ray_bits_.capacity() * sizeof(std::uint64_t) + sizeof(*this);
+         (column_bottom_.capacity() + heights_.capacity()) * sizeof(std::uint32_t) + sizeof(*this);
 }
 
 // The scanner dots its matrix's rows with the view's (x, y, z) from left to right. Given the
@@ -293,42 +289,22 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   const PixelGrid grid = grid_of(wall, qd_m, img);
   const double window = 2.0 * static_cast<double>(lvls_m);  // about the plane's mean, both ways
   Eigen::Vector3d coef(static_cast<double>(wall.mean_m.x()), 0.0, 0.0);
-  // Which points' rays meet `img` does not depend on the plane: found once, as bits, so that the
-  // dozen passes below neither project a point again nor visit those that miss.
   const bool masked = img.width() > 0;
-  const bool cached = masked && pts.size() <= ray_bits_.size() * 64u;
-  const std::size_t nwords = (pts.size() + 63u) / 64u;
-  if (cached) {
-    std::fill(ray_bits_.begin(), ray_bits_.begin() + static_cast<std::ptrdiff_t>(nwords), std::uint64_t{0});
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      const std::optional<Pixel> px = pixel_along_ray(pts.x(i), pts.y(i), pts.z(i), grid, wall.level_m);
-      if (px && img.get(px->x, px->y)) ray_bits_[i >> 6] |= std::uint64_t{1} << (i & 63u);
-    }
-  }
-  // The points near the wall, relative to the plane x = coef . (1, y, z): calls f(a, x, r), in
-  // input order.
+  // The points near the wall whose rays meet `img`, relative to the plane x = coef . (1, y, z):
+  // calls f(y, z, x, r), in input order.
   // Scalar doubles, not Eigen vectors: per point those went through the stack, and the loads
   // waited on the stores. The residual is (1, y, z) . coef summed as Eigen's dot sums it.
-  auto visit = [&](std::size_t i, auto&& f) {
-    const float xf = pts.x(i), yf = pts.y(i), zf = pts.z(i);
-    const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
-    const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
-    if (!(std::fabs(r) <= window)) return;
-    if (masked && !cached) {
-      const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
-      if (!px || !img.get(px->x, px->y)) return;
-    }
-    f(y, z, x, r);
-  };
   auto for_near = [&](auto&& f) {
-    if (!cached) {
-      for (std::size_t i = 0; i < pts.size(); ++i) visit(i, f);
-      return;
-    }
-    for (std::size_t w = 0; w < nwords; ++w) {
-      for (std::uint64_t bits = ray_bits_[w]; bits != 0; bits &= bits - 1u) {
-        visit(w * 64u + static_cast<std::size_t>(__builtin_ctzll(bits)), f);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const float xf = pts.x(i), yf = pts.y(i), zf = pts.z(i);
+      const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
+      const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
+      if (!(std::fabs(r) <= window)) continue;
+      if (masked) {
+        const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
+        if (!px || !img.get(px->x, px->y)) continue;
       }
+      f(y, z, x, r);
     }
   };
   // The wall is the densest layer of those points about a plane: the mode of their residuals,

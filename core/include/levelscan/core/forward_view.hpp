@@ -159,7 +159,6 @@ class ForwardView {
   LevelScanner::LabelScratch lent_;
   std::vector<std::uint64_t> mask_words_, body_words_, other_words_, occluder_words_;
   std::vector<std::uint32_t> column_bottom_, heights_;
-  std::vector<std::uint64_t> ray_bits_;  // fit_wall_plane: per subsample point, its ray meets the image
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0;  // of the current analysis
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
