@@ -747,7 +747,9 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
                                                float spacing_m, std::uint32_t floor_row) {
   const std::uint32_t w = sep.width(), h = sep.height();
   const float cell = spacing_m / qd_;
-  if (!(cell > 0) || w == 0 || h == 0) return 0;
+  // A slit is at least 3 samples long: with samples a third of the image apart there is none
+  // (and the pixel counts below stay far inside uint32 whatever qD).
+  if (!(cell > 0) || w == 0 || h == 0 || 3.0f * cell > static_cast<float>(std::max(w, h))) return 0;
   const auto tmax = static_cast<std::uint32_t>(std::ceil(1.5f * cell)) + 1u;
   const auto lmin = static_cast<std::uint32_t>(std::ceil(3.0f * cell));
   const int r = std::min(kMaxKernelRadius, static_cast<int>(std::ceil(cell)) + 1);

@@ -32,9 +32,11 @@ inline bool all_finite(float a, float b, float c) { return (a - a) + (b - b) + (
 
 /// floor() as an integer, without the libm call that baseline x86-64 needs for std::floor;
 /// identical to std::floor for every value it is used on (clamped far beyond any image). In
-/// float: trunc(x) is an integer-valued float, so converting it back is exact.
+/// float: trunc(x) is an integer-valued float, so converting it back is exact. NaN gives the low
+/// clamp (std::max returns its first argument when the compare fails), so a NaN footprint edge
+/// makes an empty span, never a NaN cast.
 inline std::int64_t floor_i64(float x) {
-  x = std::min(std::max(x, -4.0e18f), 4.0e18f);
+  x = std::min(std::max(-4.0e18f, x), 4.0e18f);
   const auto t = static_cast<std::int64_t>(x);
   return t - (x < static_cast<float>(t) ? 1 : 0);
 }

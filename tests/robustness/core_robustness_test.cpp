@@ -34,6 +34,63 @@ TEST(RobustCore, LevelFarBeyondTheGridIsUnscannedNotCast) {
   EXPECT_EQ(scanner.planes().size(), 0u);
 }
 
+// Found by core_scan: one point 2e38 m out with a (denormal) footprint. Its squared range
+// overflowed float to inf, the footprint's half height came out inf / inf = NaN, and floor_i64()
+// cast that to int64 (UB). A NaN edge now makes an empty footprint; the point itself still counts.
+TEST(RobustCore, FootprintOfAPointAtFloatMaxIsNotNan) {
+  const float xyz[3] = {2.0337306e38f, 0.0f, 1.06078e-42f};  // one point: its level is its own
+  ScanParams p;
+  p.lvlS_m = 0.01f;
+  p.lvlRS = 1.0f;
+  p.qD_m = 0.05f;
+  p.close_px = 1;
+  p.open_px = 0;
+  p.min_points = 0;
+  p.min_area_m2 = 0;
+  p.footprint_rad = 3.94e-42f;
+  p.fill_holes_max_m2 = 0.01f;
+  LevelScanner scanner(small_caps());
+  ASSERT_EQ(scanner.scan(CloudView::interleaved(xyz, 1), p), Status::kOk);
+  EXPECT_EQ(scanner.summary().points_in, 1u);
+  EXPECT_EQ(scanner.summary().points_scanned + scanner.summary().points_unscanned, 1u);
+  for (const PlaneStats& pl : scanner.planes()) EXPECT_TRUE(std::isfinite(pl.area_m2));
+}
+
+// Found by core_forward: qD = 7.6e-39 m (valid: positive, finite, if denormal) made the sample spacing 1e36
+// pixels, and complete_frame_gaps() cast 1.5 of that to uint32 (UB). No slit fits an image less
+// than three samples across, so it now stops there.
+TEST(RobustCore, ForwardViewWithASubAtomicPixel) {
+  const float xyz[3] = {0x1.6p-136f, 0.0f, 0.0f};  // the fuzz input's exact (denormal) values
+  ForwardParams p;
+  p.auto_tune = false;
+  p.scan = ScanParams{};
+  p.scan.spacing_m = 0.01f;
+  p.scan.axis = Axis::kZ;
+  p.scan.lvlS_m = 0.01f;
+  p.scan.lvlRS = 3.0f;
+  p.scan.qD_m = 0x1.4a2548p-127f;
+  p.scan.close_px = 0;
+  p.scan.open_px = 0;
+  p.scan.min_points = 0;
+  p.scan.min_area_m2 = 0;
+  p.scan.fill_holes_max_m2 = 0;
+  p.scan.has_range = false;
+  p.scan.project_from_origin = false;
+  p.scan.footprint_rad = 0;
+  p.scan.label_points = true;
+  p.door.min_width_m = 0;
+  p.door.max_width_m = 0.5f;
+  p.door.min_height_m = 0;
+  p.door.max_height_m = 1.0f;
+  p.door.max_recess_m = 1.0f;
+  ForwardView view(small_caps());
+  ForwardResult out;
+  const Status s = view.analyse(CloudView::interleaved(xyz, 1), p, out);
+  EXPECT_TRUE(s == Status::kOk || s == Status::kResourceExhausted) << to_string(s);
+  EXPECT_TRUE(std::isfinite(out.wall.area_m2));
+  EXPECT_EQ(out.door.kind, DoorKind::kNone);
+}
+
 // Found by core_decompose: a level ~2e10 m out with qD = 2 cm lies 1e12 grid cells from the
 // origin, inside the old 2^40-cell bound. There a float holds coordinates only to 2048 m, so the
 // image origin was up to 1024 m (3.4e9 sub-pixel ticks) from its points, and accumulate()'s
