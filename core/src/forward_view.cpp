@@ -37,6 +37,12 @@ constexpr float kMinGapSupport = 0.6f;
 /// When a level image does not fit, the fine pass is repeated with pixels this much coarser.
 constexpr int kMaxPixelRetries = 3;
 constexpr float kPixelRetryGrowth = 1.4f;
+/// A leaf found by its depth behind the wall (split_leaf_by_depth): the t statistics of its
+/// offset, over the whole wall band (in units of the wall's robust sigma times the score's
+/// sqrt-of-points weighting) and against the wall beside and above it, and its least offset.
+constexpr double kMinLeafScore = 8.0;
+constexpr double kMinLeafSideScore = 5.0;
+constexpr double kMinLeafOffset_m = 0.0015;
 /// Door-sized notches judged per wall (the largest ones are kept).
 constexpr std::uint32_t kMaxNotches = 8;
 
@@ -120,6 +126,8 @@ ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner
   occluder_words_.resize(blocks / 64u + c.max_image_side / kMinOcclusionBlock_px + 8u);
   column_bottom_.resize(c.max_image_side);
   heights_.resize(c.max_image_side);
+  profile_sum_.resize(3u * c.max_image_side + 3u);
+  profile_n_.resize(3u * c.max_image_side + 3u);
 }
 
 ForwardView::~ForwardView() = default;
@@ -128,7 +136,8 @@ std::size_t ForwardView::workspace_bytes() const {
   return scanner_.workspace_bytes() +
          (mask_words_.capacity() + body_words_.capacity() + other_words_.capacity() +
           occluder_words_.capacity()) * sizeof(std::uint64_t) +
-         (column_bottom_.capacity() + heights_.capacity()) * sizeof(std::uint32_t) + sizeof(*this);
+         (column_bottom_.capacity() + heights_.capacity() + profile_n_.capacity()) * sizeof(std::uint32_t) +
+         profile_sum_.capacity() * sizeof(double) + sizeof(*this);
 }
 
 // The scanner dots its matrix's rows with the view's (x, y, z) from left to right. Given the
@@ -400,8 +409,9 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const Points sub{CloudView(c.channel(Axis::kX), c.channel(Axis::kY), c.channel(Axis::kZ),
                              (c.size() + stride - 1) / stride, c.stride() * stride),
                    pts.r, pts.turned};
-  WallFit fit;
+  WallFit& fit = wall_fit_;
   if (!fit_wall_plane(sub, wall, mask_, qd_, lvls_, fit)) return Status::kOk;  // keep the plane's image
+  wall_fitted_ = true;
   const std::uint32_t w = mask_.width(), h = mask_.height();
   const BitImage img(other_words_.data(), w, h), tmp(body_words_.data(), w, h);
   img.clear();
@@ -575,6 +585,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   out.wall_corners = wc.sides;
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
+  wall_fitted_ = false;
   if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
   clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);
@@ -655,6 +666,11 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   // Leaves among the other parts of the wall's level (flush) are judged on the mask labelling,
   // which find_leaf reads before anything relabels.
   find_leaf(cloud, params, body, out);
+  // A leaf closer behind the wall than lvlS is in the wall's redrawn mask too (and a level window
+  // cut through it may show part of it as a recessed plane): found by its depth, it leaves the wall.
+  const bool shallow_leaf = out.door.kind == DoorKind::kLeaf && out.door.plane != wall->id &&
+                            out.door.level_m - wall->level_m < lvls_;
+  if (wall_fitted_ && (out.door.kind == DoorKind::kNone || shallow_leaf)) split_leaf_by_depth(cloud, params, body, out);
   if (out.door.kind == DoorKind::kNone) LEVELSCAN_TRY(find_opening(cloud, params, body, out));
   return s;
 }
@@ -1003,6 +1019,193 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   if (out.door.kind == DoorKind::kLeaf && out.door.plane != wall.id) {
     out.wall.area_m2 -= static_cast<float>(clear_reveal_spill(wall, reveal, out) * qd2());
   }
+}
+
+namespace {
+/// The best door-wide run [a, b) of columns by the t statistic of its mean residual against the
+/// rest's (prefix sums `sum`, `n` over columns first..last + 1): offset > 0 behind the plane.
+struct Step {
+  std::uint32_t a = 0, b = 0;
+  double offset_m = 0, score = 0;
+};
+Step best_step(const double* sum, const std::uint32_t* n, std::uint32_t first, std::uint32_t end,
+               std::uint32_t min_len, std::uint32_t max_len, std::uint32_t min_points, std::uint32_t grain) {
+  Step best;
+  const double st = sum[end] - sum[first];
+  const std::uint32_t ntotal = n[end] - n[first];
+  const auto nt = static_cast<double>(ntotal);
+  auto judge = [&](std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t ni = n[b] - n[a];
+    if (ni < min_points || ntotal - ni < min_points) return;
+    const double in = static_cast<double>(ni), out = nt - in;
+    const double si = sum[b] - sum[a];
+    const double d = si / in - (st - si) / out;
+    const double score = d * std::sqrt(in * out / nt);
+    if (score > best.score) best = Step{a, b, d, score};
+  };
+  // Every grain-th edge pair, then each edge alone within a grain of the best.
+  for (std::uint32_t a = first; a < end; a += grain) {
+    for (std::uint32_t b = a + min_len; b <= std::min(end, a + max_len); b += grain) judge(a, b);
+  }
+  if (best.b == 0) return best;
+  const Step coarse = best;
+  for (std::uint32_t a = coarse.a > first + grain ? coarse.a - grain : first; a <= coarse.a + grain && a < coarse.b; ++a) {
+    judge(a, coarse.b);
+  }
+  const std::uint32_t a = best.a;
+  for (std::uint32_t b = std::max(a + 1u, coarse.b > grain ? coarse.b - grain : 0u); b <= std::min(end, coarse.b + grain); ++b) {
+    judge(a, b);
+  }
+  return best;
+}
+/// Moves a step's edge to the middle of the empty columns around it (no points either side of
+/// it: the edge lies between the last sample of one surface and the first of the other).
+std::uint32_t centre_edge(const std::uint32_t* n, std::uint32_t e, std::uint32_t first, std::uint32_t end) {
+  std::uint32_t lo = e, hi = e;
+  while (lo > first && n[lo] == n[lo - 1]) --lo;  // column lo - 1 is empty
+  while (hi < end && n[hi + 1] == n[hi]) ++hi;    // column hi is empty
+  return (lo + hi + 1u) / 2u;
+}
+}  // namespace
+
+// A flush leaf whose frame gap no ray passed through (on one side or more) joins the wall's
+// body. It stands a little behind the wall all the same, so its points' residuals from the
+// wall's fitted plane share an offset: the door-wide run of columns (in a band above the floor
+// line) whose residuals stand furthest behind the rest's, then the leaf's top as the row where
+// that offset ends. Accepted only as a door-sized rectangle on the floor that stands behind the
+// wall to its left, right and above alike; its pixels leave the wall for the door.
+void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& params, const Region& body,
+                                      ForwardResult& out) {
+  const DoorLimits& lim = params.door;
+  const PlaneStats& wall = scanner_.planes()[out.wall.plane];
+  const PixelGrid grid = grid_of(wall, qd_, body_);
+  const std::uint32_t w = body_.width(), h = body_.height();
+  if (w == 0 || h == 0 || !(qd_ > 0) || out.spacing_m <= 0) return;
+  const Eigen::Vector3d& c = wall_fit_.coef;
+  const double sigma = std::max(wall_fit_.sigma_m, 1e-4);
+  const auto slab = static_cast<double>(lvls_);
+  auto px_of = [&](float m) { return static_cast<std::uint32_t>(std::max(0.0f, m / qd_)); };
+  const std::uint32_t floor_row = body.min_y;
+  const std::uint32_t band_top = std::min(h, floor_row + px_of(0.8f * lim.min_height_m));
+  const std::uint32_t min_pts = 30;
+  // Calls f(pixel, residual) for the points whose rays meet the body, within lvlS of the plane.
+  auto for_body = [&](auto&& f) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const float xf = cloud.x(i), yf = cloud.y(i), zf = cloud.z(i);
+      const double r = static_cast<double>(xf) - (c.x() + c.y() * static_cast<double>(yf) + c.z() * static_cast<double>(zf));
+      if (!(std::fabs(r) <= slab)) continue;
+      const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
+      if (!px || !body_.get(px->x, px->y)) continue;
+      f(*px, r);
+    }
+  };
+  // Columns: prefix sums over the band (entry x + 1 sums columns < x + 1).
+  double* sum = profile_sum_.data();
+  std::uint32_t* n = profile_n_.data();
+  std::fill(sum, sum + w + 1, 0.0);
+  std::fill(n, n + w + 1, 0u);
+  for_body([&](Pixel p, double r) {
+    if (p.y >= band_top) return;
+    sum[p.x + 1] += r;
+    ++n[p.x + 1];
+  });
+  for (std::uint32_t x = 0; x < w; ++x) {
+    sum[x + 1] += sum[x];
+    n[x + 1] += n[x];
+  }
+  const Step cols = best_step(sum, n, body.min_x, body.max_x + 1u, px_of(lim.min_width_m),
+                              px_of(lim.max_width_m) + 1u, min_pts, std::max(px_of(0.02f), 1u));
+  if (cols.b <= cols.a || cols.score < kMinLeafScore * sigma) return;
+  const std::uint32_t a = centre_edge(n, cols.a, body.min_x, body.max_x + 1u);
+  const std::uint32_t b = centre_edge(n, cols.b, body.min_x, body.max_x + 1u);
+  if (b <= a) return;
+  // Rows: within the run, and in strips as wide as a tenth of the door beside it (the wall's).
+  const std::uint32_t strip = std::max(px_of(0.25f), 4u), guard = std::max(px_of(out.spacing_m), 1u);
+  const std::uint32_t l0 = a > guard + strip ? a - guard - strip : 0u, l1 = a > guard ? a - guard : 0u;
+  const std::uint32_t r0 = std::min(w, b + guard), r1 = std::min(w, b + guard + strip);
+  double* rin = sum;
+  double* rside = sum + (h + 1u);
+  std::uint32_t* nin = n;
+  std::uint32_t* nside = n + (h + 1u);
+  std::fill(rin, rin + 2u * (h + 1u), 0.0);
+  std::fill(nin, nin + 2u * (h + 1u), 0u);
+  for_body([&](Pixel p, double r) {
+    if (p.x >= a && p.x < b) {
+      rin[p.y + 1] += r;
+      ++nin[p.y + 1];
+    } else if ((p.x >= l0 && p.x < l1) || (p.x >= r0 && p.x < r1)) {
+      rside[p.y + 1] += r;
+      ++nside[p.y + 1];
+    }
+  });
+  for (std::uint32_t y = 0; y < h; ++y) {
+    rin[y + 1] += rin[y];
+    nin[y + 1] += nin[y];
+    rside[y + 1] += rside[y];
+    nside[y + 1] += nside[y];
+  }
+  // The top: the row where the run's offset ends, from the leaf's least height up.
+  const std::uint32_t t_lo = floor_row + px_of(lim.min_height_m), t_hi = std::min(h, floor_row + px_of(lim.max_height_m) + 1u);
+  if (t_lo >= t_hi) return;
+  std::uint32_t top = 0;
+  double top_score = 0;
+  const double s_all = rin[body.max_y + 1u] - rin[floor_row];
+  const std::uint32_t n_all = nin[body.max_y + 1u] - nin[floor_row];
+  for (std::uint32_t t = t_lo; t < t_hi && t <= body.max_y; ++t) {
+    const std::uint32_t nb = nin[t] - nin[floor_row], na = n_all - nb;
+    if (nb < min_pts || na < min_pts) continue;
+    const double below = (rin[t] - rin[floor_row]) / nb, above = (s_all - (rin[t] - rin[floor_row])) / na;
+    const double d = below - above;
+    const double score = d * std::sqrt(static_cast<double>(nb) * na / n_all);
+    if (score > top_score) {
+      top_score = score;
+      top = t;
+    }
+  }
+  if (top == 0 || top_score < kMinLeafScore * sigma) return;
+  // A leaf stands behind the wall beside it and above it alike.
+  const std::uint32_t lt = std::min(h, top + guard), ut = std::min(h, top + guard + strip);
+  const std::uint32_t ni = nin[top] - nin[floor_row], ns = nside[top] - nside[floor_row], na = nin[ut] - nin[lt];
+  if (ni < min_pts || ns < min_pts || na < min_pts) return;
+  const double leaf = (rin[top] - rin[floor_row]) / ni;
+  const double beside = (rside[top] - rside[floor_row]) / ns, above = (rin[ut] - rin[lt]) / na;
+  const double d_side = leaf - beside, d_above = leaf - above;
+  const double t_side = d_side / (sigma * std::sqrt(1.0 / ni + 1.0 / ns));
+  const double t_above = d_above / (sigma * std::sqrt(1.0 / ni + 1.0 / na));
+  const double offset = std::min(d_side, d_above);
+  if (t_side < kMinLeafSideScore || t_above < kMinLeafSideScore || offset < kMinLeafOffset_m) return;
+  if (std::max(d_side, d_above) > 2.5 * offset) return;  // not one consistent offset
+  // The leaf's pixels leave the body.
+  const float wm = static_cast<float>(b - a) * qd_, hm = static_cast<float>(top - floor_row) * qd_;
+  if (wm < lim.min_width_m || wm > lim.max_width_m || hm < lim.min_height_m || hm > lim.max_height_m) return;
+  const float u0 = wall.origin_m.x(), v0 = wall.origin_m.y();
+  const Eigen::Vector2f centre(u0 + 0.5f * static_cast<float>(a + b) * qd_, v0 + 0.5f * static_cast<float>(floor_row + top) * qd_);
+  if (out.door.kind != DoorKind::kNone) {
+    // A leaf already found (a recessed plane): this must be the same one, seen whole.
+    const Eigen::Vector2f off = (centre - out.door.center_m).cwiseAbs();
+    if (off.x() > 0.5f * out.door.width_m || off.y() > 0.5f * out.door.height_m) return;
+  }
+  std::uint32_t pixels = 0;
+  for (std::uint32_t y = floor_row; y < top; ++y) {
+    for (std::uint32_t x = a; x < b; ++x) {
+      if (!body_.get(x, y)) continue;
+      body_.reset(x, y);
+      ++pixels;
+    }
+  }
+  const double area_px = static_cast<double>(pixels) * qd2();
+  out.wall.area_m2 -= static_cast<float>(area_px);
+  // Its image is the projection onto the wall's level plane along the rays: scaled back to the
+  // leaf's own depth.
+  const float depth = wall.level_m + static_cast<float>(offset);
+  const float k = depth / wall.level_m;
+  out.door.kind = DoorKind::kLeaf;
+  out.door.plane = wall.id;
+  out.door.area_m2 = static_cast<float>(area_px) * k * k;
+  out.door.width_m = wm * k;
+  out.door.height_m = hm * k;
+  out.door.level_m = depth;
+  out.door.center_m = k * centre;
 }
 
 // Mean X of the points within the wall's level window whose rays meet part `c` of the mask

@@ -140,6 +140,30 @@ TEST(ForwardSweep, AShallowRecessDoesNotTurnTheAlignment) {
   EXPECT_LE(std::fabs(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1), 0.005);
 }
 
+TEST(ForwardSweep, FlushLeavesJoinedToTheWallAreSplitByTheirDepth) {
+  // Leaves 0.25-1.9 cm behind the wall at 14-25 mm spacing, their frame gap hidden on a side (no
+  // ray through it) or a level window cut through the leaf: the leaf was in the wall's mask
+  // (wall +16..32%), the door missed or a part of it (-26%). Found by their depth behind the
+  // wall's fitted plane, they leave the wall.
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  sim::RandomSceneOptions turned;
+  turned.max_yaw_deg = 10;
+  turned.max_pitch_deg = 5;
+  const struct {
+    std::uint64_t seed;
+    bool square;
+  } cases[] = {{6120, true}, {7026, true}, {7319, false}, {7329, false}, {7353, false}, {7356, false}};
+  for (const auto& k : cases) {
+    const testing::SweepCase c = testing::run_case(fv, k.seed, k.square ? square_view() : turned);
+    EXPECT_TRUE(c.kind_ok()) << k.seed;
+    EXPECT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;  // x86-64: 0.08-0.55%
+    EXPECT_LE(std::fabs(c.door_err()), 0.04) << k.seed;  // x86-64: 0.0-2.6%
+  }
+}
+
 TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   // Up to 10 degrees of yaw and 5 of pitch: unaligned, the wall smears over several levels.
   sim::RandomSceneOptions opt;

@@ -138,6 +138,8 @@ class ForwardView {
   float region_area(const Region& g, float spacing_m) const;
   void find_leaf(const Points& cloud, const ForwardParams& params, const Region& body,
                  ForwardResult& out);
+  void split_leaf_by_depth(const Points& cloud, const ForwardParams& params, const Region& body,
+                           ForwardResult& out);
   Status find_opening(const Points& cloud, const ForwardParams& params, const Region& body,
                       ForwardResult& out);
   std::uint32_t find_notches(const Region& body, float floor_px, const DoorLimits& lim,
@@ -159,6 +161,11 @@ class ForwardView {
   LevelScanner::LabelScratch lent_;
   std::vector<std::uint64_t> mask_words_, body_words_, other_words_, occluder_words_;
   std::vector<std::uint32_t> column_bottom_, heights_;
+  /// split_leaf_by_depth's profiles: residual sums and point counts per column, then per row.
+  std::vector<double> profile_sum_;
+  std::vector<std::uint32_t> profile_n_;
+  WallFit wall_fit_;          // the wall's plane of the current analysis (redraw_wall_mask)
+  bool wall_fitted_ = false;
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0;  // of the current analysis
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
