@@ -43,6 +43,16 @@ inline std::int64_t floor_i64(float x) {
 /// ceil() as an integer: ceil(x) = -floor(-x) exactly.
 inline std::int64_t ceil_i64(float x) { return -floor_i64(-x); }
 
+/// Calls f(p, checked) for every sorted position p of a window's range (LevelScanner::PointRange):
+/// `checked` is std::true_type in the end buckets, whose points may lie outside the window, and
+/// std::false_type in the buckets between them, whose points all lie inside it.
+template <class Range, class F>
+inline void for_each_window_point(const Range& r, F&& f) {
+  for (std::uint32_t p = r.begin; p < r.inner_begin; ++p) f(p, std::true_type{});
+  for (std::uint32_t p = r.inner_begin; p < r.inner_end; ++p) f(p, std::false_type{});
+  for (std::uint32_t p = r.inner_end; p < r.end; ++p) f(p, std::true_type{});
+}
+
 /// Four 32-bit lanes (the GCC/Clang vector extension: SSE2 on x86-64, NEON on arm64). Tick mode
 /// keeps the per-component minima and maxima of (k, u, v) in them: in general registers, six
 /// running extremes spill in the hot loop.
@@ -709,10 +719,12 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
     const std::uint32_t pos = slots[t >> shift].lane[lane]++;
     Lanes4 r = __builtin_convertvector(x, Lanes4);  // truncation
     r += x < __builtin_convertvector(r, Floats4);   // -1 where it rounded up: floor
-    SortedPoint& q = pts[pos];
-    std::memcpy(&q, &r, sizeof r);
-    q.tick = static_cast<std::int32_t>(t);
-    q.index = i;
+    // Lanes 0 and 3 are 0 (so are x's): the tick and the index go there, and the record is one
+    // store instead of three.
+    const Lanes4 tick = {static_cast<std::int32_t>(t), 0, 0, 0};
+    const Lanes4 index = {static_cast<std::int32_t>(i), 0, 0, 0};
+    r |= tick | __builtin_shufflevector(index, tick, 5, 6, 7, 0);
+    std::memcpy(&pts[pos], &r, sizeof r);
   };
   auto put = [&](std::uint32_t i, std::uint32_t lane, std::uint32_t t) {
     float u, v;
@@ -766,24 +778,29 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
   });
 }
 
-// Tick mode: per bucket the sum of its ticks and the box of absolute pixels.
+// Tick mode: per bucket the sum of its ticks and the box of absolute pixels. A pixel is the high
+// half of its sub-pixel tick (pixel_of), so the boxes are 16-bit minima and maxima over the records
+// seen as eight 16-bit lanes (pminsw / pmaxsw on SSE2), of which the pixels' lanes are kept.
 void LevelScanner::bucket_pixel_boxes() {
+  typedef std::int16_t Shorts8 __attribute__((vector_size(16)));
+  constexpr bool kLittle = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+  constexpr int kPixelU = kLittle ? 3 : 2, kPixelV = kLittle ? 5 : 4;  // su's and sv's high halves
+  static_assert(offsetof(SortedPoint, su) == 4 && offsetof(SortedPoint, sv) == 8, "su and sv lanes");
   const SortedPoint* const pts = pts_.data();
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     Bucket& bk = buckets_[b];
-    std::int32_t umin = std::numeric_limits<std::int32_t>::max(), umax = std::numeric_limits<std::int32_t>::min();
-    std::int32_t vmin = umin, vmax = umax;
+    Shorts8 lo = {0x7FFF, 0x7FFF, 0x7FFF, 0x7FFF, 0x7FFF, 0x7FFF, 0x7FFF, 0x7FFF}, hi = -lo - 1;
     std::int64_t tick_sum = 0;
     for (std::uint32_t p = bk.begin, e = bk.begin + bk.count; p < e; ++p) {
-      const SortedPoint& q = pts[p];
-      tick_sum += q.tick;
-      umin = std::min(umin, q.su);
-      umax = std::max(umax, q.su);
-      vmin = std::min(vmin, q.sv);
-      vmax = std::max(vmax, q.sv);
+      Shorts8 r;
+      std::memcpy(&r, &pts[p], sizeof r);
+      lo = r < lo ? r : lo;
+      hi = r > hi ? r : hi;
+      tick_sum += pts[p].tick;
     }
     bk.tick_sum = tick_sum;
-    bucket_slots_[b].box = PixelBox{pixel_of(umin), pixel_of(umax), pixel_of(vmin), pixel_of(vmax)};
+    // An empty bucket keeps (32767, -32768), the pixels of INT32_MAX and INT32_MIN.
+    bucket_slots_[b].box = PixelBox{lo[kPixelU], hi[kPixelU], lo[kPixelV], hi[kPixelV]};
   }
 }
 
@@ -815,9 +832,15 @@ LevelScanner::PointRange LevelScanner::window_range(std::int32_t lo, std::int32_
   lo = std::max(lo, 0);
   hi = std::min(hi, max_tick_);
   if (lo > hi) return PointRange{};
-  const Bucket& first = buckets_[static_cast<std::uint32_t>(lo) >> bucket_shift_];
-  const Bucket& last = buckets_[static_cast<std::uint32_t>(hi) >> bucket_shift_];
-  return PointRange{first.begin, last.begin + last.count, lo, static_cast<std::uint32_t>(hi - lo)};
+  const std::uint32_t bl = static_cast<std::uint32_t>(lo) >> bucket_shift_;
+  const std::uint32_t bh = static_cast<std::uint32_t>(hi) >> bucket_shift_;
+  const std::uint32_t end = buckets_[bh].begin + buckets_[bh].count;
+  PointRange r{buckets_[bl].begin, end, lo, static_cast<std::uint32_t>(hi - lo), end, end};
+  if (bl < bh) {  // the buckets between the two ends lie wholly inside the window
+    r.inner_begin = buckets_[bl + 1].begin;
+    r.inner_end = buckets_[bh].begin;
+  }
+  return r;
 }
 
 void LevelScanner::window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& count,
@@ -1021,14 +1044,14 @@ std::uint32_t LevelScanner::plot_tick_points(const LevelWindow& w, const LevelFr
   const SortedPoint* const pts = pts_.data();
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   std::uint32_t count = 0;
-  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+  for_each_window_point(range, [&](std::uint32_t p, auto checked) {
     const SortedPoint q = pts[p];
-    const std::uint32_t in = range.contains(q.tick) ? 1u : 0u;
+    const std::uint32_t in = !decltype(checked)::value || range.contains(q.tick) ? 1u : 0u;
     const auto x = static_cast<std::uint32_t>(pixel_of(q.su) - gu);
     const auto y = static_cast<std::uint32_t>(pixel_of(q.sv) - gv);
     words[y * stride + (x >> 6)] |= std::uint64_t{in} << (x & 63u);
     count += in;
-  }
+  });
   return count;
 }
 
@@ -1484,51 +1507,50 @@ inline U64x2 square_even(ULanes4 a) {
 #endif
 }
 
-/// The four lanes as two pairs of 64-bit lanes: (a0, a1) and (a2, a3).
-inline U64x2 widen_low(ULanes4 a) {
-  const ULanes4 z = {0, 0, 0, 0};
-  const ULanes4 w = __builtin_shufflevector(a, z, 0, 4, 1, 4);
-  U64x2 r;
-  std::memcpy(&r, &w, sizeof r);
-  return r;
-}
-inline U64x2 widen_high(ULanes4 a) {
-  const ULanes4 z = {0, 0, 0, 0};
-  const ULanes4 w = __builtin_shufflevector(a, z, 2, 4, 3, 4);
-  U64x2 r;
-  std::memcpy(&r, &w, sizeof r);
-  return r;
-}
-
 }  // namespace
 
 // accumulate_ticks() with components from the label image: no run state, and the sums and squares
 // of (tk, su, sv) in vector lanes, so that the loop's running values all stay in registers.
 void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f) {
+  if (point_labels_) {
+    accumulate_ticks_by_image<true>(w, f);
+  } else {
+    accumulate_ticks_by_image<false>(w, f);
+  }
+}
+
+template <bool kPointLabels>
+void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f) {
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   const std::int32_t base = range.lo;
   const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
   const auto sv0 = static_cast<std::uint32_t>(f.grid_v * kSubPixelTicks);
-  const std::uint32_t limit = partial_tick_limit(f);
+  // The sums of (tk, su, sv) run in 32-bit lanes: a value is below max(width, height) * 2^16
+  // (tk <= 2 kTicksPerLevelStep is less), so this many fit before a partial must be flushed.
+  const std::uint32_t lane_limit = static_cast<std::uint32_t>(
+      0xFFFFFFFFu / (std::uint64_t{std::max(f.width, f.height)} * kSubPixelTicks));
+  const std::uint32_t limit = std::max(1u, std::min(partial_tick_limit(f), lane_limit));
   std::uint32_t* const bins = mode_bins_.data();
   Accum* const accums = accums_.data();
   const SortedPoint* const pts = pts_.data();
   auto* const label_image = reinterpret_cast<unsigned char*>(scratch_.data());
   const std::size_t width = f.width;
-  unsigned char* const point_labels = point_labels_ ? label_image + width * f.height : nullptr;
+  // Window point p's candidate number goes to point_labels[p - range.begin].
+  unsigned char* const point_labels = label_image + width * f.height;
   const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
-  const ULanes4 index_mask = {~0u, ~0u, ~0u, 0};  // the index lane's square is not wanted
   std::uint32_t cur = kNoImageLabel, count = 0;  // cur: the candidate number `part` belongs to
   std::uint32_t* k_bins = nullptr;
   std::uint32_t col_base = 0, row_base = 0;  // mode_bins_[col_base + x] (modulo 2^32), x in the frame
-  U64x2 sum_ku = {0, 0}, sum_v = {0, 0}, sq_kv = {0, 0}, sq_u = {0, 0};
+  // Lanes (tk, su, sv, index - 0): the index lane's sums and squares are never read.
+  ULanes4 sum = {0, 0, 0, 0};
+  U64x2 sq_kv = {0, 0}, sq_u = {0, 0};
   Lanes4 lo = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF}, hi = {0, 0, 0, 0};
   auto flush = [&] {
     PartialTicks part;
     part.count = count;
-    part.sum_k = sum_ku[0];
-    part.sum_u = sum_ku[1];
-    part.sum_v = sum_v[0];
+    part.sum_k = sum[0];
+    part.sum_u = sum[1];
+    part.sum_v = sum[2];
     part.sq_k = sq_kv[0];
     part.sq_v = sq_kv[1];
     part.sq_u = sq_u[0];
@@ -1536,25 +1558,26 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     part.hi = hi;
     add_partial_ticks(accums[image_labels_[cur]], base, part);
   };
-  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+  for_each_window_point(range, [&](std::uint32_t p, auto checked) {
     ULanes4 d;
     std::memcpy(&d, &pts[p], sizeof d);
     d -= origin;  // (tk, su, sv, index): window- and frame-relative, in [0, 2^31) (modulo 2^32)
     const std::uint32_t tk = d[0];
-    if (tk > range.span) {
-      if (point_labels != nullptr) point_labels[p - range.begin] = kNoImageLabel;
-      continue;
+    if (decltype(checked)::value && tk > range.span) {
+      if (kPointLabels) point_labels[p - range.begin] = kNoImageLabel;
+      return;
     }
     const std::uint32_t x = d[1] >> 16, y = d[2] >> 16;
     // NOLINTNEXTLINE(clang-analyzer-core.NullDereference): scratch_ has max_points >= 1 words
     const std::uint32_t label = label_image[y * width + x];
-    if (point_labels != nullptr) point_labels[p - range.begin] = static_cast<unsigned char>(label);
-    if (label == kNoImageLabel) continue;
+    if (kPointLabels) point_labels[p - range.begin] = static_cast<unsigned char>(label);
+    if (label == kNoImageLabel) return;
     if (label != cur || count == limit) {
       if (cur != kNoImageLabel) flush();
       cur = label;
       count = 0;
-      sum_ku = sum_v = sq_kv = sq_u = U64x2{0, 0};
+      sum = ULanes4{0, 0, 0, 0};
+      sq_kv = sq_u = U64x2{0, 0};
       lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
       hi = Lanes4{0, 0, 0, 0};
       Accum& a = accums[image_labels_[cur]];
@@ -1563,11 +1586,9 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
       row_base = a.row_bin0;
     }
     ++count;
-    const ULanes4 m = d & index_mask;
-    sum_ku += widen_low(m);
-    sum_v += widen_high(m);
-    sq_kv += square_even(m);
-    sq_u += square_even(__builtin_shufflevector(m, m, 1, 3, 3, 3));
+    sum += d;
+    sq_kv += square_even(d);
+    sq_u += square_even(__builtin_shufflevector(d, d, 1, 3, 3, 3));
     Lanes4 sd;
     std::memcpy(&sd, &d, sizeof sd);
     lo = lanes_min(lo, sd);
@@ -1575,7 +1596,7 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     ++k_bins[tk / kModeBinTicks];  // tk <= span <= 2 kTicksPerLevelStep: bin <= 16
     ++bins[col_base + x];
     ++bins[row_base + y];
-  }
+  });
   if (cur != kNoImageLabel) flush();
 }
 

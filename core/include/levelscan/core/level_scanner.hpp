@@ -127,6 +127,7 @@ class LevelScanner {
     std::uint32_t begin = 0, end = 0;
     std::int32_t lo = 0;
     std::uint32_t span = 0;
+    std::uint32_t inner_begin = 0, inner_end = 0;  // the positions of the buckets between the ends
     bool contains(std::int32_t tick) const { return static_cast<std::uint32_t>(tick - lo) <= span; }
   };
   PointRange window_range(std::int32_t lo, std::int32_t hi) const;
@@ -138,6 +139,8 @@ class LevelScanner {
   Status fill_small_holes(const BitImage& img, const BitImage& inverted);
   void accumulate(const LevelWindow& w, const LevelFrame& f);
   void accumulate_ticks(const LevelWindow& w, const LevelFrame& f);
+  void accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f);
+  template <bool kPointLabels>
   void accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f);
   static void add_partial(Accum& a, PartialSums part);
   struct PartialTicks;  // the same in tick mode
