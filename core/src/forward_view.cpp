@@ -1059,12 +1059,14 @@ Step best_step(const double* sum, const std::uint32_t* n, std::uint32_t first, s
   return best;
 }
 /// Moves a step's edge to the middle of the empty columns around it (no points either side of
-/// it: the edge lies between the last sample of one surface and the first of the other).
-std::uint32_t centre_edge(const std::uint32_t* n, std::uint32_t e, std::uint32_t first, std::uint32_t end) {
+/// it: the edge lies between the last sample of one surface and the first of the other), when
+/// they are at most max_run wide (wider, they are a hole, a shadow, and the edge stays).
+std::uint32_t centre_edge(const std::uint32_t* n, std::uint32_t e, std::uint32_t first, std::uint32_t end,
+                          std::uint32_t max_run) {
   std::uint32_t lo = e, hi = e;
   while (lo > first && n[lo] == n[lo - 1]) --lo;  // column lo - 1 is empty
   while (hi < end && n[hi + 1] == n[hi]) ++hi;    // column hi is empty
-  return (lo + hi + 1u) / 2u;
+  return hi - lo <= max_run ? (lo + hi + 1u) / 2u : e;
 }
 }  // namespace
 
@@ -1084,7 +1086,10 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   const Eigen::Vector3d& c = wall_fit_.coef;
   const double sigma = std::max(wall_fit_.sigma_m, 1e-4);
   const auto slab = static_cast<double>(lvls_);
-  auto px_of = [&](float m) { return static_cast<std::uint32_t>(std::max(0.0f, m / qd_)); };
+  // Lengths in pixels, clamped so that a tiny qD cannot overflow the cast (or the sums below).
+  auto px_of = [&](float m) {
+    return static_cast<std::uint32_t>(std::clamp(m / qd_, 0.0f, static_cast<float>(kMaxImageSideLimit)));
+  };
   const std::uint32_t floor_row = body.min_y;
   const std::uint32_t band_top = std::min(h, floor_row + px_of(0.8f * lim.min_height_m));
   const std::uint32_t min_pts = 30;
@@ -1116,34 +1121,32 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   const Step cols = best_step(sum, n, body.min_x, body.max_x + 1u, px_of(lim.min_width_m),
                               px_of(lim.max_width_m) + 1u, min_pts, std::max(px_of(0.02f), 1u));
   if (cols.b <= cols.a || cols.score < kMinLeafScore * sigma) return;
-  const std::uint32_t a = centre_edge(n, cols.a, body.min_x, body.max_x + 1u);
-  const std::uint32_t b = centre_edge(n, cols.b, body.min_x, body.max_x + 1u);
-  if (b <= a) return;
-  // Rows: within the run, and in strips as wide as a tenth of the door beside it (the wall's).
-  const std::uint32_t strip = std::max(px_of(0.25f), 4u), guard = std::max(px_of(out.spacing_m), 1u);
-  const std::uint32_t l0 = a > guard + strip ? a - guard - strip : 0u, l1 = a > guard ? a - guard : 0u;
-  const std::uint32_t r0 = std::min(w, b + guard), r1 = std::min(w, b + guard + strip);
-  double* rin = sum;
-  double* rside = sum + (h + 1u);
-  std::uint32_t* nin = n;
-  std::uint32_t* nside = n + (h + 1u);
-  std::fill(rin, rin + 2u * (h + 1u), 0.0);
-  std::fill(nin, nin + 2u * (h + 1u), 0u);
+  const std::uint32_t guard = std::max(px_of(out.spacing_m), 1u), strip = std::max(px_of(0.25f), 4u);
+  const std::uint32_t a = centre_edge(n, cols.a, body.min_x, body.max_x + 1u, 2u * guard + 1u);
+  const std::uint32_t b = centre_edge(n, cols.b, body.min_x, body.max_x + 1u, 2u * guard + 1u);
+  // The wall beside it: strips of 25 cm past a sample's guard, both on the body (a leaf at the
+  // wall's very edge is not looked for: there the side wall's strip biases the residuals).
+  if (b <= a || a < body.min_x + guard + strip || b + guard + strip > body.max_x + 1u) return;
+  const std::uint32_t l0 = a - guard - strip, l1 = a - guard, r0 = b + guard, r1 = b + guard + strip;
+  // Rows: within the run (0), in the left strip (1) and in the right one (2).
+  double* rsum[3] = {sum, sum + (h + 1u), sum + 2u * (h + 1u)};
+  std::uint32_t* rn[3] = {n, n + (h + 1u), n + 2u * (h + 1u)};
+  std::fill(sum, sum + 3u * (h + 1u), 0.0);
+  std::fill(n, n + 3u * (h + 1u), 0u);
   for_body([&](Pixel p, double r) {
-    if (p.x >= a && p.x < b) {
-      rin[p.y + 1] += r;
-      ++nin[p.y + 1];
-    } else if ((p.x >= l0 && p.x < l1) || (p.x >= r0 && p.x < r1)) {
-      rside[p.y + 1] += r;
-      ++nside[p.y + 1];
-    }
+    const int g = p.x >= a && p.x < b ? 0 : p.x >= l0 && p.x < l1 ? 1 : p.x >= r0 && p.x < r1 ? 2 : -1;
+    if (g < 0) return;
+    rsum[g][p.y + 1] += r;
+    ++rn[g][p.y + 1];
   });
-  for (std::uint32_t y = 0; y < h; ++y) {
-    rin[y + 1] += rin[y];
-    nin[y + 1] += nin[y];
-    rside[y + 1] += rside[y];
-    nside[y + 1] += nside[y];
+  for (int g = 0; g < 3; ++g) {
+    for (std::uint32_t y = 0; y < h; ++y) {
+      rsum[g][y + 1] += rsum[g][y];
+      rn[g][y + 1] += rn[g][y];
+    }
   }
+  double* rin = rsum[0];
+  std::uint32_t* nin = rn[0];
   // The top: the row where the run's offset ends, from the leaf's least height up.
   const std::uint32_t t_lo = floor_row + px_of(lim.min_height_m), t_hi = std::min(h, floor_row + px_of(lim.max_height_m) + 1u);
   if (t_lo >= t_hi) return;
@@ -1163,18 +1166,23 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
     }
   }
   if (top == 0 || top_score < kMinLeafScore * sigma) return;
-  // A leaf stands behind the wall beside it and above it alike.
+  // A leaf stands behind the wall beside it, left and right, and above it alike.
   const std::uint32_t lt = std::min(h, top + guard), ut = std::min(h, top + guard + strip);
-  const std::uint32_t ni = nin[top] - nin[floor_row], ns = nside[top] - nside[floor_row], na = nin[ut] - nin[lt];
-  if (ni < min_pts || ns < min_pts || na < min_pts) return;
+  const std::uint32_t ni = nin[top] - nin[floor_row], na = nin[ut] - nin[lt];
+  if (ni < min_pts || na < min_pts) return;
   const double leaf = (rin[top] - rin[floor_row]) / ni;
-  const double beside = (rside[top] - rside[floor_row]) / ns, above = (rin[ut] - rin[lt]) / na;
-  const double d_side = leaf - beside, d_above = leaf - above;
-  const double t_side = d_side / (sigma * std::sqrt(1.0 / ni + 1.0 / ns));
-  const double t_above = d_above / (sigma * std::sqrt(1.0 / ni + 1.0 / na));
-  const double offset = std::min(d_side, d_above);
-  if (t_side < kMinLeafSideScore || t_above < kMinLeafSideScore || offset < kMinLeafOffset_m) return;
-  if (std::max(d_side, d_above) > 2.5 * offset) return;  // not one consistent offset
+  double offset = leaf - (rin[ut] - rin[lt]) / na;
+  double most = offset;
+  bool consistent = offset / (sigma * std::sqrt(1.0 / ni + 1.0 / na)) >= kMinLeafSideScore;
+  for (int g = 1; g < 3; ++g) {
+    const std::uint32_t ns = rn[g][top] - rn[g][floor_row];
+    if (ns < min_pts) return;
+    const double d = leaf - (rsum[g][top] - rsum[g][floor_row]) / ns;
+    consistent = consistent && d / (sigma * std::sqrt(1.0 / ni + 1.0 / ns)) >= kMinLeafSideScore;
+    offset = std::min(offset, d);
+    most = std::max(most, d);
+  }
+  if (!consistent || offset < kMinLeafOffset_m || most > 2.5 * offset) return;  // one offset all round
   // The leaf's pixels leave the body.
   const float wm = static_cast<float>(b - a) * qd_, hm = static_cast<float>(top - floor_row) * qd_;
   if (wm < lim.min_width_m || wm > lim.max_width_m || hm < lim.min_height_m || hm > lim.max_height_m) return;
