@@ -492,11 +492,7 @@ Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* 
       summary_.points_over_capacity > 0) {
     summary_.status = Status::kResourceExhausted;
   }
-  if (params_.label_points) {
-    std::uint32_t labelled = 0;
-    for (std::uint32_t i = 0; i < label_count_; ++i) labelled += labels_[i] != kNoLabel ? 1u : 0u;
-    summary_.points_in_planes = labelled;
-  }
+  if (params_.label_points) summary_.points_in_planes = labelled_;
   return summary_.status;
 }
 
@@ -507,6 +503,8 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   summary_.points_over_capacity = summary_.points_in - n;
   label_count_ = n;
   std::fill(labels_.begin(), labels_.begin() + n, kNoLabel);
+  labelled_ = 0;
+  labelled_hi_tick_ = -1;
 
   // Pass 1: validity and range, branch-free.
   float kmin = std::numeric_limits<float>::infinity(), kmax = -kmin;
@@ -1538,7 +1536,9 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   // Window point p's candidate number goes to point_labels[p - range.begin].
   unsigned char* const point_labels = label_image + width * f.height;
   const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
-  std::uint32_t cur = kNoImageLabel, count = 0;  // cur: the candidate number `part` belongs to
+  // cur: the candidate number `part` belongs to; left: how many more points it may take (a count
+  // down rather than a count up to limit keeps one register free in the loop).
+  std::uint32_t cur = kNoImageLabel, left = 0;
   std::uint32_t* k_bins = nullptr;
   std::uint32_t col_base = 0, row_base = 0;  // mode_bins_[col_base + x] (modulo 2^32), x in the frame
   // Lanes (tk, su, sv, index - 0): the index lane's sums and squares are never read.
@@ -1547,7 +1547,7 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   Lanes4 lo = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF}, hi = {0, 0, 0, 0};
   auto flush = [&] {
     PartialTicks part;
-    part.count = count;
+    part.count = limit - left;
     part.sum_k = sum[0];
     part.sum_u = sum[1];
     part.sum_v = sum[2];
@@ -1572,10 +1572,10 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     const std::uint32_t label = label_image[y * width + x];
     if (kPointLabels) point_labels[p - range.begin] = static_cast<unsigned char>(label);
     if (label == kNoImageLabel) return;
-    if (label != cur || count == limit) {
+    if (label != cur || left == 0) {
       if (cur != kNoImageLabel) flush();
       cur = label;
-      count = 0;
+      left = limit;
       sum = ULanes4{0, 0, 0, 0};
       sq_kv = sq_u = U64x2{0, 0};
       lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
@@ -1585,7 +1585,7 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
       col_base = a.col_bin0;
       row_base = a.row_bin0;
     }
-    ++count;
+    --left;
     sum += d;
     sq_kv += square_even(d);
     sq_u += square_even(__builtin_shufflevector(d, d, 1, 3, 3, 3));
@@ -1604,8 +1604,20 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
 void LevelScanner::label_points(const LevelWindow& w, const LevelFrame& f) {
   if (label_image_) {
     label_points_by_image(w, f);
-    return;
+  } else {
+    label_points_by_runs(w);
   }
+  labelled_hi_tick_ = std::max(labelled_hi_tick_, w.hi_tick);
+}
+
+std::uint32_t LevelScanner::first_unlabelled(const PointRange& range) const {
+  if (labelled_hi_tick_ < 0) return range.begin;
+  const std::uint32_t b = static_cast<std::uint32_t>(std::min(labelled_hi_tick_, max_tick_)) >> bucket_shift_;
+  return std::clamp(buckets_[b + 1].begin, range.begin, range.end);
+}
+
+// label_points() with each point's component from the runs (kept per point by the accumulation).
+void LevelScanner::label_points_by_runs(const LevelWindow& w) {
   const Accum* const accums = accums_.data();
   const std::uint32_t* const component = scratch_.data();
   std::int16_t* const labels = labels_.data();
@@ -1628,6 +1640,7 @@ void LevelScanner::label_points(const LevelWindow& w, const LevelFrame& f) {
     }
     if (id == kNoLabel) continue;
     std::int16_t& lab = labels[q.index];
+    labelled_ += lab == kNoLabel ? 1u : 0u;
     if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
   }
 }
@@ -1647,7 +1660,10 @@ void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame&
   std::int16_t id = kNoLabel;
   float area = 0;
   const unsigned char* const point_labels = point_labels_ ? label_image + width * f.height : nullptr;
-  for (std::uint32_t p = range.begin; p < range.end; ++p) {
+  // A point beyond every window labelled so far has no label yet: its own is stored unread.
+  const std::uint32_t fresh = first_unlabelled(range);
+  std::uint32_t labelled = 0;
+  auto one = [&](std::uint32_t p, auto unlabelled) {
     const SortedPoint& q = pts[p];
     std::uint32_t c = kNoImageLabel;
     if (point_labels != nullptr) {  // as the accumulation found it
@@ -1657,17 +1673,26 @@ void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame&
       const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
       c = label_image[y * width + x];
     }
-    if (c == kNoImageLabel) continue;
+    if (c == kNoImageLabel) return;
     if (c != last) {
       last = c;
       const Accum& a = accums[image_labels_[c]];
       id = a.plane < 0 ? kNoLabel : static_cast<std::int16_t>(a.plane);
       area = id == kNoLabel ? 0.0f : planes[static_cast<std::size_t>(id)].area_m2;
     }
-    if (id == kNoLabel) continue;
+    if (id == kNoLabel) return;
     std::int16_t& lab = labels[q.index];
+    if (decltype(unlabelled)::value) {
+      lab = id;
+      ++labelled;
+      return;
+    }
+    labelled += lab == kNoLabel ? 1u : 0u;
     if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
-  }
+  };
+  for (std::uint32_t p = range.begin; p < fresh; ++p) one(p, std::false_type{});
+  for (std::uint32_t p = fresh; p < range.end; ++p) one(p, std::true_type{});
+  labelled_ += labelled;
 }
 
 void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const LevelWindow& w,

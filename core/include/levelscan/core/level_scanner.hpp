@@ -149,6 +149,9 @@ class LevelScanner {
   std::uint32_t partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const;
   static std::uint32_t partial_tick_limit(const LevelFrame& f);
   void label_points(const LevelWindow& w, const LevelFrame& f);
+  void label_points_by_runs(const LevelWindow& w);
+  /// The first sorted position of `range` beyond every window labelled so far in this scan.
+  std::uint32_t first_unlabelled(const PointRange& range) const;
   bool paint_label_image(const LevelFrame& f);
   void label_points_by_image(const LevelWindow& w, const LevelFrame& f);
   void finish_plane(const Accum& a, const ComponentShape& sh, const LevelWindow& w,
@@ -212,6 +215,8 @@ class LevelScanner {
   std::vector<LevelWindow> plane_windows_;  // each plane's level, to render it again
   std::vector<std::int16_t> labels_;
   std::uint32_t label_count_ = 0;
+  std::uint32_t labelled_ = 0;  // points with a label (summary_.points_in_planes)
+  std::int32_t labelled_hi_tick_ = -1;  // the highest tick of a window labelled so far, -1 for none
 };
 
 }  // namespace levelscan
