@@ -43,6 +43,9 @@ constexpr float kPixelRetryGrowth = 1.4f;
 constexpr double kMinLeafScore = 8.0;
 constexpr double kMinLeafSideScore = 5.0;
 constexpr double kMinLeafOffset_m = 0.0015;
+/// The largest plane seen through a nearer one (its doorway) gives way to that one as the wall
+/// when the nearer plane has at least this share of its area.
+constexpr float kMinWallShareSeenThrough = 0.5f;
 /// Door-sized notches judged per wall (the largest ones are kept).
 constexpr std::uint32_t kMaxNotches = 8;
 
@@ -574,6 +577,19 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
     if (wall == nullptr || p.area_m2 > wall->area_m2) wall = &p;
   }
   if (wall == nullptr) return s;
+  // A wall that occluders shadow can show less than the room behind it through its doorway: the
+  // largest plane is then one seen through a nearer plane, whose box, along the rays, holds it
+  // with that plane's pixels to its left, right and above. The nearer plane is the wall.
+  const PlaneStats* around = nullptr;
+  for (const PlaneStats& q : planes) {
+    if (q.mean_m.x() > wall->mean_m.x() - 2.0f * lvls_ || q.area_m2 < kMinWallShareSeenThrough * wall->area_m2) continue;
+    const float k = q.mean_m.x() / wall->mean_m.x();
+    const bool holds = k * wall->bbox_min_m.y() >= q.bbox_min_m.y() + params.door.margin_m &&
+                       k * wall->bbox_max_m.y() <= q.bbox_max_m.y() - params.door.margin_m &&
+                       k * wall->bbox_max_m.z() <= q.bbox_max_m.z() - params.door.margin_m;
+    if (holds && (around == nullptr || q.area_m2 > around->area_m2)) around = &q;
+  }
+  if (around != nullptr) wall = around;
   out.wall.found = true;
   out.wall.plane = wall->id;
   out.wall.level_m = wall->mean_m.x();  // where the plane is; dL stays in the plane table

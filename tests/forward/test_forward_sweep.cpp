@@ -164,6 +164,19 @@ TEST(ForwardSweep, FlushLeavesJoinedToTheWallAreSplitByTheirDepth) {
   }
 }
 
+TEST(ForwardSweep, AWallShadowedBelowTheRoomBehindItsDoorwayIsStillTheWall) {
+  // Two boxes shadow the wall down to 3.1 m2; the back room's wall seen through the doorway made
+  // a larger plane (3.66 m2), taken for the wall: no door (wall +18%).
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  const testing::SweepCase c = testing::run_case(fv, 7069, square_view());
+  EXPECT_EQ(c.truth_kind, sim::DoorKind::kOpening);
+  EXPECT_TRUE(c.kind_ok());
+  EXPECT_LE(std::fabs(c.wall_err()), 0.015);  // x86-64: 0.99%
+  EXPECT_LE(std::fabs(c.door_err()), 0.03);   // x86-64: 1.5%
+}
+
 TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   // Up to 10 degrees of yaw and 5 of pitch: unaligned, the wall smears over several levels.
   sim::RandomSceneOptions opt;
