@@ -141,10 +141,10 @@ TEST(ForwardSweep, AShallowRecessDoesNotTurnTheAlignment) {
 }
 
 TEST(ForwardSweep, FlushLeavesJoinedToTheWallAreSplitByTheirDepth) {
-  // Leaves 0.25-1.9 cm behind the wall at 14-25 mm spacing, their frame gap hidden on a side (no
-  // ray through it) or a level window cut through the leaf: the leaf was in the wall's mask
-  // (wall +16..32%), the door missed or a part of it (-26%). Found by their depth behind the
-  // wall's fitted plane, they leave the wall.
+  // Leaves 0.25-1.9 cm behind the wall at 14-25 mm spacing, their frame gap hidden on a side
+  // (no ray through it) or a level window cut through the leaf: the leaf was in the wall's mask
+  // (wall +16..32%), the door missed or only a part of it found (-26%). Found by their depth
+  // behind the wall's fitted plane, they leave the wall.
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
@@ -154,12 +154,13 @@ TEST(ForwardSweep, FlushLeavesJoinedToTheWallAreSplitByTheirDepth) {
   const struct {
     std::uint64_t seed;
     bool square;
-  } cases[] = {{6120, true}, {7026, true}, {7319, false}, {7329, false}, {7353, false}, {7356, false}};
+  } cases[] = {{6120, true},  {7026, true},  {6238, false}, {6256, false},
+               {7319, false}, {7329, false}, {7353, false}, {7356, false}};
   for (const auto& k : cases) {
     const testing::SweepCase c = testing::run_case(fv, k.seed, k.square ? square_view() : turned);
     EXPECT_TRUE(c.kind_ok()) << k.seed;
     EXPECT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
-    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;  // x86-64: 0.08-0.55%
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;  // x86-64: 0.04-0.55%
     EXPECT_LE(std::fabs(c.door_err()), 0.04) << k.seed;  // x86-64: 0.0-2.6%
   }
 }
