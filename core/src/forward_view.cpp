@@ -28,6 +28,16 @@ constexpr int kFitPasses = 5;
 constexpr double kFitCut = 1.5;
 /// Occlusion is judged in blocks of at least this many pixels a side.
 constexpr std::uint32_t kMinOcclusionBlock_px = 4;
+/// Door limits are lengths and a share: finite, not negative, the share at most 1 (a NaN limit
+/// once held find_notches() on one column forever).
+bool door_limits_ok(const DoorLimits& d) {
+  const float v[] = {d.min_width_m, d.max_width_m, d.min_height_m, d.max_height_m,
+                     d.max_recess_m, d.floor_tolerance_m, d.margin_m, d.max_shadowed};
+  for (const float x : v) {
+    if (!(std::isfinite(x) && x >= 0)) return false;
+  }
+  return d.max_shadowed <= 1.0f;
+}
 /// A recessed leaf candidate at about the wall's depth lying over the wall's body more than this
 /// is the wall itself.
 constexpr float kMaxLeafOverWall = 0.25f;
@@ -238,7 +248,7 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
                          std::isfinite(params.align_resolution_deg) && params.max_yaw_deg >= 0 &&
                          params.max_pitch_deg >= 0 && params.max_yaw_deg <= 45 &&
                          params.max_pitch_deg <= 45 && params.align_resolution_deg > 0.001f;
-  if (params.self_align && !limits_ok) return Status::kInvalidArgument;
+  if ((params.self_align && !limits_ok) || !door_limits_ok(params.door)) return Status::kInvalidArgument;
   // Over capacity, scan as given, so that the points beyond capacity are counted and reported.
   if (!params.self_align || (params.max_yaw_deg == 0 && params.max_pitch_deg == 0) ||
       cloud.size() > scanner_.capacities().max_points) {
@@ -1341,7 +1351,7 @@ std::uint32_t ForwardView::find_notches(const Region& body, float floor_px, cons
   std::uint32_t found = 0;
   std::uint32_t x = x0;
   while (x <= x1) {
-    if (notch_h(x) < min_h_px) {
+    if (!(notch_h(x) >= min_h_px)) {  // the loop below must take at least this column
       ++x;
       continue;
     }

@@ -91,6 +91,41 @@ TEST(RobustCore, ForwardViewWithASubAtomicPixel) {
   EXPECT_EQ(out.door.kind, DoorKind::kNone);
 }
 
+// Found by core_forward (a timeout): a NaN minimum door height made find_notches() compare
+// every column false both ways, so it stood on one column forever. Door limits are validated now:
+// each is finite and not negative, the shadow share at most 1.
+TEST(RobustCore, BadDoorLimitsAreAnInvalidArgument) {
+  std::vector<float> xyz;
+  for (int i = 0; i < 30; ++i) {
+    for (int j = 0; j < 30; ++j) {
+      xyz.insert(xyz.end(), {3.0f, 0.05f * static_cast<float>(i) - 0.75f, 0.05f * static_cast<float>(j) - 0.5f});
+    }
+  }
+  const CloudView cloud = CloudView::interleaved(xyz.data(), xyz.size() / 3);
+  ForwardView view(small_caps());
+  ForwardResult out;
+  ForwardParams ok;
+  ok.auto_tune = false;
+  ok.self_align = false;
+  ASSERT_EQ(view.analyse(cloud, ok, out), Status::kOk);
+  EXPECT_TRUE(out.wall.found);
+  float DoorLimits::*const fields[] = {&DoorLimits::min_width_m, &DoorLimits::max_width_m,
+                                       &DoorLimits::min_height_m, &DoorLimits::max_height_m,
+                                       &DoorLimits::max_recess_m, &DoorLimits::floor_tolerance_m,
+                                       &DoorLimits::margin_m, &DoorLimits::max_shadowed};
+  for (float DoorLimits::*const f : fields) {
+    for (const float bad : {std::nanf(""), -1.0f, INFINITY}) {
+      ForwardParams p = ok;
+      p.door.*f = bad;
+      EXPECT_EQ(view.analyse(cloud, p, out), Status::kInvalidArgument) << bad;
+      EXPECT_FALSE(out.wall.found);
+    }
+  }
+  ForwardParams p = ok;
+  p.door.max_shadowed = 1.5f;
+  EXPECT_EQ(view.analyse(cloud, p, out), Status::kInvalidArgument);
+}
+
 // Found by core_decompose: a level ~2e10 m out with qD = 2 cm lies 1e12 grid cells from the
 // origin, inside the old 2^40-cell bound. There a float holds coordinates only to 2048 m, so the
 // image origin was up to 1024 m (3.4e9 sub-pixel ticks) from its points, and accumulate()'s
