@@ -47,9 +47,10 @@ constexpr float kMinGapSupport = 0.6f;
 /// When a level image does not fit, the fine pass is repeated with pixels this much coarser.
 constexpr int kMaxPixelRetries = 3;
 constexpr float kPixelRetryGrowth = 1.4f;
-/// A leaf found by its depth behind the wall (split_leaf_by_depth): the t statistics of its
-/// offset, over the whole wall band (in units of the wall's robust sigma times the score's
-/// sqrt-of-points weighting) and against the wall beside and above it, and its least offset.
+/// A leaf found by its depth behind the wall (split_leaf_by_depth): the least t statistic of its
+/// columns' offset against the rest of the wall's band (searched over every door-wide run, hence
+/// the higher bar), of its top (searched within that run) and of its offset against the wall
+/// left, right and above it; and its least offset.
 constexpr double kMinLeafScore = 8.0;
 constexpr double kMinLeafSideScore = 5.0;
 constexpr double kMinLeafOffset_m = 0.0015;
@@ -1191,7 +1192,7 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
       top = t;
     }
   }
-  if (top == 0 || top_score < kMinLeafScore * sigma) return;
+  if (top == 0 || top_score < kMinLeafSideScore * sigma) return;
   // A leaf stands behind the wall beside it, left and right, and above it alike.
   const std::uint32_t lt = std::min(h, top + guard), ut = std::min(h, top + guard + strip);
   const std::uint32_t ni = nin[top] - nin[floor_row], na = nin[ut] - nin[lt];

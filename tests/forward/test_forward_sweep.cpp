@@ -154,7 +154,7 @@ TEST(ForwardSweep, FlushLeavesJoinedToTheWallAreSplitByTheirDepth) {
   const struct {
     std::uint64_t seed;
     bool square;
-  } cases[] = {{6120, true},  {7026, true},  {6238, false}, {6256, false},
+  } cases[] = {{6120, true},  {7026, true},  {3011, false}, {6238, false}, {6256, false},
                {7319, false}, {7329, false}, {7353, false}, {7356, false}};
   for (const auto& k : cases) {
     const testing::SweepCase c = testing::run_case(fv, k.seed, k.square ? square_view() : turned);
@@ -205,8 +205,8 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   EXPECT_GE(angle_ok, n * 9 / 10);
   SweepResult r = sweep(3000, 40, opt);
   EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 3);  // flush leaves at coarse spacing merge more often when turned
-  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: 1 kind wrong, walls and doors 100%
+  EXPECT_LE(r.kind_errors, 1);
+  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: no kind wrong, walls and doors 100%
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
