@@ -256,12 +256,63 @@ void ticks_in_place(std::uint32_t* cache, std::uint32_t n, double lo, double inv
   }
 }
 
+/// measure_extent's first n points of an interleaved cloud seen through R, a point a vector: its
+/// (k, u, v) in lanes 0-2, each lane summing its row of R times (x, y, z) in RotatedPoints::dot's
+/// order, and every minimum and maximum taken point after point as the scalar loop does (the same
+/// operand order, so the same +-0 ties), so that the results are the same bits.
+template <bool kReach>
+void measure_rotated_interleaved(const RotatedPoints& p, std::uint32_t n, std::uint32_t& rejected,
+                                 float& kmin, float& kmax, float& reach, std::uint32_t* k_cache) {
+  const Floats4 cx = {p.rk[0], p.ru[0], p.rv[0], 0}, cy = {p.rk[1], p.ru[1], p.rv[1], 0},
+                cz = {p.rk[2], p.ru[2], p.rv[2], 0};
+  Floats4 lo = {kmin, kmin, kmin, kmin}, hi = {kmax, kmax, kmax, kmax};
+  Floats4 far = {reach, reach, reach, reach};
+  const Lanes4 magnitude = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+  Lanes4 bad = {0, 0, 0, 0};
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Floats4 a;
+    std::memcpy(&a, p.xc + 3 * static_cast<std::size_t>(i), sizeof a);
+    const Floats4 q = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx +
+                      __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
+                      __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
+    const Floats4 d = q - q;
+    // (k - k) + (u - u) + (v - v) in every lane: 0 for a finite point, NaN otherwise
+    const Floats4 zero = __builtin_shufflevector(d, d, 0, 0, 0, 0) + __builtin_shufflevector(d, d, 1, 1, 1, 1) +
+                         __builtin_shufflevector(d, d, 2, 2, 2, 2);
+    bad -= zero != zero;  // -1 where NaN
+    const Floats4 c = q - zero;
+    lo = c < lo ? c : lo;  // std::min(kmin, c): the earlier of equal values stays
+    hi = hi < c ? c : hi;  // std::max(kmax, c)
+    std::memcpy(k_cache + i, &c, sizeof(float));
+    if (kReach) {
+      Lanes4 bits;
+      std::memcpy(&bits, &c, sizeof bits);
+      bits &= magnitude;
+      Floats4 m;
+      std::memcpy(&m, &bits, sizeof m);
+      far = far < m ? m : far;  // lanes 1 and 2: the largest |u| and |v| (NaN never wins)
+    }
+  }
+  rejected += static_cast<std::uint32_t>(bad[0]);
+  kmin = lo[0];
+  kmax = hi[0];
+  if (kReach) reach = std::max({reach, far[1], far[2]});
+}
+
 /// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
 /// the others and, when kReach, their largest |u| or |v| (to choose tick mode).
 template <bool kReach, class Points>
 void measure_extent(const Points& points, std::uint32_t n, std::uint32_t& rejected, float& kmin,
-                    float& kmax, float& reach, std::uint32_t* k_cache) {
-  for (std::uint32_t i = 0; i < n; ++i) {
+                    float& kmax, float& reach, std::uint32_t* k_cache, std::uint32_t first = 0) {
+  if constexpr (std::is_same_v<Points, RotatedPoints>) {
+    // (x is null for an empty view: no arithmetic on it then)
+    if (first == 0 && n > 1 && points.xc != nullptr && points.st == 3 && points.yc == points.xc + 1 &&
+        points.zc == points.xc + 2) {
+      measure_rotated_interleaved<kReach>(points, n - 1, rejected, kmin, kmax, reach, k_cache);
+      first = n - 1;  // the last point would be loaded past the array's end
+    }
+  }
+  for (std::uint32_t i = first; i < n; ++i) {
     float k, u, v;
     points.kuv(i, k, u, v);
     // 0 for a finite point, NaN otherwise; k - zero is k (also -0) or NaN, which min and max
@@ -763,6 +814,40 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
         each_axis(std::true_type{});
       } else {
         each_axis(std::false_type{});
+      }
+      return;
+    }
+  }
+  if constexpr (std::is_same_v<Points, RotatedPoints>) {
+    // (x is null for an empty view: no arithmetic on it then)
+    if (n > 0 && points.xc != nullptr && points.st == 3 && points.yc == points.xc + 1 &&
+        points.zc == points.xc + 2) {
+      // Interleaved: u and v of a point in lanes 1 and 2 at once, each lane summing its row of R
+      // times (x, y, z) in the order RotatedPoints::dot does, so the floats are the same; lanes 0
+      // and 3 are 0 * finite = +-0 (the scatter only sees valid points). The last point: put().
+      const float* const xyz = points.xc;
+      const Floats4 cx = {0, points.ru[0], points.rv[0], 0};
+      const Floats4 cy = {0, points.ru[1], points.rv[1], 0};
+      const Floats4 cz = {0, points.ru[2], points.rv[2], 0};
+      auto each = [&](auto clean) {
+        auto one = [=](std::uint32_t i, std::uint32_t lane) {
+          const std::uint32_t t = scratch[i];
+          if (!decltype(clean)::value && t == kInvalid) return;
+          Floats4 a;
+          std::memcpy(&a, xyz + 3 * static_cast<std::size_t>(i), sizeof a);
+          const Floats4 uv = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx +
+                             __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
+                             __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
+          store(i, lane, t, uv * to_px * to_sub);
+        };
+        for_each_quartered(n, one, [&](std::uint32_t i, std::uint32_t lane) {
+          if (scratch[i] != kInvalid) put(i, lane, scratch[i]);
+        });
+      };
+      if (all_valid) {
+        each(std::true_type{});
+      } else {
+        each(std::false_type{});
       }
       return;
     }

@@ -230,6 +230,47 @@ TEST(ScanPaths, InterleavedAndChannelViewsGiveIdenticalScans) {
   }
 }
 
+// scan(cloud, params, R) of an interleaved array computes (k, u, v) a point a vector in pass 1 and
+// in the scatter; channel views take the scalar passes. Both must give the same bits: with
+// non-finite points, every n mod 4, float mode (projection: pass 1 without the reach), and +0 and
+// -0 both the least k (the first one seen must win, as in the scalar pass).
+TEST(RotatedScan, InterleavedAndChannelViewsGiveIdenticalScans) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> angle(-3.1f, 3.1f);
+  for (std::uint32_t seed = 1; seed <= 16; ++seed) {
+    std::vector<float> xyz = testing::random_cloud(seed, 300 + seed);
+    if (seed % 3 == 1) {
+      const float nan = std::numeric_limits<float>::quiet_NaN();
+      xyz.insert(xyz.begin() + 42, {0.5f, nan, 0.5f, std::numeric_limits<float>::infinity(), 0.0f, 0.0f});
+    }
+    const Eigen::Matrix3f r = rotation(angle(rng), angle(rng), angle(rng));
+    const Channels channels(xyz);
+    ScanParams p = params_for(seed);
+    p.project_from_origin = seed % 4 == 3;
+    LevelScanner interleaved, separate;
+    const Status si = interleaved.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p, r);
+    ASSERT_EQ(separate.scan(channels.view(), p, r), si) << "seed " << seed;
+    EXPECT_EQ(interleaved.summary().points_rejected, seed % 3 == 1 ? 2u : 0u) << "seed " << seed;
+    expect_same_scan(interleaved, separate);
+  }
+  for (const bool negative_first : {true, false}) {
+    std::vector<float> xyz;
+    testing::add_wall_x(xyz, 0.01f, 0.0f, 0.0f, 0.3f, 0.2f, 0.02f, 0.002f);
+    for (const std::size_t i : {std::size_t{1}, std::size_t{4}}) {  // k = x + (-0) + (-0) = x
+      xyz[3 * i] = (i == 1) == negative_first ? -0.0f : 0.0f;
+      xyz[3 * i + 1] = xyz[3 * i + 2] = -0.0f;
+    }
+    const Channels channels(xyz);
+    const Eigen::Matrix3f r = Eigen::Matrix3f::Identity();
+    LevelScanner interleaved, separate;
+    ASSERT_EQ(interleaved.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), ScanParams{}, r), Status::kOk);
+    ASSERT_EQ(separate.scan(channels.view(), ScanParams{}, r), Status::kOk);
+    EXPECT_EQ(std::signbit(interleaved.summary().range_lo_m), negative_first);
+    EXPECT_EQ(std::signbit(separate.summary().range_lo_m), negative_first);
+    expect_same_scan(interleaved, separate);
+  }
+}
+
 // Tick-mode levels look components up in a byte label image kept in the per-point scratch words
 // when it fits there (a pixel a byte); with room for just the points it often does not, and the
 // run lookups take over: the results must not change.
