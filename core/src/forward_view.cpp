@@ -454,22 +454,9 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   }
   close_image(img, tmp, sp.close_px);
   open_image(img, tmp, sp.open_px);
-  if (sp.fill_holes_max_m2 > 0) {
-    // Enclosed background parts up to that area are sampling holes.
-    const std::uint64_t last = img.last_word_mask();
-    for (std::uint32_t y = 0; y < h; ++y) {
-      for (std::uint32_t i = 0; i < img.stride(); ++i) tmp.row(y)[i] = ~img.row(y)[i];
-      tmp.row(y)[img.stride() - 1] &= last;
-    }
-    std::uint32_t n = 0;
-    LEVELSCAN_TRY(label(tmp, n));
-    const double max_px = static_cast<double>(sp.fill_holes_max_m2) / qd2();
-    for (std::uint32_t k = 0; k < labelled_runs_; ++k) {
-      const Run& run = lent_.runs[k];
-      const ComponentShape& sh = lent_.shapes[run.label];
-      const bool enclosed = sh.min_x > 0 && sh.min_y > 0 && sh.max_x + 1 < w && sh.max_y + 1 < h;
-      if (enclosed && static_cast<double>(sh.pixels) <= max_px) img.set_span(run.begin, run.end - 1u, run.row);
-    }
+  if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes
+    LEVELSCAN_TRY(fill_enclosed_holes(img, tmp, static_cast<double>(sp.fill_holes_max_m2) / qd2(), lent_.runs,
+                                      lent_.parent, lent_.row_first_run, lent_.shapes));
   }
   // Keep the parts that overlap the plane's own image (flags in the labelling's union-find
   // scratch, free once it has labelled: a part has at least one run).

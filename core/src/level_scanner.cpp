@@ -1177,26 +1177,9 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
 
 Status LevelScanner::fill_small_holes(const BitImage& img, const BitImage& inverted) {
   const auto qd = static_cast<double>(params_.qD_m);
-  const double max_px = static_cast<double>(params_.fill_holes_max_m2) / (qd * qd);
-  const std::uint64_t last = img.last_word_mask();
-  for (std::uint32_t y = 0; y < img.height(); ++y) {
-    for (std::uint32_t i = 0; i < img.stride(); ++i) inverted.row(y)[i] = ~img.row(y)[i];
-    inverted.row(y)[img.stride() - 1] &= last;
-  }
-  Labelling bg;
-  LEVELSCAN_TRY(label_components(inverted, Span<Run>(runs_), Span<std::uint32_t>(parent_),
-                                 Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_), bg));
-  // Background components are 8-connected here, so a hole touching the outside only at a corner
-  // counts as outside and stays: the conservative side.
-  for (std::uint32_t r = 0; r < bg.runs; ++r) {
-    const Run& run = runs_[r];
-    const ComponentShape& sh = shapes_[run.label];
-    const bool enclosed = sh.min_x > 0 && sh.min_y > 0 && sh.max_x + 1 < img.width() &&
-                          sh.max_y + 1 < img.height();
-    if (!enclosed || static_cast<double>(sh.pixels) > max_px) continue;
-    for (std::uint32_t x = run.begin; x < run.end; ++x) img.set(x, run.row);
-  }
-  return Status::kOk;
+  return fill_enclosed_holes(img, inverted, static_cast<double>(params_.fill_holes_max_m2) / (qd * qd),
+                             Span<Run>(runs_), Span<std::uint32_t>(parent_),
+                             Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_));
 }
 
 Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index) {
