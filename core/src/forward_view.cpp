@@ -1143,10 +1143,11 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   if (b <= a || a < body.min_x + guard + strip || b + guard + strip > body.max_x + 1u) return;
   const std::uint32_t l0 = a - guard - strip, l1 = a - guard, r0 = b + guard, r1 = b + guard + strip;
   // Rows: within the run (0), in the left strip (1) and in the right one (2).
-  double* rsum[3] = {sum, sum + (h + 1u), sum + 2u * (h + 1u)};
-  std::uint32_t* rn[3] = {n, n + (h + 1u), n + 2u * (h + 1u)};
-  std::fill(sum, sum + 3u * (h + 1u), 0.0);
-  std::fill(n, n + 3u * (h + 1u), 0u);
+  const std::size_t rows = std::size_t{h} + 1u;
+  double* rsum[3] = {sum, sum + rows, sum + 2u * rows};
+  std::uint32_t* rn[3] = {n, n + rows, n + 2u * rows};
+  std::fill(sum, sum + 3u * rows, 0.0);
+  std::fill(n, n + 3u * rows, 0u);
   for_body([&](Pixel p, double r) {
     const int g = p.x >= a && p.x < b ? 0 : p.x >= l0 && p.x < l1 ? 1 : p.x >= r0 && p.x < r1 ? 2 : -1;
     if (g < 0) return;

@@ -275,11 +275,11 @@ void measure_rotated_interleaved(const RotatedPoints& p, std::uint32_t n, std::u
     const Floats4 q = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx +
                       __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
                       __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
-    const Floats4 d = q - q;
+    const Floats4 d = q - q;  // NOLINT(misc-redundant-expression): 0 when finite, NaN for NaN/Inf
     // (k - k) + (u - u) + (v - v) in every lane: 0 for a finite point, NaN otherwise
     const Floats4 zero = __builtin_shufflevector(d, d, 0, 0, 0, 0) + __builtin_shufflevector(d, d, 1, 1, 1, 1) +
                          __builtin_shufflevector(d, d, 2, 2, 2, 2);
-    bad -= zero != zero;  // -1 where NaN
+    bad -= zero != zero;  // NOLINT(misc-redundant-expression): -1 where NaN
     const Floats4 c = q - zero;
     lo = c < lo ? c : lo;  // std::min(kmin, c): the earlier of equal values stays
     hi = hi < c ? c : hi;  // std::max(kmax, c)
