@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 
@@ -86,6 +87,24 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
     return std::nullopt;
   }
   return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
+}
+
+/// Walks the points i >= first of `pts` (in input order) that lie within `slab` of the plane
+/// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, x,
+/// y, z), r = x - coef . (1, y, z) in double. The loops of redraw_wall_mask and
+/// split_leaf_by_depth, one definition so that both keep the very same arithmetic.
+/// (fit_wall_plane's for_near keeps its own: it projects only when given an image.)
+template <class Pts, class F>
+void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
+                           const PixelGrid& grid, float depth_m, F&& f) {
+  for (std::size_t i = first; i < pts.size(); ++i) {
+    const float x = pts.x(i), y = pts.y(i), z = pts.z(i);
+    const double r = static_cast<double>(x) - (coef.x() + coef.y() * static_cast<double>(y) + coef.z() * static_cast<double>(z));
+    if (!(std::fabs(r) <= slab)) continue;
+    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m);
+    if (!px) continue;
+    f(i, *px, r, x, y, z);
+  }
 }
 
 /// Clears pixels x0..x1 (inclusive) of row y: BitImage::set_span's counterpart.
@@ -432,26 +451,21 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float depth = wall.level_m, half = 0.5f * footprint_;
   const auto slab = static_cast<double>(lvls_);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const float x = pts.x(i), y = pts.y(i), z = pts.z(i);
-    const double r = static_cast<double>(x) - (fit.coef.x() + fit.coef.y() * static_cast<double>(y) + fit.coef.z() * static_cast<double>(z));
-    if (!(std::fabs(r) <= slab)) continue;
-    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth);
-    if (!px) continue;
-    img.set(px->x, px->y);
-    if (half <= 0) continue;
+  const float wmax = static_cast<float>(w - 1u), hmax = static_cast<float>(h - 1u);
+  for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float x, float y, float z) {
+    img.set(px.x, px.y);
+    if (half <= 0) return;
     // The sample cell on the plane x = depth, as the scanner splats it.
     const float k = depth / x, u = y * k, v = z * k;
     const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
     const float hu = half * rho2 / depth, hv = half * (rho2 + v * v) / rho;
     const float fx0 = std::ceil((u - hu - grid.u0) * grid.inv_q - 0.5f), fx1 = std::floor((u + hu - grid.u0) * grid.inv_q - 0.5f);
     const float fy0 = std::ceil((v - hv - grid.v0) * grid.inv_q - 0.5f), fy1 = std::floor((v + hv - grid.v0) * grid.inv_q - 0.5f);
-    if (!(fx1 >= fx0 && fy1 >= fy0)) continue;
-    const float wmax = static_cast<float>(w - 1u), hmax = static_cast<float>(h - 1u);
+    if (!(fx1 >= fx0 && fy1 >= fy0)) return;
     const auto xa = static_cast<std::uint32_t>(std::clamp(fx0, 0.0f, wmax)), xb = static_cast<std::uint32_t>(std::clamp(fx1, 0.0f, wmax));
     const auto ya = static_cast<std::uint32_t>(std::clamp(fy0, 0.0f, hmax)), yb = static_cast<std::uint32_t>(std::clamp(fy1, 0.0f, hmax));
     for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
-  }
+  });
   close_image(img, tmp, sp.close_px);
   open_image(img, tmp, sp.open_px);
   if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes
@@ -1107,23 +1121,29 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   const std::uint32_t floor_row = body.min_y;
   const std::uint32_t band_top = std::min(h, floor_row + px_of(0.8f * lim.min_height_m));
   const std::uint32_t min_pts = 30;
-  // Calls f(pixel, residual) for the points whose rays meet the body, within lvlS of the plane.
-  auto for_body = [&](auto&& f) {
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const float xf = cloud.x(i), yf = cloud.y(i), zf = cloud.z(i);
-      const double r = static_cast<double>(xf) - (c.x() + c.y() * static_cast<double>(yf) + c.z() * static_cast<double>(zf));
-      if (!(std::fabs(r) <= slab)) continue;
-      const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
-      if (!px || !body_.get(px->x, px->y)) continue;
-      f(*px, r);
-    }
-  };
+  // The points whose rays meet the body, within lvlS of the plane, are walked once: the columns'
+  // pass keeps each one's pixel and residual, in input order, for the rows' pass. They are kept
+  // in the lent labelling scratch, free here (find_leaf has relabelled it, and nothing after
+  // this reads it): residuals in the bytes of runs, pixels (x | y << 16) in parent. Points
+  // beyond that room are walked again from the first one not kept (`resume`), none dropped.
+  static_assert(kMaxImageSideLimit <= 1u << 16, "a pixel's x and y fit 16 bits each");
+  auto* const kept_r = reinterpret_cast<unsigned char*>(lent_.runs.data());  // memcpy only
+  std::uint32_t* const kept_px = lent_.parent.data();
+  const std::size_t room = std::min(lent_.runs.size() * sizeof(Run) / sizeof(double), lent_.parent.size());
+  std::size_t kept = 0, resume = cloud.size();
   // Columns: prefix sums over the band (entry x + 1 sums columns < x + 1).
   double* sum = profile_sum_.data();
   std::uint32_t* n = profile_n_.data();
   std::fill(sum, sum + w + 1, 0.0);
   std::fill(n, n + w + 1, 0u);
-  for_body([&](Pixel p, double r) {
+  for_points_near_plane(cloud, 0, c, slab, grid, wall.level_m, [&](std::size_t i, Pixel p, double r, float, float, float) {
+    if (!body_.get(p.x, p.y)) return;
+    if (kept < room) {
+      std::memcpy(kept_r + kept * sizeof(double), &r, sizeof(double));
+      kept_px[kept++] = p.x | p.y << 16;
+    } else if (resume == cloud.size()) {
+      resume = i;
+    }
     if (p.y >= band_top) return;
     sum[p.x + 1] += r;
     ++n[p.x + 1];
@@ -1148,11 +1168,19 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   std::uint32_t* rn[3] = {n, n + rows, n + 2u * rows};
   std::fill(sum, sum + 3u * rows, 0.0);
   std::fill(n, n + 3u * rows, 0u);
-  for_body([&](Pixel p, double r) {
+  auto add_row = [&](Pixel p, double r) {
     const int g = p.x >= a && p.x < b ? 0 : p.x >= l0 && p.x < l1 ? 1 : p.x >= r0 && p.x < r1 ? 2 : -1;
     if (g < 0) return;
     rsum[g][p.y + 1] += r;
     ++rn[g][p.y + 1];
+  };
+  for (std::size_t k = 0; k < kept; ++k) {
+    double r = 0;
+    std::memcpy(&r, kept_r + k * sizeof(double), sizeof(double));
+    add_row(Pixel{kept_px[k] & 0xffffu, kept_px[k] >> 16}, r);
+  }
+  for_points_near_plane(cloud, resume, c, slab, grid, wall.level_m, [&](std::size_t, Pixel p, double r, float, float, float) {
+    if (body_.get(p.x, p.y)) add_row(p, r);
   });
   for (int g = 0; g < 3; ++g) {
     for (std::uint32_t y = 0; y < h; ++y) {
