@@ -27,6 +27,13 @@ constexpr float kAlignSearchStop_deg = 0.5f;
 /// The wall's plane fit: least-squares passes, each within this many robust sigmas.
 constexpr int kFitPasses = 5;
 constexpr double kFitCut = 1.5;
+/// Roll from up to this many horizontal surfaces with at least this share of the largest's area,
+/// which must agree within kRollSpread_deg; fits with a robust sigma above kRollMaxSigma lvlS
+/// are not surfaces (see fit_roll).
+constexpr std::uint32_t kRollSurfaces = 4;
+constexpr float kRollSurfaceShare = 0.25f;
+constexpr double kRollSpread_deg = 0.3;
+constexpr double kRollMaxSigma = 0.4;
 /// Occlusion is judged in blocks of at least this many pixels a side.
 constexpr std::uint32_t kMinOcclusionBlock_px = 4;
 /// Door limits are lengths and a share: finite, not negative, the share at most 1 (a NaN limit
@@ -144,7 +151,16 @@ Eigen::Matrix3f alignment_rotation(float yaw_deg, float pitch_deg) {
       .toRotationMatrix();
 }
 
+Eigen::Matrix3f roll_rotation(float roll_deg) {
+  const float kDeg = 3.14159265358979f / 180.0f;
+  return Eigen::AngleAxisf(roll_deg * kDeg, Eigen::Vector3f::UnitX()).toRotationMatrix();
+}
+
 }  // namespace
+
+Eigen::Matrix3f forward_rotation(const ForwardResult& r) {
+  return roll_rotation(r.roll_deg) * alignment_rotation(r.yaw_deg, r.pitch_deg);
+}
 
 ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner_.label_scratch()) {
   // Sized from the scanner's capacities: they are valid even when `caps` were not.
@@ -264,10 +280,10 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
                             ForwardResult& out) {
   out = ForwardResult{};
   if (const Status v = validate(params.scan); v != Status::kOk) return v;
-  const bool limits_ok = std::isfinite(params.max_yaw_deg) && std::isfinite(params.max_pitch_deg) &&
-                         std::isfinite(params.align_resolution_deg) && params.max_yaw_deg >= 0 &&
-                         params.max_pitch_deg >= 0 && params.max_yaw_deg <= 45 &&
-                         params.max_pitch_deg <= 45 && params.align_resolution_deg > 0.001f;
+  auto angle_ok = [](float a) { return a >= 0 && a <= 45; };  // false for NaN
+  const bool limits_ok = angle_ok(params.max_yaw_deg) && angle_ok(params.max_pitch_deg) &&
+                         angle_ok(params.max_roll_deg) && std::isfinite(params.align_resolution_deg) &&
+                         params.align_resolution_deg > 0.001f;
   if ((params.self_align && !limits_ok) || !door_limits_ok(params.door)) return Status::kInvalidArgument;
   // Over capacity, scan as given, so that the points beyond capacity are counted and reported.
   if (!params.self_align || (params.max_yaw_deg == 0 && params.max_pitch_deg == 0) ||
@@ -276,11 +292,12 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
   }
   Points aligned;
   LEVELSCAN_TRY(align(cloud, params, out, aligned));
-  const float yaw = out.yaw_deg, pitch = out.pitch_deg;
+  const float yaw = out.yaw_deg, pitch = out.pitch_deg, roll = out.roll_deg;
   const std::uint32_t scans = out.align_scans;
   const Status s = analyse_view(aligned, params, out);
   out.yaw_deg = yaw;
   out.pitch_deg = pitch;
+  out.roll_deg = roll;
   out.align_scans = scans;
   return s;
 }
@@ -430,6 +447,55 @@ bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, E
   return true;
 }
 
+// The roll of `sub` (turned square to the wall) about X from its horizontal surfaces: scanned
+// along Z (the view permuted so that its X is Z), the largest planes are the floor, the ceiling
+// or a box's top (or strips of them, when rolled), whose robust planes z = a + b x + c y
+// (fit_wall_plane, in the permuted frame) rise by c along Y; Rx(-atan c) levels them. A wall's
+// or side wall's points near that height are the fits' outliers; a fit whose robust sigma
+// exceeds kRollMaxSigma of lvlS is no surface at all (the walls' band about a level, which
+// the Z scan also takes for a plane) and is skipped. Among the kRollSurfaces largest planes
+// of at least kRollSurfaceShare of the largest's area: without `agree` the first good fit (a
+// first step, from strips of a rolled floor that need not agree yet); with it, every good fit,
+// which must agree within kRollSpread_deg (false when they do not: a real room's bed and floor).
+bool ForwardView::fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg) {
+  Eigen::Matrix3f up_of;  // (x, y, z) -> (z, x, y)
+  up_of << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  const Points up{sub.cloud, up_of * sub.r, true};
+  ScanParams zs = coarse;
+  zs.project_from_origin = false;  // the rays do not meet horizontal levels square
+  const Status s = scan(up, zs);
+  if (s != Status::kOk && s != Status::kResourceExhausted) return false;
+  const Span<const PlaneStats> planes = scanner_.planes();
+  std::uint16_t ids[kRollSurfaces] = {};  // largest first
+  std::uint32_t n = 0;
+  for (const PlaneStats& p : planes) {
+    std::uint32_t k = n < kRollSurfaces ? n++ : kRollSurfaces;
+    while (k > 0 && planes[ids[k - 1]].area_m2 < p.area_m2) {
+      if (k < kRollSurfaces) ids[k] = ids[k - 1];
+      --k;
+    }
+    if (k < kRollSurfaces) ids[k] = p.id;
+  }
+  const double kDeg = 3.14159265358979 / 180.0;
+  const double max_sigma = kRollMaxSigma * static_cast<double>(zs.lvlS_m);
+  double sum = 0, weight = 0, lo = 0, hi = 0;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const PlaneStats& p = planes[ids[k]];
+    if (p.area_m2 < kRollSurfaceShare * planes[ids[0]].area_m2) break;
+    WallFit fit;
+    if (!fit_wall_plane(up, p, BitImage(), zs.qD_m, zs.lvlS_m, fit) || !(fit.sigma_m <= max_sigma)) continue;
+    const double r = -std::atan(fit.coef.z()) / kDeg;
+    lo = weight == 0 ? r : std::min(lo, r);
+    hi = weight == 0 ? r : std::max(hi, r);
+    sum += static_cast<double>(p.area_m2) * r;
+    weight += static_cast<double>(p.area_m2);
+    if (!agree) break;
+  }
+  if (!(weight > 0) || hi - lo > kRollSpread_deg) return false;
+  roll_deg = static_cast<float>(sum / weight);
+  return std::isfinite(roll_deg);
+}
+
 // The wall's mask again, from the points within lvlS of its fitted plane rather than those of
 // its level window, which range noise can cut off-centre on the wall (leaving holes where the
 // wall's points fell into the next window, and taking in a leaf just behind): drawn like the
@@ -554,10 +620,26 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
     yaw = y;
     pitch = p;
   }
+  // Roll about the wall's normal: twice from the largest horizontal surface (the second fit sees
+  // it almost level), then from all large ones, which must agree once levelled (else none). A
+  // roll beyond the limit is a fit gone wrong (a sloping surface, no floor in view): none then.
+  float roll = 0;
+  for (int it = 0; it < 3 && params.max_roll_deg > 0; ++it) {
+    sub.r = roll_rotation(roll) * alignment_rotation(yaw, pitch);
+    float d = 0;
+    ++scans;
+    if (!fit_roll(sub, coarse, it == 2, d)) {
+      roll = 0;
+      break;
+    }
+    roll += d;
+  }
+  if (!(std::fabs(roll) <= params.max_roll_deg) || std::fabs(roll) < kMinRollCorrection_deg) roll = 0;
   out.yaw_deg = yaw;
   out.pitch_deg = pitch;
+  out.roll_deg = roll;
   out.align_scans = scans;
-  aligned = Points{cloud, alignment_rotation(yaw, pitch), true};
+  aligned = Points{cloud, roll_rotation(roll) * alignment_rotation(yaw, pitch), true};
   return Status::kOk;
 }
 

@@ -46,6 +46,7 @@ struct ScanOptions {
   std::string images_dir;
   bool no_align = false;
   float max_yaw_deg = ForwardParams{}.max_yaw_deg, max_pitch_deg = ForwardParams{}.max_pitch_deg;
+  float max_roll_deg = ForwardParams{}.max_roll_deg;
   bool progress = false, quiet = false;
   // Which of the tuning options the user gave (they switch the forward view's auto-tuning off).
   CLI::Option* qd_opt = nullptr;
@@ -82,6 +83,7 @@ void check_options(const ScanOptions& o) {
   }
   non_negative("--fill-holes", o.fill_holes_m2);
   if (!(o.max_yaw_deg >= 0 && o.max_yaw_deg <= 45)) fail("--max-yaw must be 0..45 degrees (got " + num(o.max_yaw_deg) + ")");
+  if (!(o.max_roll_deg >= 0 && o.max_roll_deg <= 45)) fail("--max-roll must be 0..45 degrees (got " + num(o.max_roll_deg) + ")");
   if (!(o.max_pitch_deg >= 0 && o.max_pitch_deg <= 45)) {
     fail("--max-pitch must be 0..45 degrees (got " + num(o.max_pitch_deg) + ")");
   }
@@ -129,18 +131,15 @@ struct ScanRun {
   double scan_ms = 0, images_ms = 0;
   std::vector<std::string> images;
 
-  /// The orientation the planes were found at: the self-alignment's Rz(yaw) * Ry(pitch), which
-  /// is the decomposition's R(h; v) = Rz(h) Ry(v) with h = yaw, v = pitch.
+  /// The orientation the planes were found at: the self-alignment's Rx(roll) Rz(yaw) Ry(pitch),
+  /// whose Rz(yaw) Ry(pitch) is the decomposition's R(h; v) = Rz(h) Ry(v) with h = yaw, v = pitch.
   RotationDeg rotation() const {
-    return forward ? RotationDeg{fwd.yaw_deg, fwd.pitch_deg} : RotationDeg{};
+    return forward ? RotationDeg{fwd.yaw_deg, fwd.pitch_deg, fwd.roll_deg} : RotationDeg{};
   }
   /// The door's centre in the input's (sensor) frame: (level, u, v) rotated back by R^T.
   Eigen::Vector3f door_position_m() const {
-    constexpr float kDeg = 3.14159265358979f / 180.0f;
-    const Eigen::Matrix3f r = (Eigen::AngleAxisf(fwd.yaw_deg * kDeg, Eigen::Vector3f::UnitZ()) *
-                               Eigen::AngleAxisf(fwd.pitch_deg * kDeg, Eigen::Vector3f::UnitY()))
-                                  .toRotationMatrix();
-    return r.transpose() * Eigen::Vector3f(fwd.door.level_m, fwd.door.center_m.x(), fwd.door.center_m.y());
+    return forward_rotation(fwd).transpose() *
+           Eigen::Vector3f(fwd.door.level_m, fwd.door.center_m.x(), fwd.door.center_m.y());
   }
 };
 
@@ -165,9 +164,9 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
     return;
   }
   if (run.fwd.align_scans > 0) {
-    std::printf("alignment: yaw %.2f deg, pitch %.2f deg (%u scans; planes are in the aligned frame)\n",
+    std::printf("alignment: yaw %.2f deg, pitch %.2f deg, roll %.2f deg (%u scans; planes are in the aligned frame)\n",
                 static_cast<double>(run.fwd.yaw_deg), static_cast<double>(run.fwd.pitch_deg),
-                run.fwd.align_scans);
+                static_cast<double>(run.fwd.roll_deg), run.fwd.align_scans);
   }
   const WallReport& w = run.fwd.wall;
   if (w.found) {
@@ -204,6 +203,7 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
   params["self_align"] = run.forward && !o.no_align;
   params["max_yaw_deg"] = json_number(o.max_yaw_deg);
   params["max_pitch_deg"] = json_number(o.max_pitch_deg);
+  params["max_roll_deg"] = json_number(o.max_roll_deg);
   params["requested"] = scan_params_json(params_from(o));
   j["params"] = params;
   j["status"] = to_string(run.status);
@@ -237,6 +237,7 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
                            {"right_y", json_number(f.corner_line_m[3])}}},
         {"alignment", {{"yaw_deg", json_number(f.yaw_deg)},
                        {"pitch_deg", json_number(f.pitch_deg)},
+                       {"roll_deg", json_number(f.roll_deg)},
                        {"scans", f.align_scans}}},
     };
   } else {
@@ -311,6 +312,7 @@ void run_scan(const ScanOptions& o) {
     fp.self_align = !o.no_align;
     fp.max_yaw_deg = o.max_yaw_deg;
     fp.max_pitch_deg = o.max_pitch_deg;
+    fp.max_roll_deg = o.max_roll_deg;
     run.status = fv->analyse(in.cloud.view(), fp, run.fwd);
     run.scanner = &fv->scanner();
     run.wall_mask = &fv->wall_mask();
@@ -389,6 +391,9 @@ void add_scan_command(CLI::App& app) {
       ->default_val(o->max_yaw_deg);
   cmd->add_option("--max-pitch", o->max_pitch_deg, "x: self-alignment searches pitch within +-this, deg")
       ->default_val(o->max_pitch_deg);
+  cmd->add_option("--max-roll", o->max_roll_deg,
+                  "x: self-alignment levels a roll within +-this from the floor and ceiling, deg (0: off)")
+      ->default_val(o->max_roll_deg);
   cmd->add_flag("--json", o->json, "print one JSON object instead of the table");
   cmd->add_option("--images", o->images_dir, "write plane_NNN.png and overview.png into DIR")
       ->type_name("DIR");

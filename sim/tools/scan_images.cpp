@@ -147,7 +147,8 @@ bool write_overview(LevelScanner& scanner, const CloudView& cloud, const Overvie
   const bool project = sp.project_from_origin && ref > 0;
   constexpr float kDeg = 3.14159265358979f / 180.0f;
   const Eigen::Matrix3f rot =
-      (Eigen::AngleAxisf(marks.rotation_deg.h_deg * kDeg, Eigen::Vector3f::UnitZ()) *
+      (Eigen::AngleAxisf(marks.rotation_deg.roll_deg * kDeg, Eigen::Vector3f::UnitX()) *
+       Eigen::AngleAxisf(marks.rotation_deg.h_deg * kDeg, Eigen::Vector3f::UnitZ()) *
        Eigen::AngleAxisf(marks.rotation_deg.v_deg * kDeg, Eigen::Vector3f::UnitY()))
           .toRotationMatrix();
   const auto seen = [&](std::size_t i, double& u, double& v) {

@@ -16,8 +16,9 @@ target_link_libraries(test_cli_command PRIVATE levelscan::pointio levelscan::can
   levelscan::protocol nlohmann_json::nlohmann_json PNG::PNG GTest::gtest_main)
 target_compile_definitions(test_cli_command PRIVATE
   LEVELSCAN_EXE="$<TARGET_FILE:levelscan>"
+  LEVELSCAN_SCENE_EXE="$<TARGET_FILE:levelscan-scene>"
   LEVELSCAN_DATA_DIR="${PROJECT_SOURCE_DIR}/sim/data")
-add_dependencies(test_cli_command levelscan)
+add_dependencies(test_cli_command levelscan levelscan-scene)
 levelscan_warnings(test_cli_command)
 gtest_discover_tests(test_cli_command TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60)
 

@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const std::string kExe = LEVELSCAN_EXE;
+const std::string kSceneExe = LEVELSCAN_SCENE_EXE;
 const fs::path kData = LEVELSCAN_DATA_DIR;
 
 struct CmdRun {
@@ -178,6 +179,7 @@ TEST_P(BundledScan, JsonHasTheKeys) {
     // The planes were found in the self-aligned frame: R(h;v) = Rz(yaw) Ry(pitch).
     EXPECT_EQ(p["rotation_deg"]["h"], j["forward"]["alignment"]["yaw_deg"]);
     EXPECT_EQ(p["rotation_deg"]["v"], j["forward"]["alignment"]["pitch_deg"]);
+    EXPECT_EQ(p["rotation_deg"]["roll"], j["forward"]["alignment"]["roll_deg"]);
     EXPECT_GT(p["area_m2"].get<double>(), 0.0);
     EXPECT_LE(p["std_m"][0].get<double>(), j["params"]["lvlS"].get<double>() + 1e-6);
     for (std::size_t a = 0; a < 3; ++a) {
@@ -227,6 +229,36 @@ TEST_P(BundledScan, WallAndDoorMatchTheTruth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cli, BundledScan, ::testing::ValuesIn(kScans));
+
+TEST(ScanCommand, RolledScannerIsLevelledAndTheDoorIsPlacedInTheSensorFrame) {
+  // A scanner rolled by 3 degrees (levelscan-scene): the self-alignment reports the roll, the
+  // planes carry it, and the door's position comes back in the sensor's own frame.
+  const fs::path pcd = tmp() / "rolled.pcd";
+  const std::string gen = kSceneExe + " --seed 41 --door opening --spacing-mm 12 --noise-mm 4 --yaw-deg 2 --pitch-deg -1 --roll-deg 3 --out " +
+                          pcd.string() + " --quiet";
+  ASSERT_EQ(std::system(gen.c_str()), 0);
+  const json truth = json::parse(slurp(tmp() / "rolled.truth.json"));
+  const json j = scan_json(pcd);
+  ASSERT_TRUE(j["wall"].is_object());
+  ASSERT_TRUE(j["door"].is_object());
+  EXPECT_NEAR(j["forward"]["alignment"]["roll_deg"].get<double>(), truth["scanner"]["roll_deg"].get<double>(), 0.1);
+  EXPECT_EQ(j["params"]["max_roll_deg"], 8.0);
+  for (const json& p : j["planes"]) EXPECT_EQ(p["rotation_deg"]["roll"], j["forward"]["alignment"]["roll_deg"]);
+  EXPECT_EQ(j["door"]["kind"], "opening");
+  const double wall_true = truth["wall"]["visible_area_m2"];
+  EXPECT_NEAR(j["wall"]["area_m2"].get<double>(), wall_true, 0.005 * wall_true);
+  for (std::size_t a = 0; a < 3; ++a) {
+    EXPECT_NEAR(j["door"]["position_m"][a].get<double>(), truth["door"]["center_sensor_m"][a].get<double>(), 0.03) << a;
+  }
+  // Without the roll correction the doorway's slanted sides are missed or the wall is off.
+  const CmdRun off = levelscan("scan " + pcd.string() + " --json --max-roll 0");
+  ASSERT_EQ(off.rc, 0) << off.err;
+  const json k = json::parse(off.out);
+  EXPECT_EQ(k["forward"]["alignment"]["roll_deg"], 0.0);
+  const bool worse = !k["door"].is_object() || std::fabs(k["wall"]["area_m2"].get<double>() - wall_true) > 0.005 * wall_true;
+  EXPECT_TRUE(worse);
+  EXPECT_NE(levelscan("scan " + pcd.string() + " --max-roll -1").rc, 0);
+}
 
 TEST(ScanCommand, PlainScansAlongYAndZHaveNoWallOrDoor) {
   for (const char* axis : {"y", "z", "Z"}) {

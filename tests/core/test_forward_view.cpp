@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -163,6 +164,18 @@ TEST(ForwardView, BadParametersAreRejected) {
   p.scan.lvlS_m = -1;
   ForwardResult r;
   EXPECT_EQ(fv.analyse(s.view(), p, r), Status::kInvalidArgument);
+  // Self-alignment limits outside 0..45 degrees, or NaN.
+  for (const float bad : {-1.0f, 46.0f, std::numeric_limits<float>::quiet_NaN()}) {
+    for (int which = 0; which < 3; ++which) {
+      ForwardParams q;
+      (which == 0 ? q.max_yaw_deg : which == 1 ? q.max_pitch_deg : q.max_roll_deg) = bad;
+      EXPECT_EQ(fv.analyse(s.view(), q, r), Status::kInvalidArgument) << which << " " << bad;
+    }
+  }
+  ForwardParams off;  // without self-alignment its limits are not read
+  off.self_align = false;
+  off.max_roll_deg = -1;
+  EXPECT_EQ(fv.analyse(s.view(), off, r), Status::kOk);
 }
 
 }  // namespace

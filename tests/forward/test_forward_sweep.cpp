@@ -186,7 +186,7 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
-  int angle_ok = 0, n = 0;
+  int angle_ok = 0, level = 0, n = 0;
   for (std::uint64_t seed = 3000; seed < 3040; ++seed) {
     const sim::RandomScene rs = sim::draw_scene(seed, opt);
     std::vector<float> xyz;
@@ -199,10 +199,12 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
     const bool ok = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
                     std::fabs(static_cast<double>(r.pitch_deg) + rs.scanner.pitch_deg) < 0.2;
     angle_ok += ok ? 1 : 0;
+    level += r.roll_deg == 0.0f ? 1 : 0;  // no roll in these scenes: none corrected
     ++n;
   }
-  std::printf("alignment within 0.2 deg: %d of %d\n", angle_ok, n);
+  std::printf("alignment within 0.2 deg: %d of %d, roll left alone: %d\n", angle_ok, n, level);
   EXPECT_GE(angle_ok, n * 9 / 10);
+  EXPECT_EQ(level, n);
   SweepResult r = sweep(3000, 40, opt);
   EXPECT_EQ(r.false_doors, 0);
   EXPECT_LE(r.kind_errors, 1);
@@ -227,6 +229,58 @@ TEST(ForwardSweep, UnalignedViewsNeedTheAlignment) {
     bad += std::fabs(c.wall_err()) > 0.05 ? 1 : 0;
   }
   EXPECT_GE(bad, 5);
+}
+
+sim::RandomSceneOptions rolled_view() {
+  // A scanner mounted with up to 5 degrees of roll (and the usual small yaw and pitch).
+  sim::RandomSceneOptions opt;
+  opt.max_roll_deg = 5;
+  return opt;
+}
+
+TEST(ForwardSweep, RolledScannersAreLevelledByTheirHorizontalSurfaces) {
+  // Rolled, the wall's edges, the floor line and a doorway's sides lie slanted in the level
+  // image; the self-alignment levels the cloud from the floor and ceiling first.
+  const sim::RandomSceneOptions opt = rolled_view();
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  int roll_ok = 0, n = 0;
+  for (std::uint64_t seed = 3100; seed < 3130; ++seed) {
+    const sim::RandomScene rs = sim::draw_scene(seed, opt);
+    std::vector<float> xyz;
+    sim::SceneTruth truth;
+    ASSERT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
+    ForwardResult r;
+    ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, r), Status::kOk);
+    // Rolls below the correction's threshold are left alone (reported as 0).
+    const double want = std::fabs(rs.scanner.roll_deg) < static_cast<double>(kMinRollCorrection_deg) ? 0.0 : rs.scanner.roll_deg;
+    roll_ok += std::fabs(static_cast<double>(r.roll_deg) - want) < 0.1 ? 1 : 0;
+    ++n;
+  }
+  std::printf("roll within 0.1 deg: %d of %d\n", roll_ok, n);
+  EXPECT_GE(roll_ok, n - 1);
+  SweepResult r = sweep(3100, 30, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 1);  // x86-64: none
+  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: 100%
+  EXPECT_GE(r.door.within(0.015), 0.9);
+}
+
+TEST(ForwardSweep, RolledViewsNeedTheRollCorrection) {
+  // The same rolled scenes without the roll correction: walls off by 1-3%, doorways missed.
+  const sim::RandomSceneOptions opt = rolled_view();
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  ForwardParams no_roll;
+  no_roll.max_roll_deg = 0;
+  int bad = 0;
+  for (std::uint64_t seed = 3100; seed < 3112; ++seed) {
+    const testing::SweepCase c = testing::run_case(fv, seed, opt, no_roll);
+    bad += !c.kind_ok() || std::fabs(c.wall_err()) > 0.005 ? 1 : 0;
+  }
+  EXPECT_GE(bad, 6);
 }
 
 }  // namespace

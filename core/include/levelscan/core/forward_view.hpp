@@ -42,6 +42,11 @@ struct ForwardParams {
   /// that maximises the wall's area, and analyse the rotated cloud.
   bool self_align = true;
   float max_yaw_deg = 12.0f, max_pitch_deg = 6.0f;
+  /// Then roll about the wall's normal, from the horizontal surfaces (floor, ceiling, box tops)
+  /// seen in the aligned cloud, within +-this (0: none); smaller rolls than
+  /// kMinRollCorrection_deg are left alone. Part of the self-alignment: off with it, and when
+  /// the yaw and pitch limits are both 0.
+  float max_roll_deg = 8.0f;
   float align_resolution_deg = 0.5f;  ///< the search's last step; a plane fit does the rest
   DoorLimits door;
 };
@@ -58,13 +63,24 @@ struct ForwardResult {
   std::uint32_t wall_corners = 0;  ///< sides where the wall meets a perpendicular surface
   float corner_line_m[4] = {0, 0, 0, 0};  ///< z bottom, z top, y left, y right of those sides
   /// Self-alignment: the cloud was rotated by Rz(yaw) * Ry(pitch) (standard right-handed
-  /// matrices, about the scanner) before the analysis; planes and the door centre are in that
-  /// rotated frame. Zero when self_align is off.
+  /// matrices, about the scanner), then by Rx(roll), before the analysis; planes and the door
+  /// centre are in that rotated frame (forward_rotation). Zero when self_align is off.
   float yaw_deg = 0, pitch_deg = 0;
+  /// Then Rx(roll) about the wall's normal: the full rotation is Rx(roll) Rz(yaw) Ry(pitch)
+  /// (forward_rotation). Zero when self_align is off or the roll was too small to correct.
+  float roll_deg = 0;
   std::uint32_t align_scans = 0;   ///< coarse scans the search ran
   std::uint32_t notches = 0;       ///< door-sized notches examined
   std::uint32_t shadowed = 0;      ///< of which rejected as shadows
 };
+
+/// Rolls smaller than this are not corrected: at 0.15 deg a 5 m wall's edge moves by under a
+/// quarter of a 2 cm pixel, and leaving them keeps square scans exactly as they were.
+inline constexpr float kMinRollCorrection_deg = 0.15f;
+
+/// The rotation the forward view analysed the cloud in: Rx(roll) Rz(yaw) Ry(pitch), applied to
+/// the input (sensor-frame) points; its transpose takes the result's positions back.
+Eigen::Matrix3f forward_rotation(const ForwardResult& r);
 
 class ForwardView {
  public:
@@ -123,6 +139,7 @@ class ForwardView {
   bool fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img, float qd_m,
                       float lvls_m, WallFit& fit);
   bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal);
+  bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg);
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad);
