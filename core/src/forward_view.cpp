@@ -622,13 +622,14 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   }
   // Roll about the wall's normal: twice from the largest horizontal surface (the second fit sees
   // it almost level), then from all large ones, which must agree once levelled (else none). A
+  // first estimate too small to correct ends it there (the square scanner's usual case). A
   // roll beyond the limit is a fit gone wrong (a sloping surface, no floor in view): none then.
   float roll = 0;
   for (int it = 0; it < 3 && params.max_roll_deg > 0; ++it) {
     sub.r = roll_rotation(roll) * alignment_rotation(yaw, pitch);
     float d = 0;
     ++scans;
-    if (!fit_roll(sub, coarse, it == 2, d)) {
+    if (!fit_roll(sub, coarse, it == 2, d) || (it == 0 && std::fabs(d) < 0.5f * kMinRollCorrection_deg)) {
       roll = 0;
       break;
     }
