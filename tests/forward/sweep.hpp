@@ -25,16 +25,27 @@ struct SweepCase {
   }
 };
 
+/// Scene `seed` drawn with `opt`, generated and analysed: the generator's status (the analysis's
+/// goes to `analysed` when given).
+inline Status analyse_scene(ForwardView& fv, std::uint64_t seed, const sim::RandomSceneOptions& opt,
+                            const ForwardParams& params, sim::RandomScene& rs, sim::SceneTruth& truth,
+                            ForwardResult& r, Status* analysed = nullptr) {
+  rs = sim::draw_scene(seed, opt);
+  std::vector<float> xyz;
+  if (const Status g = sim::generate(rs.scene, rs.scanner, seed, xyz, truth); g != Status::kOk) return g;
+  const Status a = fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), params, r);
+  if (analysed != nullptr) *analysed = a;
+  return Status::kOk;
+}
+
 inline SweepCase run_case(ForwardView& fv, std::uint64_t seed, const sim::RandomSceneOptions& opt,
                           const ForwardParams& params = ForwardParams{}) {
   SweepCase c;
   c.seed = seed;
-  const sim::RandomScene rs = sim::draw_scene(seed, opt);
-  std::vector<float> xyz;
+  sim::RandomScene rs;
   sim::SceneTruth truth;
-  if (sim::generate(rs.scene, rs.scanner, seed, xyz, truth) != Status::kOk) return c;
   ForwardResult r;
-  (void)fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), params, r);
+  if (analyse_scene(fv, seed, opt, params, rs, truth, r) != Status::kOk) return c;
   c.truth_kind = truth.door_kind;
   c.found_kind = r.door.kind;
   c.spacing_m = rs.scanner.spacing_m;

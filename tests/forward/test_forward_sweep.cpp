@@ -188,12 +188,12 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   ForwardView fv(caps);
   int angle_ok = 0, level = 0, n = 0;
   for (std::uint64_t seed = 3000; seed < 3040; ++seed) {
-    const sim::RandomScene rs = sim::draw_scene(seed, opt);
-    std::vector<float> xyz;
+    sim::RandomScene rs;
     sim::SceneTruth truth;
-    ASSERT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
     ForwardResult r;
-    ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, r), Status::kOk);
+    Status analysed = Status::kOk;
+    ASSERT_EQ(testing::analyse_scene(fv, seed, opt, ForwardParams{}, rs, truth, r, &analysed), Status::kOk);
+    ASSERT_EQ(analysed, Status::kOk);
     // The correction undoes the misalignment: yaw alike, pitch opposite (the scene's pitch
     // looks up; the correction turns the cloud down).
     const bool ok = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
@@ -247,12 +247,12 @@ TEST(ForwardSweep, RolledScannersAreLevelledByTheirHorizontalSurfaces) {
   ForwardView fv(caps);
   int roll_ok = 0, n = 0;
   for (std::uint64_t seed = 3100; seed < 3130; ++seed) {
-    const sim::RandomScene rs = sim::draw_scene(seed, opt);
-    std::vector<float> xyz;
+    sim::RandomScene rs;
     sim::SceneTruth truth;
-    ASSERT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
     ForwardResult r;
-    ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, r), Status::kOk);
+    Status analysed = Status::kOk;
+    ASSERT_EQ(testing::analyse_scene(fv, seed, opt, ForwardParams{}, rs, truth, r, &analysed), Status::kOk);
+    ASSERT_EQ(analysed, Status::kOk);
     // Rolls below the correction's threshold are left alone (reported as 0).
     const double want = std::fabs(rs.scanner.roll_deg) < static_cast<double>(kMinRollCorrection_deg) ? 0.0 : rs.scanner.roll_deg;
     roll_ok += std::fabs(static_cast<double>(r.roll_deg) - want) < 0.1 ? 1 : 0;
