@@ -64,6 +64,24 @@ SweepResult sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt) {
   return r;
 }
 
+/// f(scene, result) for scenes first .. first + count - 1, each generated and analysed with the
+/// default parameters (both must succeed).
+template <class F>
+void for_each_scene(std::uint64_t first, int count, const sim::RandomSceneOptions& opt, F&& f) {
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (std::uint64_t seed = first; seed < first + static_cast<std::uint64_t>(count); ++seed) {
+    sim::RandomScene rs;
+    sim::SceneTruth truth;
+    ForwardResult r;
+    Status analysed = Status::kOk;
+    ASSERT_EQ(testing::analyse_scene(fv, seed, opt, ForwardParams{}, rs, truth, r, &analysed), Status::kOk);
+    ASSERT_EQ(analysed, Status::kOk) << seed;
+    f(rs, r);
+  }
+}
+
 sim::RandomSceneOptions square_view() {
   sim::RandomSceneOptions opt;
   opt.max_yaw_deg = 0;
@@ -183,17 +201,8 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   sim::RandomSceneOptions opt;
   opt.max_yaw_deg = 10;
   opt.max_pitch_deg = 5;
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
   int angle_ok = 0, level = 0, n = 0;
-  for (std::uint64_t seed = 3000; seed < 3040; ++seed) {
-    sim::RandomScene rs;
-    sim::SceneTruth truth;
-    ForwardResult r;
-    Status analysed = Status::kOk;
-    ASSERT_EQ(testing::analyse_scene(fv, seed, opt, ForwardParams{}, rs, truth, r, &analysed), Status::kOk);
-    ASSERT_EQ(analysed, Status::kOk);
+  for_each_scene(3000, 40, opt, [&](const sim::RandomScene& rs, const ForwardResult& r) {
     // The correction undoes the misalignment: yaw alike, pitch opposite (the scene's pitch
     // looks up; the correction turns the cloud down).
     const bool ok = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
@@ -201,7 +210,7 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
     angle_ok += ok ? 1 : 0;
     level += r.roll_deg == 0.0f ? 1 : 0;  // no roll in these scenes: none corrected
     ++n;
-  }
+  });
   std::printf("alignment within 0.2 deg: %d of %d, roll left alone: %d\n", angle_ok, n, level);
   EXPECT_GE(angle_ok, n * 9 / 10);
   EXPECT_EQ(level, n);
@@ -242,22 +251,13 @@ TEST(ForwardSweep, RolledScannersAreLevelledByTheirHorizontalSurfaces) {
   // Rolled, the wall's edges, the floor line and a doorway's sides lie slanted in the level
   // image; the self-alignment levels the cloud from the floor and ceiling first.
   const sim::RandomSceneOptions opt = rolled_view();
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
   int roll_ok = 0, n = 0;
-  for (std::uint64_t seed = 3100; seed < 3130; ++seed) {
-    sim::RandomScene rs;
-    sim::SceneTruth truth;
-    ForwardResult r;
-    Status analysed = Status::kOk;
-    ASSERT_EQ(testing::analyse_scene(fv, seed, opt, ForwardParams{}, rs, truth, r, &analysed), Status::kOk);
-    ASSERT_EQ(analysed, Status::kOk);
+  for_each_scene(3100, 30, opt, [&](const sim::RandomScene& rs, const ForwardResult& r) {
     // Rolls below the correction's threshold are left alone (reported as 0).
     const double want = std::fabs(rs.scanner.roll_deg) < static_cast<double>(kMinRollCorrection_deg) ? 0.0 : rs.scanner.roll_deg;
     roll_ok += std::fabs(static_cast<double>(r.roll_deg) - want) < 0.1 ? 1 : 0;
     ++n;
-  }
+  });
   std::printf("roll within 0.1 deg: %d of %d\n", roll_ok, n);
   EXPECT_GE(roll_ok, n - 1);
   SweepResult r = sweep(3100, 30, opt);
