@@ -24,6 +24,9 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
 constexpr std::size_t kAlignPoints = 30000;
 constexpr float kAlignSearchStop_deg = 0.5f;
+/// The search's first step: a third of the limits, at most this (wider limits reach further
+/// out, but a scanner within the usual few degrees is searched the same way).
+constexpr float kAlignFirstStep_deg = 4.0f;
 /// The wall's plane fit: least-squares passes, each within this many robust sigmas.
 constexpr int kFitPasses = 5;
 constexpr double kFitCut = 1.5;
@@ -584,7 +587,7 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   float yaw = 0, pitch = 0;
   float best = wall_area_at(turned_by(yaw, pitch), coarse);
   std::uint32_t scans = 1;
-  float step = std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f;
+  float step = std::min(std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f, kAlignFirstStep_deg);
   const float stop = std::max(params.align_resolution_deg, kAlignSearchStop_deg);
   while (step >= stop) {
     bool moved = false;

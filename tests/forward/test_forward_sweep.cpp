@@ -64,8 +64,8 @@ SweepResult sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt) {
   return r;
 }
 
-/// f(scene, result) for scenes first .. first + count - 1, each generated and analysed with the
-/// default parameters (both must succeed).
+/// f(scene, truth, result) for scenes first .. first + count - 1, each generated and analysed
+/// with the default parameters (both must succeed).
 template <class F>
 void for_each_scene(std::uint64_t first, int count, const sim::RandomSceneOptions& opt, F&& f) {
   Capacities caps;
@@ -78,7 +78,7 @@ void for_each_scene(std::uint64_t first, int count, const sim::RandomSceneOption
     Status analysed = Status::kOk;
     ASSERT_EQ(testing::analyse_scene(fv, seed, opt, ForwardParams{}, rs, truth, r, &analysed), Status::kOk);
     ASSERT_EQ(analysed, Status::kOk) << seed;
-    f(rs, r);
+    f(rs, truth, r);
   }
 }
 
@@ -202,7 +202,7 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   opt.max_yaw_deg = 10;
   opt.max_pitch_deg = 5;
   int angle_ok = 0, level = 0, n = 0;
-  for_each_scene(3000, 40, opt, [&](const sim::RandomScene& rs, const ForwardResult& r) {
+  for_each_scene(3000, 40, opt, [&](const sim::RandomScene& rs, const sim::SceneTruth&, const ForwardResult& r) {
     // The correction undoes the misalignment: yaw alike, pitch opposite (the scene's pitch
     // looks up; the correction turns the cloud down).
     const bool ok = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
@@ -240,6 +240,31 @@ TEST(ForwardSweep, UnalignedViewsNeedTheAlignment) {
   EXPECT_GE(bad, 5);
 }
 
+TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
+  // Up to 15 degrees of yaw, 8 of pitch and 3 of roll: beyond a first step of 4 degrees, within
+  // the default limits of 20 and 10.
+  sim::RandomSceneOptions opt;
+  opt.max_yaw_deg = 15;
+  opt.max_pitch_deg = 8;
+  opt.max_roll_deg = 3;
+  // With roll, yaw and pitch depend on the order of the rotations: compare the wall's normal
+  // instead, which the found rotation turns onto +X.
+  int normal_ok = 0, n = 0;
+  for_each_scene(3200, 20, opt, [&](const sim::RandomScene&, const sim::SceneTruth& truth, const ForwardResult& r) {
+    const Eigen::Vector3d found = (forward_rotation(r).transpose() * Eigen::Vector3f::UnitX()).cast<double>();
+    const double cos_angle = std::clamp(found.dot(truth.wall_normal_sensor.normalized()), -1.0, 1.0);
+    normal_ok += std::acos(cos_angle) < 0.3 * 3.14159265358979 / 180.0 ? 1 : 0;
+    ++n;
+  });
+  std::printf("wall normal within 0.3 deg: %d of %d\n", normal_ok, n);
+  EXPECT_GE(normal_ok, n - 1);  // x86-64: 19 (3202's search ends 3 degrees off in yaw)
+  SweepResult r = sweep(3200, 20, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 1);
+  EXPECT_GE(r.wall.within(0.005), 0.9);
+  EXPECT_GE(r.door.within(0.015), 0.9);
+}
+
 sim::RandomSceneOptions rolled_view() {
   // A scanner mounted with up to 5 degrees of roll (and the usual small yaw and pitch).
   sim::RandomSceneOptions opt;
@@ -252,7 +277,7 @@ TEST(ForwardSweep, RolledScannersAreLevelledByTheirHorizontalSurfaces) {
   // image; the self-alignment levels the cloud from the floor and ceiling first.
   const sim::RandomSceneOptions opt = rolled_view();
   int roll_ok = 0, n = 0;
-  for_each_scene(3100, 30, opt, [&](const sim::RandomScene& rs, const ForwardResult& r) {
+  for_each_scene(3100, 30, opt, [&](const sim::RandomScene& rs, const sim::SceneTruth&, const ForwardResult& r) {
     // Rolls below the correction's threshold are left alone (reported as 0).
     const double want = std::fabs(rs.scanner.roll_deg) < static_cast<double>(kMinRollCorrection_deg) ? 0.0 : rs.scanner.roll_deg;
     roll_ok += std::fabs(static_cast<double>(r.roll_deg) - want) < 0.1 ? 1 : 0;

@@ -41,7 +41,7 @@ struct ForwardParams {
   /// pitch within these limits (coarse to fine) for the rotation of the cloud about the scanner
   /// that maximises the wall's area, and analyse the rotated cloud.
   bool self_align = true;
-  float max_yaw_deg = 12.0f, max_pitch_deg = 6.0f;
+  float max_yaw_deg = 20.0f, max_pitch_deg = 10.0f;
   /// Then roll about the wall's normal, from the horizontal surfaces (floor, ceiling, box tops)
   /// seen in the aligned cloud, within +-this (0: none); smaller rolls than
   /// kMinRollCorrection_deg are left alone. Part of the self-alignment: off with it, and when
