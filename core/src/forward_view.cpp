@@ -161,9 +161,11 @@ Eigen::Matrix3f roll_rotation(float roll_deg) {
 
 }  // namespace
 
-Eigen::Matrix3f forward_rotation(const ForwardResult& r) {
-  return roll_rotation(r.roll_deg) * alignment_rotation(r.yaw_deg, r.pitch_deg);
+Eigen::Matrix3f forward_rotation(float yaw_deg, float pitch_deg, float roll_deg) {
+  return roll_rotation(roll_deg) * alignment_rotation(yaw_deg, pitch_deg);
 }
+
+Eigen::Matrix3f forward_rotation(const ForwardResult& r) { return forward_rotation(r.yaw_deg, r.pitch_deg, r.roll_deg); }
 
 ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner_.label_scratch()) {
   // Sized from the scanner's capacities: they are valid even when `caps` were not.
@@ -643,7 +645,7 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   out.pitch_deg = pitch;
   out.roll_deg = roll;
   out.align_scans = scans;
-  aligned = Points{cloud, roll_rotation(roll) * alignment_rotation(yaw, pitch), true};
+  aligned = Points{cloud, forward_rotation(yaw, pitch, roll), true};
   return Status::kOk;
 }
 

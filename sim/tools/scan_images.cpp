@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "canvas.hpp"
+#include "levelscan/core/forward_view.hpp"
 #include "png_image.hpp"
 
 namespace levelscan::tools {
@@ -145,12 +146,8 @@ bool write_overview(LevelScanner& scanner, const CloudView& cloud, const Overvie
           })->level_m;
   }
   const bool project = sp.project_from_origin && ref > 0;
-  constexpr float kDeg = 3.14159265358979f / 180.0f;
   const Eigen::Matrix3f rot =
-      (Eigen::AngleAxisf(marks.rotation_deg.roll_deg * kDeg, Eigen::Vector3f::UnitX()) *
-       Eigen::AngleAxisf(marks.rotation_deg.h_deg * kDeg, Eigen::Vector3f::UnitZ()) *
-       Eigen::AngleAxisf(marks.rotation_deg.v_deg * kDeg, Eigen::Vector3f::UnitY()))
-          .toRotationMatrix();
+      forward_rotation(marks.rotation_deg.h_deg, marks.rotation_deg.v_deg, marks.rotation_deg.roll_deg);
   const auto seen = [&](std::size_t i, double& u, double& v) {
     const Eigen::Vector3f p = rot * cloud.point(i);
     u = static_cast<double>(p[ku]);

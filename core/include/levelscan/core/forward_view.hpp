@@ -81,6 +81,8 @@ inline constexpr float kMinRollCorrection_deg = 0.15f;
 /// The rotation the forward view analysed the cloud in: Rx(roll) Rz(yaw) Ry(pitch), applied to
 /// the input (sensor-frame) points; its transpose takes the result's positions back.
 Eigen::Matrix3f forward_rotation(const ForwardResult& r);
+/// The same from the angles (degrees).
+Eigen::Matrix3f forward_rotation(float yaw_deg, float pitch_deg, float roll_deg);
 
 class ForwardView {
  public:
