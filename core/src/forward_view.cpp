@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -317,6 +318,10 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse) {
 
 
 namespace {
+/// A point of fit_wall_plane's staged copy: its coordinates as Points gives them.
+struct StagedPoint {
+  float x, y, z;
+};
 /// The normal equations of least squares x = c . (1, y, z), summed entry by entry: the same sums,
 /// in the same order, as adding (1, y, z)(1, y, z)^T and (1, y, z) x per point.
 struct NormalSums {
@@ -354,20 +359,50 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   const double window = 2.0 * static_cast<double>(lvls_m);  // about the plane's mean, both ways
   Eigen::Vector3d coef(static_cast<double>(wall.mean_m.x()), 0.0, 0.0);
   const bool masked = img.width() > 0;
+  auto meets_img = [&](float xf, float yf, float zf) {
+    const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
+    return px && img.get(px->x, px->y);
+  };
+  // The passes below read each point a dozen times: its turned coordinates (and whether its ray
+  // meets `img`, which no pass changes) are worked out once, into the lent labelling runs' bytes
+  // (idle between the scanner's scans, see lent_), as the floats Points gives. Only the points
+  // whose rays meet `img` are staged, in input order; more points than fit are read directly.
+  auto* const staged = reinterpret_cast<unsigned char*>(lent_.runs.data());  // memcpy only
+  const bool staging = pts.size() <= lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
+  std::size_t n_staged = 0;
+  if (staging) {
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const StagedPoint p{pts.x(i), pts.y(i), pts.z(i)};
+      if (masked && !meets_img(p.x, p.y, p.z)) continue;
+      std::memcpy(staged + n_staged++ * sizeof(StagedPoint), &p, sizeof(StagedPoint));
+    }
+  }
   // The points near the wall whose rays meet `img`, relative to the plane x = coef . (1, y, z):
   // calls f(y, z, x, r), in input order.
   // Scalar doubles, not Eigen vectors: per point those went through the stack, and the loads
   // waited on the stores. The residual is (1, y, z) . coef summed as Eigen's dot sums it.
   auto for_near = [&](auto&& f) {
+    if (staging) {
+      for (std::size_t k = 0; k < n_staged; ++k) {
+        // Float by float: a whole-struct copy went through the stack, its loads waiting on it.
+        const unsigned char* const q = staged + k * sizeof(StagedPoint);
+        float xf = 0, yf = 0, zf = 0;
+        std::memcpy(&xf, q + offsetof(StagedPoint, x), sizeof(float));
+        std::memcpy(&yf, q + offsetof(StagedPoint, y), sizeof(float));
+        std::memcpy(&zf, q + offsetof(StagedPoint, z), sizeof(float));
+        const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
+        const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
+        if (!(std::fabs(r) <= window)) continue;
+        f(y, z, x, r);
+      }
+      return;
+    }
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const float xf = pts.x(i), yf = pts.y(i), zf = pts.z(i);
       const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
       const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
       if (!(std::fabs(r) <= window)) continue;
-      if (masked) {
-        const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
-        if (!px || !img.get(px->x, px->y)) continue;
-      }
+      if (masked && !meets_img(xf, yf, zf)) continue;
       f(y, z, x, r);
     }
   };
@@ -379,10 +414,12 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   constexpr std::uint32_t kBins = 1024;
   std::uint32_t hist[kBins];
   const double bin_m = std::max(2.0 * window / kBins, 1e-4);
-  auto densest_layer = [&](double& offset_m) {
+  // `also(y, z, x)` is called for each of those points as well (one pass for two jobs).
+  auto densest_layer = [&](double& offset_m, auto&& also) {
     std::fill(hist, hist + kBins, 0u);
-    for_near([&](double, double, double, double r) {
+    for_near([&](double y, double z, double x, double r) {
       ++hist[std::min(static_cast<std::uint32_t>((r + window) / bin_m), kBins - 1u)];
+      also(y, z, x);
     });
     const auto half = static_cast<std::uint32_t>(std::ceil(0.0055 / bin_m));
     std::uint32_t best_bin = 0, best_count = 0, run = 0;
@@ -398,13 +435,12 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
     return best_count;
   };
   double offset = 0;
-  const std::uint32_t flat_count = densest_layer(offset);
+  NormalSums all;  // the same points about the same plane as the first layer's
+  const std::uint32_t flat_count = densest_layer(offset, [&](double y, double z, double x) { all.add(y, z, x); });
   const Eigen::Vector3d flat = coef + Eigen::Vector3d(offset, 0, 0);
-  NormalSums all;
-  for_near([&](double y, double z, double x, double) { all.add(y, z, x); });
   if (all.used < 10) return false;
   coef = all.solve();
-  const std::uint32_t fitted_count = densest_layer(offset);
+  const std::uint32_t fitted_count = densest_layer(offset, [](double, double, double) {});
   coef.x() += offset;
   if (flat_count >= fitted_count) coef = flat;
   // Then least squares within kFitCut robust sigmas (1.4826 times the median absolute residual)

@@ -177,7 +177,8 @@ class ForwardView {
   /// The scanner's labelling buffers and morphology scratch image, lent for the mask work
   /// between its scans: every scanner_.scan() and render_*() overwrites them, so a labelling
   /// is read before the next render (the wall mask's parts before find_leaf renders planes).
-  /// split_leaf_by_depth keeps its points' pixels and residuals in runs and parent.
+  /// split_leaf_by_depth keeps its points' pixels and residuals in runs and parent;
+  /// fit_wall_plane stages its points' turned coordinates in runs (read back within the call).
   LevelScanner::LabelScratch lent_;
   std::vector<std::uint64_t> mask_words_, body_words_, other_words_, occluder_words_;
   std::vector<std::uint32_t> column_bottom_, heights_;
