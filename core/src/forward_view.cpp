@@ -28,6 +28,19 @@ constexpr float kAlignSearchStop_deg = 0.5f;
 /// The search's first step: a third of the limits, at most this (wider limits reach further
 /// out, but a scanner within the usual few degrees is searched the same way).
 constexpr float kAlignFirstStep_deg = 4.0f;
+/// The plane fits that refine the search: two, and more while the last one still moved the
+/// angles by at least kAlignRefitMove_deg (a wall the search left degrees off fills its level
+/// window only in a band, and a fit from that band turns only part of the way).
+constexpr int kAlignMaxRefits = 6;
+constexpr float kAlignRefitMove_deg = 0.1f;
+/// A first fit that moves the search's angles by more than this sends the search out again, with
+/// first steps of kAlignRetryStep_deg (scanners within a few degrees move by under 2).
+constexpr float kAlignFarOff_deg = 3.0f;
+constexpr float kAlignRetryStep_deg = 2.0f;
+/// A last fit whose robust sigma exceeds this share of lvlS also sends the search out again: the
+/// points about the plane of a wall seen square lie within the range noise (at most 0.40 lvlS in
+/// 140 generated scenes), those of a turned wall's band spread over the level window.
+constexpr double kAlignMaxWallSigma = 0.8;
 /// The wall's plane fit: least-squares passes, each within this many robust sigmas.
 constexpr int kFitPasses = 5;
 constexpr double kFitCut = 1.5;
@@ -471,8 +484,10 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   return true;
 }
 
-// The wall's normal in the frame of `sub`, the points the coarse scan `coarse` last scanned.
-bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal) {
+// The wall's normal in the frame of `sub`, the points the coarse scan `coarse` last scanned, and
+// the robust sigma of the points about the fitted plane.
+bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal,
+                                  double& sigma_m) {
   const Span<const PlaneStats> planes = scanner_.planes();
   if (planes.empty()) return false;
   std::uint16_t id = 0;
@@ -485,6 +500,7 @@ bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, E
   WallFit fit;
   if (!fit_wall_plane(sub, planes[id], BitImage(), coarse.qD_m, coarse.lvlS_m, fit)) return false;
   normal = Eigen::Vector3f(1.0f, static_cast<float>(-fit.coef.y()), static_cast<float>(-fit.coef.z())).normalized();
+  sigma_m = fit.sigma_m;
   return true;
 }
 
@@ -623,43 +639,69 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
     return sub;
   };
   float yaw = 0, pitch = 0;
-  float best = wall_area_at(turned_by(yaw, pitch), coarse);
-  std::uint32_t scans = 1;
-  float step = std::min(std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f, kAlignFirstStep_deg);
+  std::uint32_t scans = 0;
+  // Pattern search from (yaw, pitch), first steps of `step`, for the largest plane: each
+  // candidate from the last one that improved, or with `steepest` all four from the same centre.
   const float stop = std::max(params.align_resolution_deg, kAlignSearchStop_deg);
-  while (step >= stop) {
-    bool moved = false;
-    const float cand[4][2] = {{step, 0}, {-step, 0}, {0, step}, {0, -step}};
-    for (const auto& d : cand) {
-      const float y = yaw + d[0], p = pitch + d[1];
-      if (std::fabs(y) > params.max_yaw_deg || std::fabs(p) > params.max_pitch_deg) continue;
-      const float a = wall_area_at(turned_by(y, p), coarse);
-      ++scans;
-      if (a > best * 1.0005f) {
-        best = a;
-        yaw = y;
-        pitch = p;
-        moved = true;
-      }
-    }
-    if (!moved) step *= 0.5f;
-  }
-  // Refine from the wall's own points, twice (the second fit sees the whole wall in one level).
-  const float kDeg = 3.14159265358979f / 180.0f;
-  for (int it = 0; it < 2; ++it) {
-    const Points& turned = turned_by(yaw, pitch);
-    const Status s = scan(turned, coarse);
+  auto search = [&](float step, bool steepest) {
+    float best = wall_area_at(turned_by(yaw, pitch), coarse);
     ++scans;
-    Eigen::Vector3f n_rot;
-    if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(turned, coarse, n_rot)) break;
-    const Eigen::Matrix3f& r = turned.r;
-    // Rz(yaw) Ry(pitch) n = +X  <=>  n = (cos p cos y, -sin y, sin p cos y).
-    const Eigen::Vector3f n = r.transpose() * n_rot;
-    const float ny = std::clamp(n.y(), -1.0f, 1.0f);
-    const float y = -std::asin(ny) / kDeg, p = std::atan2(n.z(), n.x()) / kDeg;
-    if (std::fabs(y) > params.max_yaw_deg + 1.0f || std::fabs(p) > params.max_pitch_deg + 1.0f) break;
-    yaw = y;
-    pitch = p;
+    while (step >= stop) {
+      bool moved = false;
+      const float cand[4][2] = {{step, 0}, {-step, 0}, {0, step}, {0, -step}};
+      const float yaw0 = yaw, pitch0 = pitch;
+      for (const auto& d : cand) {
+        const float y = (steepest ? yaw0 : yaw) + d[0], p = (steepest ? pitch0 : pitch) + d[1];
+        if (std::fabs(y) > params.max_yaw_deg || std::fabs(p) > params.max_pitch_deg) continue;
+        const float a = wall_area_at(turned_by(y, p), coarse);
+        ++scans;
+        if (a > best * 1.0005f) {
+          best = a;
+          yaw = y;
+          pitch = p;
+          moved = true;
+        }
+      }
+      if (!moved) step *= 0.5f;
+    }
+  };
+  // Then refine from the wall's own points: at least twice (the second fit sees the whole wall
+  // in one level when the search ended within a degree or so), more while the fits still move.
+  // Returns how far the first fit moved the angles.
+  const float kDeg = 3.14159265358979f / 180.0f;
+  double sigma_m = 0;  // the last fit's robust sigma
+  auto refit = [&] {
+    float first_move_deg = 0;
+    for (int it = 0; it < kAlignMaxRefits; ++it) {
+      const Points& turned = turned_by(yaw, pitch);
+      const Status s = scan(turned, coarse);
+      ++scans;
+      Eigen::Vector3f n_rot;
+      if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(turned, coarse, n_rot, sigma_m)) break;
+      const Eigen::Matrix3f& r = turned.r;
+      // Rz(yaw) Ry(pitch) n = +X  <=>  n = (cos p cos y, -sin y, sin p cos y).
+      const Eigen::Vector3f n = r.transpose() * n_rot;
+      const float ny = std::clamp(n.y(), -1.0f, 1.0f);
+      const float y = -std::asin(ny) / kDeg, p = std::atan2(n.z(), n.x()) / kDeg;
+      if (std::fabs(y) > params.max_yaw_deg + 1.0f || std::fabs(p) > params.max_pitch_deg + 1.0f) break;
+      const float move_deg = std::max(std::fabs(y - yaw), std::fabs(p - pitch));
+      yaw = y;
+      pitch = p;
+      if (it == 0) first_move_deg = move_deg;
+      if (it >= 1 && move_deg < kAlignRefitMove_deg) break;
+    }
+    return first_move_deg;
+  };
+  search(std::min(std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f, kAlignFirstStep_deg), false);
+  // A first fit that moves the angles by degrees means the search ended on a local optimum far
+  // from the wall's normal, and from there the fits can also settle degrees short of it (seen
+  // with a recessed leaf beside the wall's band); a last fit whose points lie about it as
+  // thickly as a level window's band is still no wall seen square. Either way: search again from
+  // there, then fit again.
+  const float first_move_deg = refit();
+  if (first_move_deg > kAlignFarOff_deg || sigma_m > kAlignMaxWallSigma * static_cast<double>(coarse.lvlS_m)) {
+    search(kAlignRetryStep_deg, true);
+    (void)refit();
   }
   // Roll about the wall's normal: twice from the largest horizontal surface (the second fit sees
   // it almost level), then from all large ones, which must agree once levelled (else none). A

@@ -250,15 +250,17 @@ TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
   // With roll, yaw and pitch depend on the order of the rotations: compare the wall's normal
   // instead, which the found rotation turns onto +X.
   int normal_ok = 0, n = 0;
-  for_each_scene(3200, 20, opt, [&](const sim::RandomScene&, const sim::SceneTruth& truth, const ForwardResult& r) {
+  for_each_scene(3200, 40, opt, [&](const sim::RandomScene&, const sim::SceneTruth& truth, const ForwardResult& r) {
     const Eigen::Vector3d found = (forward_rotation(r).transpose() * Eigen::Vector3f::UnitX()).cast<double>();
     const double cos_angle = std::clamp(found.dot(truth.wall_normal_sensor.normalized()), -1.0, 1.0);
     normal_ok += std::acos(cos_angle) < 0.3 * 3.14159265358979 / 180.0 ? 1 : 0;
     ++n;
   });
   std::printf("wall normal within 0.3 deg: %d of %d\n", normal_ok, n);
-  EXPECT_GE(normal_ok, n - 1);  // x86-64: 19 (3202's search ends 3 degrees off in yaw)
-  SweepResult r = sweep(3200, 20, opt);
+  // Every one. 3202's search ends 6 degrees off in yaw (a local optimum), and the fits that refine
+  // it take four to reach the wall's normal (two stopped 3 degrees short).
+  EXPECT_EQ(normal_ok, n);
+  SweepResult r = sweep(3200, 40, opt);
   EXPECT_EQ(r.false_doors, 0);
   EXPECT_LE(r.kind_errors, 1);
   EXPECT_GE(r.wall.within(0.005), 0.9);

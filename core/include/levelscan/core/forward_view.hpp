@@ -140,7 +140,8 @@ class ForwardView {
   };
   bool fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img, float qd_m,
                       float lvls_m, WallFit& fit);
-  bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal);
+  bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal,
+                       double& sigma_m);
   bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg);
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
