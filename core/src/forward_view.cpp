@@ -104,14 +104,27 @@ struct Pixel {
 std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
   if (!(x > 0)) return std::nullopt;
   const float k = depth_m / x;
-  const float u = std::floor((y * k - grid.u0) * grid.inv_q);
-  const float v = std::floor((z * k - grid.v0) * grid.inv_q);
-  // Compared as floats, so that NaN and huge values miss instead of overflowing a cast.
+  const float u = (y * k - grid.u0) * grid.inv_q;
+  const float v = (z * k - grid.v0) * grid.inv_q;
+  // Pixel floor(u): floor(u) >= 0 iff u >= 0, and floor(u) < n iff u < n for an integer n, so
+  // u itself is compared (as floats: NaN and huge values miss instead of overflowing a cast) and
+  // then truncated, which is the floor there (no libm floor call on baseline x86-64).
   if (!(u >= 0 && v >= 0 && u < static_cast<float>(grid.width) && v < static_cast<float>(grid.height))) {
     return std::nullopt;
   }
   return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
 }
+
+/// floor(x) as an integer, exact for |x| < 2^30 (fits_i32): trunc(x) is an integer-valued float,
+/// so converting it back is exact. Baseline x86-64 calls libm for std::floor and std::ceil.
+inline std::int32_t floor_i32(float x) {
+  const auto t = static_cast<std::int32_t>(x);
+  return t - (x < static_cast<float>(t) ? 1 : 0);
+}
+/// ceil() as an integer: ceil(x) = -floor(-x) exactly.
+inline std::int32_t ceil_i32(float x) { return -floor_i32(-x); }
+/// Whether floor_i32 and ceil_i32 are exact for x: false for NaN, infinities and huge values.
+inline bool fits_i32(float x) { return std::fabs(x) < 1.0e9f; }
 
 /// Walks the points i >= first of `pts` (in input order) that lie within `slab` of the plane
 /// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, x,
@@ -121,9 +134,23 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
 template <class Pts, class F>
 void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
                            const PixelGrid& grid, float depth_m, F&& f) {
-  for (std::size_t i = first; i < pts.size(); ++i) {
-    const float x = pts.x(i), y = pts.y(i), z = pts.z(i);
-    const double r = static_cast<double>(x) - (coef.x() + coef.y() * static_cast<double>(y) + coef.z() * static_cast<double>(z));
+  const double c0 = coef.x(), c1 = coef.y(), c2 = coef.z();
+  const CloudView& c = pts.cloud;
+  const bool turned = pts.turned;
+  // Points::turn's rows, in its order: r(row, 0) x + (r(row, 1) y + r(row, 2) z).
+  const Eigen::Matrix3f& m = pts.r;
+  const float r00 = m(0, 0), r01 = m(0, 1), r02 = m(0, 2);
+  const float r10 = m(1, 0), r11 = m(1, 1), r12 = m(1, 2);
+  const float r20 = m(2, 0), r21 = m(2, 1), r22 = m(2, 2);
+  for (std::size_t i = first, n = pts.size(); i < n; ++i) {
+    float x = c.x(i), y = c.y(i), z = c.z(i);
+    if (turned) {
+      const float sx = x, sy = y, sz = z;
+      x = r00 * sx + (r01 * sy + r02 * sz);
+      y = r10 * sx + (r11 * sy + r12 * sz);
+      z = r20 * sx + (r21 * sy + r22 * sz);
+    }
+    const double r = static_cast<double>(x) - (c0 + c1 * static_cast<double>(y) + c2 * static_cast<double>(z));
     if (!(std::fabs(r) <= slab)) continue;
     const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m);
     if (!px) continue;
@@ -575,6 +602,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const float depth = wall.level_m, half = 0.5f * footprint_;
   const auto slab = static_cast<double>(lvls_);
   const float wmax = static_cast<float>(w - 1u), hmax = static_cast<float>(h - 1u);
+  const auto wmax_i = static_cast<std::int32_t>(w - 1u), hmax_i = static_cast<std::int32_t>(h - 1u);
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float x, float y, float z) {
     img.set(px.x, px.y);
     if (half <= 0) return;
@@ -582,8 +610,17 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
     const float k = depth / x, u = y * k, v = z * k;
     const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
     const float hu = half * rho2 / depth, hv = half * (rho2 + v * v) / rho;
-    const float fx0 = std::ceil((u - hu - grid.u0) * grid.inv_q - 0.5f), fx1 = std::floor((u + hu - grid.u0) * grid.inv_q - 0.5f);
-    const float fy0 = std::ceil((v - hv - grid.v0) * grid.inv_q - 0.5f), fy1 = std::floor((v + hv - grid.v0) * grid.inv_q - 0.5f);
+    const float ex0 = (u - hu - grid.u0) * grid.inv_q - 0.5f, ex1 = (u + hu - grid.u0) * grid.inv_q - 0.5f;
+    const float ey0 = (v - hv - grid.v0) * grid.inv_q - 0.5f, ey1 = (v + hv - grid.v0) * grid.inv_q - 0.5f;
+    if (fits_i32(ex0) && fits_i32(ex1) && fits_i32(ey0) && fits_i32(ey1)) {  // always, but for NaN or huge cells
+      const std::int32_t x0 = ceil_i32(ex0), x1 = floor_i32(ex1), y0 = ceil_i32(ey0), y1 = floor_i32(ey1);
+      if (x1 < x0 || y1 < y0) return;
+      const auto xa = static_cast<std::uint32_t>(std::clamp(x0, 0, wmax_i)), xb = static_cast<std::uint32_t>(std::clamp(x1, 0, wmax_i));
+      const auto ya = static_cast<std::uint32_t>(std::clamp(y0, 0, hmax_i)), yb = static_cast<std::uint32_t>(std::clamp(y1, 0, hmax_i));
+      for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
+      return;
+    }
+    const float fx0 = std::ceil(ex0), fx1 = std::floor(ex1), fy0 = std::ceil(ey0), fy1 = std::floor(ey1);
     if (!(fx1 >= fx0 && fy1 >= fy0)) return;
     const auto xa = static_cast<std::uint32_t>(std::clamp(fx0, 0.0f, wmax)), xb = static_cast<std::uint32_t>(std::clamp(fx1, 0.0f, wmax));
     const auto ya = static_cast<std::uint32_t>(std::clamp(fy0, 0.0f, hmax)), yb = static_cast<std::uint32_t>(std::clamp(fy1, 0.0f, hmax));
