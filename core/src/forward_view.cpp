@@ -126,17 +126,13 @@ inline std::int32_t ceil_i32(float x) { return -floor_i32(-x); }
 /// Whether floor_i32 and ceil_i32 are exact for x: false for NaN, infinities and huge values.
 inline bool fits_i32(float x) { return std::fabs(x) < 1.0e9f; }
 
-/// Walks the points i >= first of `pts` (in input order) that lie within `slab` of the plane
-/// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, x,
-/// y, z), r = x - coef . (1, y, z) in double. The loops of redraw_wall_mask and
-/// split_leaf_by_depth, one definition so that both keep the very same arithmetic.
-/// (fit_wall_plane's for_near keeps its own: it projects only when given an image.)
-template <class Pts, class F>
-void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
-                           const PixelGrid& grid, float depth_m, F&& f) {
+/// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
+/// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
+template <bool kTurned, class Pts, class F>
+void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
+                     const PixelGrid& grid, float depth_m, F& f) {
   const double c0 = coef.x(), c1 = coef.y(), c2 = coef.z();
   const CloudView& c = pts.cloud;
-  const bool turned = pts.turned;
   // Points::turn's rows, in its order: r(row, 0) x + (r(row, 1) y + r(row, 2) z).
   const Eigen::Matrix3f& m = pts.r;
   const float r00 = m(0, 0), r01 = m(0, 1), r02 = m(0, 2);
@@ -144,7 +140,7 @@ void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vecto
   const float r20 = m(2, 0), r21 = m(2, 1), r22 = m(2, 2);
   for (std::size_t i = first, n = pts.size(); i < n; ++i) {
     float x = c.x(i), y = c.y(i), z = c.z(i);
-    if (turned) {
+    if constexpr (kTurned) {
       const float sx = x, sy = y, sz = z;
       x = r00 * sx + (r01 * sy + r02 * sz);
       y = r10 * sx + (r11 * sy + r12 * sz);
@@ -155,6 +151,21 @@ void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vecto
     const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m);
     if (!px) continue;
     f(i, *px, r, x, y, z);
+  }
+}
+
+/// Walks the points i >= first of `pts` (in input order) that lie within `slab` of the plane
+/// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, x,
+/// y, z), r = x - coef . (1, y, z) in double. The loops of redraw_wall_mask and
+/// split_leaf_by_depth, one definition so that both keep the very same arithmetic.
+/// (fit_wall_plane's for_near keeps its own: it projects only when given an image.)
+template <class Pts, class F>
+void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
+                           const PixelGrid& grid, float depth_m, F&& f) {
+  if (pts.turned) {
+    walk_near_plane<true>(pts, first, coef, slab, grid, depth_m, f);
+  } else {
+    walk_near_plane<false>(pts, first, coef, slab, grid, depth_m, f);
   }
 }
 
