@@ -36,7 +36,7 @@ constexpr float kAlignRefitMove_deg = 0.1f;
 /// A first fit that moves the search's angles by more than this sends the search out again, with
 /// first steps of kAlignRetryStep_deg (scanners within a few degrees move by under 2).
 constexpr float kAlignFarOff_deg = 3.0f;
-constexpr float kAlignRetryStep_deg = 2.0f;
+constexpr float kAlignRetryStep_deg = 4.0f;
 /// A last fit whose robust sigma exceeds this share of lvlS also sends the search out again: the
 /// points about the plane of a wall seen square lie within the range noise (at most 0.40 lvlS in
 /// 140 generated scenes), those of a turned wall's band spread over the level window.
