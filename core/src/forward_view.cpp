@@ -9,6 +9,8 @@
 
 #include <Eigen/Geometry>
 
+#include "int_floor.hpp"
+
 namespace levelscan {
 namespace {
 
@@ -115,16 +117,8 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
   return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
 }
 
-/// floor(x) as an integer, exact for |x| < 2^30 (fits_i32): trunc(x) is an integer-valued float,
-/// so converting it back is exact. Baseline x86-64 calls libm for std::floor and std::ceil.
-inline std::int32_t floor_i32(float x) {
-  const auto t = static_cast<std::int32_t>(x);
-  return t - (x < static_cast<float>(t) ? 1 : 0);
-}
-/// ceil() as an integer: ceil(x) = -floor(-x) exactly.
-inline std::int32_t ceil_i32(float x) { return -floor_i32(-x); }
-/// Whether floor_i32 and ceil_i32 are exact for x: false for NaN, infinities and huge values.
-inline bool fits_i32(float x) { return std::fabs(x) < 1.0e9f; }
+using detail::ceil_i64;
+using detail::floor_i64;
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
@@ -612,8 +606,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float depth = wall.level_m, half = 0.5f * footprint_;
   const auto slab = static_cast<double>(lvls_);
-  const float wmax = static_cast<float>(w - 1u), hmax = static_cast<float>(h - 1u);
-  const auto wmax_i = static_cast<std::int32_t>(w - 1u), hmax_i = static_cast<std::int32_t>(h - 1u);
+  const std::int64_t wmax = w - 1u, hmax = h - 1u;
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float x, float y, float z) {
     img.set(px.x, px.y);
     if (half <= 0) return;
@@ -621,20 +614,13 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
     const float k = depth / x, u = y * k, v = z * k;
     const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
     const float hu = half * rho2 / depth, hv = half * (rho2 + v * v) / rho;
-    const float ex0 = (u - hu - grid.u0) * grid.inv_q - 0.5f, ex1 = (u + hu - grid.u0) * grid.inv_q - 0.5f;
-    const float ey0 = (v - hv - grid.v0) * grid.inv_q - 0.5f, ey1 = (v + hv - grid.v0) * grid.inv_q - 0.5f;
-    if (fits_i32(ex0) && fits_i32(ex1) && fits_i32(ey0) && fits_i32(ey1)) {  // always, but for NaN or huge cells
-      const std::int32_t x0 = ceil_i32(ex0), x1 = floor_i32(ex1), y0 = ceil_i32(ey0), y1 = floor_i32(ey1);
-      if (x1 < x0 || y1 < y0) return;
-      const auto xa = static_cast<std::uint32_t>(std::clamp(x0, 0, wmax_i)), xb = static_cast<std::uint32_t>(std::clamp(x1, 0, wmax_i));
-      const auto ya = static_cast<std::uint32_t>(std::clamp(y0, 0, hmax_i)), yb = static_cast<std::uint32_t>(std::clamp(y1, 0, hmax_i));
-      for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
-      return;
-    }
-    const float fx0 = std::ceil(ex0), fx1 = std::floor(ex1), fy0 = std::ceil(ey0), fy1 = std::floor(ey1);
-    if (!(fx1 >= fx0 && fy1 >= fy0)) return;
-    const auto xa = static_cast<std::uint32_t>(std::clamp(fx0, 0.0f, wmax)), xb = static_cast<std::uint32_t>(std::clamp(fx1, 0.0f, wmax));
-    const auto ya = static_cast<std::uint32_t>(std::clamp(fy0, 0.0f, hmax)), yb = static_cast<std::uint32_t>(std::clamp(fy1, 0.0f, hmax));
+    // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
+    // float floor and ceil did).
+    const std::int64_t x0 = ceil_i64((u - hu - grid.u0) * grid.inv_q - 0.5f), x1 = floor_i64((u + hu - grid.u0) * grid.inv_q - 0.5f);
+    const std::int64_t y0 = ceil_i64((v - hv - grid.v0) * grid.inv_q - 0.5f), y1 = floor_i64((v + hv - grid.v0) * grid.inv_q - 0.5f);
+    if (x1 < x0 || y1 < y0) return;
+    const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax)), xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
+    const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax)), yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
     for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
   });
   close_image(img, tmp, sp.close_px);

@@ -7,6 +7,8 @@
 #include <limits>
 #include <type_traits>
 
+#include "int_floor.hpp"
+
 namespace levelscan {
 
 namespace {
@@ -30,18 +32,8 @@ constexpr std::size_t kMaxBuckets = 4096;
 /// one compare replaces three classifications.
 inline bool all_finite(float a, float b, float c) { return (a - a) + (b - b) + (c - c) == 0.0f; }
 
-/// floor() as an integer, without the libm call that baseline x86-64 needs for std::floor;
-/// identical to std::floor for every value it is used on (clamped far beyond any image). In
-/// float: trunc(x) is an integer-valued float, so converting it back is exact. NaN gives the low
-/// clamp (std::max returns its first argument when the compare fails), so a NaN footprint edge
-/// makes an empty span, never a NaN cast.
-inline std::int64_t floor_i64(float x) {
-  x = std::min(std::max(-4.0e18f, x), 4.0e18f);
-  const auto t = static_cast<std::int64_t>(x);
-  return t - (x < static_cast<float>(t) ? 1 : 0);
-}
-/// ceil() as an integer: ceil(x) = -floor(-x) exactly.
-inline std::int64_t ceil_i64(float x) { return -floor_i64(-x); }
+using detail::ceil_i64;
+using detail::floor_i64;
 
 /// Calls f(p, checked) for every sorted position p of a window's range (LevelScanner::PointRange):
 /// `checked` is std::true_type in the end buckets, whose points may lie outside the window, and
