@@ -53,6 +53,15 @@ constexpr std::uint32_t kRollSurfaces = 4;
 constexpr float kRollSurfaceShare = 0.25f;
 constexpr double kRollSpread_deg = 0.3;
 constexpr double kRollMaxSigma = 0.4;
+/// A grid's rows (or columns) are found in bins of this share of its mean angular step, when at
+/// least kMinGridRows of them lie on the wall; a ratio of the two steps within kSquareGrid of 1
+/// counts as a square grid.
+constexpr double kGridBinsPerStep = 8.0;
+constexpr std::uint32_t kMinGridRows = 8;
+constexpr double kSquareGrid = 1.1;
+constexpr std::size_t kGridSamplePoints = 16384;
+/// Gaps between rows longer than this many bins are missing rows (kept out of the mean gap).
+constexpr std::uint32_t kMaxGridGapBins = 256;
 /// Occlusion is judged in blocks of at least this many pixels a side.
 constexpr std::uint32_t kMinOcclusionBlock_px = 4;
 /// Door limits are lengths and a share: finite, not negative, the share at most 1 (a NaN limit
@@ -192,6 +201,122 @@ bool span_any(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint
   return false;
 }
 
+/// The step of a grid's rows along one angle, from bits of bins of width bin_rad (bit b: some
+/// point's angle lies in bin b): the mean gap between the starts of consecutive runs of set bins,
+/// gaps beyond 1.5 times their median being missing rows, then the span of all runs divided
+/// evenly. 0 when the runs are not separate rows (longer than 1.5 bins on average, gaps under 2
+/// bins, or fewer than kMinGridRows), as for a scan without a grid.
+double grid_step_rad(const std::uint64_t* bits, std::uint32_t nbins, double bin_rad) {
+  std::uint32_t gaps[kMaxGridGapBins] = {};
+  std::uint32_t runs = 0, set = 0, first = 0, prev = 0;
+  bool in = false;
+  for (std::uint32_t b = 0; b < nbins; ++b) {
+    const bool on = ((bits[b >> 6] >> (b & 63u)) & 1u) != 0;
+    set += on ? 1u : 0u;
+    if (on && !in) {
+      if (runs == 0) first = b;
+      if (runs > 0 && b - prev < kMaxGridGapBins) ++gaps[b - prev];
+      prev = b;
+      ++runs;
+    }
+    in = on;
+  }
+  if (runs < kMinGridRows || 2 * set > 3 * runs) return 0;
+  std::uint32_t counted = 0, median = 0;
+  for (std::uint32_t g = 0; g < kMaxGridGapBins; ++g) counted += gaps[g];
+  for (std::uint32_t g = 0, acc = 0; g < kMaxGridGapBins; ++g) {
+    acc += gaps[g];
+    if (2 * acc > counted) {
+      median = g;
+      break;
+    }
+  }
+  if (median < 2) return 0;
+  double sum = 0;
+  std::uint32_t n = 0;
+  for (std::uint32_t g = median / 2; g < kMaxGridGapBins && 2 * g <= 3 * median; ++g) {
+    sum += static_cast<double>(g) * gaps[g];
+    n += gaps[g];
+  }
+  const double span = static_cast<double>(prev - first);
+  const double steps = std::round(span / (sum / n));
+  return steps >= 1 ? span / steps * bin_rad : 0;
+}
+
+// The ratio of the scanner's tilt step to its pan step, 1 for a square grid or none found: the
+// rows and columns of the pan/tilt grid, read from the angles of the points near the wall as the
+// scanner measured them (a turned cloud's own coordinates; range noise moves a point along its
+// ray, not off its row). step_rad: the mean step (the square root of their product).
+template <class Pts>
+float grid_aspect(const Pts& cloud, const PlaneStats& wall, const BitImage& img, const PixelGrid& grid,
+                  float near_m, float far_m, double step_rad, Span<std::uint64_t> pan_words,
+                  Span<std::uint64_t> tilt_words) {
+  // The angles' extents first (from their tangents, which grow with them), then their bins, of
+  // about kGridSamplePoints points chosen by a hash of their coordinates (any order of the same
+  // points makes the same choice, and a sample cannot alias with the grid as a stride could).
+  double tan_pan[2] = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  double tan_tilt[2] = {tan_pan[0], tan_pan[1]};
+  const std::uint64_t keep = cloud.size() <= kGridSamplePoints
+                                 ? ~std::uint64_t{0}
+                                 : (std::uint64_t{kGridSamplePoints} << 32) / cloud.size();
+  const CloudView& raw = cloud.cloud;
+  auto each = [&](auto&& f) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      std::uint32_t bx, by, bz;
+      const float rx = raw.x(i), ry = raw.y(i), rz = raw.z(i);
+      std::memcpy(&bx, &rx, 4);
+      std::memcpy(&by, &ry, 4);
+      std::memcpy(&bz, &rz, 4);
+      const std::uint64_t h = (((bx * 0x9E3779B97F4A7C15ull) ^ by) * 0xC2B2AE3D27D4EB4Full ^ bz) * 0x165667B19E3779F9ull;
+      if ((h >> 32) > keep) continue;
+      const float xf = cloud.x(i);
+      if (!(xf >= near_m && xf <= far_m)) continue;
+      const std::optional<Pixel> px = pixel_along_ray(xf, cloud.y(i), cloud.z(i), grid, wall.level_m);
+      if (!px || !img.get(px->x, px->y)) continue;
+      if (!(rx > 0)) continue;
+      f(rx, ry, rz);
+    }
+  };
+  each([&](float xf, float yf, float zf) {
+    const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
+    const double tp = y / x, tt = z / std::sqrt(x * x + y * y);
+    tan_pan[0] = std::min(tan_pan[0], tp);
+    tan_pan[1] = std::max(tan_pan[1], tp);
+    tan_tilt[0] = std::min(tan_tilt[0], tt);
+    tan_tilt[1] = std::max(tan_tilt[1], tt);
+  });
+  if (!(tan_pan[0] <= tan_pan[1]) || !(tan_tilt[0] <= tan_tilt[1]) || !(step_rad > 0)) return 1;
+  const double pan0 = std::atan(tan_pan[0]), tilt0 = std::atan(tan_tilt[0]);
+  const double bin = step_rad / kGridBinsPerStep;
+  const double pan_bins = (std::atan(tan_pan[1]) - pan0) / bin + 2, tilt_bins = (std::atan(tan_tilt[1]) - tilt0) / bin + 2;
+  if (!(pan_bins < 64.0 * static_cast<double>(pan_words.size())) ||
+      !(tilt_bins < 64.0 * static_cast<double>(tilt_words.size()))) {
+    return 1;
+  }
+  const auto np = static_cast<std::uint32_t>(pan_bins), nt = static_cast<std::uint32_t>(tilt_bins);
+  std::uint64_t* const pb = pan_words.data();
+  std::uint64_t* const tb = tilt_words.data();
+  std::fill(pb, pb + np / 64 + 1, 0);
+  std::fill(tb, tb + nt / 64 + 1, 0);
+  const double inv_bin = 1.0 / bin;
+  each([&](float x, float y, float z) {  // float angles: their error is far below a bin
+    const double bp = (static_cast<double>(std::atan2(y, x)) - pan0) * inv_bin;
+    const double bt = (static_cast<double>(std::atan2(z, std::sqrt(x * x + y * y))) - tilt0) * inv_bin;
+    const auto ip = static_cast<std::uint32_t>(std::clamp(bp, 0.0, pan_bins - 1));
+    const auto it = static_cast<std::uint32_t>(std::clamp(bt, 0.0, tilt_bins - 1));
+    pb[ip >> 6] |= std::uint64_t{1} << (ip & 63u);
+    tb[it >> 6] |= std::uint64_t{1} << (it & 63u);
+  });
+  const double pan = grid_step_rad(pb, np, bin), tilt = grid_step_rad(tb, nt, bin);
+  if (!(pan > 0) || !(tilt > 0)) return 1;
+  // The steps found must agree with the mean step from the wall's area (dropouts make that one
+  // larger), or they are not the grid that sampled the wall.
+  const double share = pan * tilt / (step_rad * step_rad);
+  const double aspect = tilt / pan;
+  if (!(share >= 0.5 && share <= 1.5) || (aspect < kSquareGrid && aspect > 1.0 / kSquareGrid)) return 1;
+  return static_cast<float>(aspect);
+}
+
 /// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
 Eigen::Matrix3f alignment_rotation(float yaw_deg, float pitch_deg) {
   const float kDeg = 3.14159265358979f / 180.0f;
@@ -257,10 +382,11 @@ Status ForwardView::scan(const Points& pts, const ScanParams& params) {
 }
 
 Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params,
-                                ScanParams& out, float& step_rad) {
+                                ScanParams& out, float& step_rad, float& tilt_aspect) {
   out = params.scan;
   out.axis = Axis::kX;
   step_rad = params.scan.footprint_rad;
+  tilt_aspect = 1;
   if (!params.auto_tune) return Status::kOk;
   out.project_from_origin = true;  // the forward view's scanner is at the origin
   // A coarse pass finds the wall; its points give the scanner's angular step.
@@ -312,6 +438,9 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
     step = std::sqrt(std::max(raster - 0.5 * (qdc - spacing_m) * perim, 0.0) / jsum);
   }
   step_rad = static_cast<float>(step);
+  // (the bins' bits in the scratch words of the body and the other image, idle until the mask)
+  tilt_aspect = grid_aspect(cloud, *wall, img, grid, near_m, far_m, step, Span<std::uint64_t>(body_words_),
+                            Span<std::uint64_t>(other_words_));
   const float spacing = step_rad * wall->mean_m.x();  // straight ahead
   float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
   // Stay inside the image capacity (with room for padding).
@@ -321,6 +450,10 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
                  std::sqrt(extent_u * extent_v / (0.7f * static_cast<float>(caps.max_image_pixels)))});
   out.qD_m = qd;
   out.footprint_rad = step_rad;
+  if (tilt_aspect != 1.0f) {  // the cell's area stays step^2
+    out.footprint_rad = step_rad / std::sqrt(tilt_aspect);
+    out.footprint_tilt_rad = step_rad * std::sqrt(tilt_aspect);
+  }
   out.close_px = 1;
   out.open_px = 1;
   out.fill_holes_max_m2 = 9.0f * spacing * spacing;  // up to 3 x 3 missing samples
@@ -604,7 +737,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const BitImage img(other_words_.data(), w, h), tmp(body_words_.data(), w, h);
   img.clear();
   const PixelGrid grid = grid_of(wall, qd_, mask_);
-  const float depth = wall.level_m, half = 0.5f * footprint_;
+  const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
   const auto slab = static_cast<double>(lvls_);
   const std::int64_t wmax = w - 1u, hmax = h - 1u;
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float x, float y, float z) {
@@ -613,7 +746,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
     // The sample cell on the plane x = depth, as the scanner splats it.
     const float k = depth / x, u = y * k, v = z * k;
     const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
-    const float hu = half * rho2 / depth, hv = half * (rho2 + v * v) / rho;
+    const float hu = half * rho2 / depth, hv = half_v * (rho2 + v * v) / rho;
     // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
     // float floor and ceil did).
     const std::int64_t x0 = ceil_i64((u - hu - grid.u0) * grid.inv_q - 0.5f), x1 = floor_i64((u + hu - grid.u0) * grid.inv_q - 0.5f);
@@ -764,7 +897,9 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
 Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& params,
                                  ForwardResult& out) {
   ScanParams sp;
-  LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad));
+  float aspect = 1;
+  LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad, aspect));
+  out.tilt_per_pan_step = aspect;
   Status s = scan(cloud, sp);
   // The coarse pass sizes the pixels from its planes' images, but a level without a plane (floor,
   // ceiling and a side wall cut at a slant) can need a larger image; its points would go
@@ -781,6 +916,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   qd_ = sp.qD_m;
   lvls_ = sp.lvlS_m;
   footprint_ = sp.footprint_rad;
+  footprint_tilt_ = sp.footprint_tilt_rad > 0 ? sp.footprint_tilt_rad : sp.footprint_rad;
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats* wall = nullptr;
   // planes() is {planes_.data(), count}: never null with a nonzero count (the analyzer cannot

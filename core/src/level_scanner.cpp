@@ -327,7 +327,7 @@ Status validate(const ScanParams& p) {
   const bool finite_all = std::isfinite(p.lvlS_m) && std::isfinite(p.lvlRS) &&
                           std::isfinite(p.qD_m) && std::isfinite(p.min_area_m2) &&
                           std::isfinite(p.spacing_m) && std::isfinite(p.fill_holes_max_m2) &&
-                          std::isfinite(p.footprint_rad);
+                          std::isfinite(p.footprint_rad) && std::isfinite(p.footprint_tilt_rad);
   if (!finite_all) return Status::kInvalidArgument;
   if (p.lvlS_m <= 0 || p.qD_m <= 0 || p.lvlRS < 1.0f) return Status::kInvalidArgument;
   // Beyond any scene: a pixel of qD > 1 km has an area of up to 1e6 m2, and qD^2 overflows float
@@ -339,7 +339,7 @@ Status validate(const ScanParams& p) {
     return Status::kInvalidArgument;
   }
   if (p.min_area_m2 < 0 || p.spacing_m < 0 || p.fill_holes_max_m2 < 0 || p.footprint_rad < 0 ||
-      p.footprint_rad > 0.2f) {
+      p.footprint_rad > 0.2f || p.footprint_tilt_rad < 0 || p.footprint_tilt_rad > 0.2f) {
     return Status::kInvalidArgument;
   }
   if (p.axis != Axis::kX && p.axis != Axis::kY && p.axis != Axis::kZ) return Status::kInvalidArgument;
@@ -418,7 +418,7 @@ namespace {
 struct SplatFrame {
   std::uint64_t* words;
   std::size_t stride;
-  float half, inv_q;
+  float half_u, half_v, inv_q;  // half the pan and the tilt step
   std::int64_t gu, gv, wmax, hmax;
 };
 
@@ -444,13 +444,13 @@ inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1
 }
 
 // Sets the pixels whose centres lie in the point's sample footprint: the cell of a pan/tilt
-// grid of step footprint_rad around it, as seen on a plane at depth k facing the scanner at the
-// origin (the cell's sides are the grid's Jacobian times the step).
+// grid of steps footprint_rad (pan) and footprint_tilt_rad around it, as seen on a plane at depth
+// k facing the scanner at the origin (the cell's sides are the grid's Jacobian times the steps).
 inline void splat(const SplatFrame& s, float u, float v, float k) {
   const float rho2 = k * k + u * u;
   const float rho = std::sqrt(rho2);
-  const float hu = s.half * rho2 / k;
-  const float hv = s.half * (rho2 + v * v) / rho;
+  const float hu = s.half_u * rho2 / k;
+  const float hv = s.half_v * (rho2 + v * v) / rho;
   // Pixel i's centre is at (i + 0.5) qD: inside [c - h, c + h] for i in [ceil(..), floor(..)].
   const std::int64_t x0 = ceil_i64((u - hu) * s.inv_q - 0.5f) - s.gu;
   const std::int64_t x1 = floor_i64((u + hu) * s.inv_q - 0.5f) - s.gu;
@@ -1055,7 +1055,7 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     const auto vm = static_cast<double>(std::max(std::fabs(vmin), std::fabs(vmax)));
     const double k = level_m - static_cast<double>(params_.lvlS_m);
     const double rho2 = k * k + um * um;
-    const auto h = static_cast<float>(0.5 * static_cast<double>(params_.footprint_rad) *
+    const auto h = static_cast<float>(0.5 * static_cast<double>(std::max(params_.footprint_rad, params_.footprint_tilt_rad)) *
                                       (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k));
     umin -= h;
     umax += h;
@@ -1145,7 +1145,8 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const std::size_t stride = img.stride();
   std::uint32_t* const pixel = scratch_.data();
   const SortedPoint* const pts = pts_.data();
-  const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, inv_q, gu, gv, wmax, hmax};
+  const float tilt_rad = params_.footprint_tilt_rad > 0 ? params_.footprint_tilt_rad : params_.footprint_rad;
+  const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, 0.5f * tilt_rad, inv_q, gu, gv, wmax, hmax};
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   std::uint32_t count = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {

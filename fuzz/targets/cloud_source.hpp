@@ -40,6 +40,7 @@ inline ScanParams take_params(FuzzedDataProvider& in) {
   p.spacing_m = take_float(in, {0.0f, 0.01f, 0.05f});
   p.project_from_origin = in.ConsumeBool();
   p.footprint_rad = take_float(in, {0.0f, 0.0f, 0.005f, 0.01f, 0.2f, 0.3f});
+  p.footprint_tilt_rad = take_float(in, {0.0f, 0.0f, 0.02f, 0.003f, 0.25f});
   p.label_points = in.ConsumeIntegral<std::uint8_t>() < 200;
   return p;
 }

@@ -228,6 +228,7 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
     j["forward"] = {
         {"spacing_m", json_number(f.spacing_m)},
         {"angular_step_deg", json_number(f.step_rad * 57.29578f)},
+        {"tilt_per_pan_step", json_number(f.tilt_per_pan_step)},
         {"notches", f.notches},
         {"shadowed", f.shadowed},
         {"wall_corners", f.wall_corners},

@@ -56,6 +56,51 @@ TEST(LevelScanner, RectangleOnAGridHasItsExactArea) {
   }
 }
 
+// A pan/tilt grid whose rows lie three times further apart than its columns, seen on the plane
+// x = 3: each sample's cell has the area pan * tilt * J (J the grid's Jacobian on the plane).
+TEST(LevelScanner, FootprintsOfAnUnevenGridCoverItsPlane) {
+  const double pan_rad = 0.002, tilt_rad = 0.006, kDeg = 3.14159265358979 / 180.0;
+  std::vector<float> xyz;
+  double cells_m2 = 0;
+  for (double t = -10 * kDeg; t <= 10 * kDeg + 1e-9; t += tilt_rad) {
+    for (double a = -15 * kDeg; a <= 15 * kDeg + 1e-9; a += pan_rad) {
+      const double dx = std::cos(t) * std::cos(a), dy = std::cos(t) * std::sin(a), dz = std::sin(t);
+      const double x = 3.0, y = 3.0 * dy / dx, z = 3.0 * dz / dx;
+      xyz.insert(xyz.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+      const double rho2 = x * x + y * y;
+      cells_m2 += pan_rad * tilt_rad * std::sqrt(rho2) * (rho2 + z * z) / x;
+    }
+  }
+  ScanParams p = fine_params();
+  p.qD_m = 0.004f;
+  p.close_px = 0;  // the cells alone must tile the plane
+  p.open_px = 0;
+  p.project_from_origin = true;
+  p.footprint_rad = static_cast<float>(pan_rad);
+  p.footprint_tilt_rad = static_cast<float>(tilt_rad);
+  LevelScanner s;
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  ASSERT_EQ(s.planes().size(), 1u);
+  EXPECT_NEAR(s.planes()[0].area_m2, cells_m2, 0.01 * cells_m2);
+  // Square cells of the same area leave gaps between the rows: the plane comes out short.
+  p.footprint_rad = p.footprint_tilt_rad = static_cast<float>(std::sqrt(pan_rad * tilt_rad));
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  float largest = 0;
+  for (const PlaneStats& pl : s.planes()) largest = std::max(largest, pl.area_m2);
+  EXPECT_LT(largest, 0.95 * cells_m2);
+  // A tilt step equal to the pan step is the square grid's footprint.
+  p.footprint_tilt_rad = 0;
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  const std::vector<PlaneStats> square(s.planes().begin(), s.planes().end());
+  p.footprint_tilt_rad = p.footprint_rad;
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  ASSERT_EQ(s.planes().size(), square.size());
+  for (std::size_t i = 0; i < square.size(); ++i) {
+    EXPECT_EQ(s.planes()[i].area_m2, square[i].area_m2);
+    EXPECT_EQ(s.planes()[i].pixels, square[i].pixels);
+  }
+}
+
 TEST(LevelScanner, KnownSpacingGivesExactRectangleArea) {
   std::vector<float> xyz;
   add_wall_x(xyz, 2.0f, 0.0f, 0.0f, 1.2f, 0.8f, 0.01f);
@@ -186,6 +231,9 @@ TEST(LevelScanner, BadParametersAreRejected) {
         p.range_hi_m = 1;
       }),
       with([](ScanParams& p) { p.axis = static_cast<Axis>(7); }),
+      with([](ScanParams& p) { p.footprint_tilt_rad = -0.01f; }),
+      with([&](ScanParams& p) { p.footprint_tilt_rad = nan; }),
+      with([](ScanParams& p) { p.footprint_tilt_rad = 0.3f; }),
   };
   for (const ScanParams& p : bad) {
     EXPECT_EQ(run(s, xyz, p), Status::kInvalidArgument);

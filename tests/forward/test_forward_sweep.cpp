@@ -221,6 +221,28 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
+TEST(ForwardSweep, UnevenScanGridsKeepTheAccuracy) {
+  // Rows up to three times further apart than columns, or closer, both spacings in 5-25 mm:
+  // square sample cells of the mean step would leave gaps between the rows (or columns).
+  sim::RandomSceneOptions opt;
+  opt.max_tilt_per_pan_step = 3.0;
+  int ratio_ok = 0, n = 0;
+  for_each_scene(4000, 40, opt, [&](const sim::RandomScene& rs, const sim::SceneTruth&, const ForwardResult& r) {
+    const double truth = rs.scanner.tilt_per_pan_step, found = static_cast<double>(r.tilt_per_pan_step);
+    // Within 10% of square counts as square (the mean step's cells then close the gaps).
+    const bool ok = std::fabs(found / truth - 1.0) <= 0.03 || (found == 1.0 && truth < 1.12 && truth > 1.0 / 1.12);
+    if (!ok) std::printf("  seed %d: tilt/pan step %.3f found %.3f\n", 4000 + n, truth, found);
+    ratio_ok += ok ? 1 : 0;
+    ++n;
+  });
+  EXPECT_EQ(ratio_ok, n);
+  SweepResult r = sweep(4000, 40, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 1);
+  EXPECT_GE(r.wall.within(0.005), 0.92);
+  EXPECT_GE(r.door.within(0.015), 0.9);
+}
+
 TEST(ForwardSweep, UnalignedViewsNeedTheAlignment) {
   // The same turned scenes without self-alignment lose much of the wall: the test above is
   // not vacuous.

@@ -308,6 +308,29 @@ TEST(Generate, GridSpansTheLimitsExactly) {
   EXPECT_EQ(s.truth.rows, 30u);     // round(20 / 0.7) + 1
 }
 
+TEST(Generate, RowsAndColumnsTakeTheirOwnSteps) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  ScannerSpec scanner;
+  scanner.pan_min_deg = -12.0;
+  scanner.pan_max_deg = 17.0;
+  scanner.tilt_min_deg = -9.0;
+  scanner.tilt_max_deg = 11.0;
+  scanner.step_deg = 0.7;
+  scanner.tilt_per_pan_step = 2.5;
+  const Scan s = run(scene, scanner, 1);
+  EXPECT_EQ(s.truth.columns, 42u);  // round(29 / 0.7) + 1
+  EXPECT_EQ(s.truth.rows, 12u);     // round(20 / 1.75) + 1
+  EXPECT_NEAR(s.truth.tilt_step_deg, 20.0 / 11.0, 1e-9);
+  // Every point's tilt is one of the rows'.
+  for (std::size_t i = 0; i < s.truth.points; ++i) {
+    const Eigen::Vector3d p = point(s, i);
+    const double t = std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / kPi;
+    const double row = (t + 9.0) / s.truth.tilt_step_deg;
+    ASSERT_NEAR(row, std::round(row), 1e-5) << i;
+  }
+}
+
 TEST(Generate, MaxRangeDropsFarHits) {
   SceneSpec scene;
   ScannerSpec scanner;

@@ -1,4 +1,5 @@
 // Scene description: names, validation of bad input, surfaces, pose, random draws.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -133,6 +134,11 @@ TEST(Validate, RejectsBadScanners) {
   s = ScannerSpec{};
   s.max_range_m = 0.0;
   expect_status(s, Status::kInvalidArgument, "max range 0");
+  for (double ratio : {0.0, 0.005, 101.0, kNaN}) {
+    s = ScannerSpec{};
+    s.tilt_per_pan_step = ratio;
+    expect_status(s, Status::kInvalidArgument, "tilt per pan step outside 0.01..100");
+  }
   s = ScannerSpec{};
   s.step_deg = 1e-4;
   expect_status(s, Status::kOutOfRange, "too many rays");
@@ -256,6 +262,32 @@ TEST(RandomScene, FixedValuesOverrideWithoutShiftingOtherDraws) {
   EXPECT_EQ(a.scanner.spacing_m, b.scanner.spacing_m);
   EXPECT_EQ(a.scanner.pitch_deg, b.scanner.pitch_deg);
   EXPECT_EQ(random_scene(42, opt).wall_x_m, b.scene.wall_x_m);
+}
+
+TEST(RandomScene, UnequalStepsKeepBothSpacingsInTheLimitsAndTheOtherDraws) {
+  RandomSceneOptions opt;
+  RandomSceneOptions uneven = opt;
+  uneven.max_tilt_per_pan_step = 3.0;
+  int tall = 0, wide = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    const RandomScene a = draw_scene(seed, opt);
+    const RandomScene b = draw_scene(seed, uneven);
+    EXPECT_EQ(a.scanner.tilt_per_pan_step, 1.0);
+    const double ratio = b.scanner.tilt_per_pan_step;
+    ASSERT_GE(ratio, 1.0 / 3.0 - 1e-12);
+    ASSERT_LE(ratio, 3.0 + 1e-12);
+    tall += ratio > 1.5 ? 1 : 0;
+    wide += ratio < 1.0 / 1.5 ? 1 : 0;
+    const double pan = b.scanner.spacing_m, tilt = pan * ratio;
+    EXPECT_GE(std::min(pan, tilt), opt.spacing_min_m - 1e-12) << seed;
+    EXPECT_LE(std::max(pan, tilt), opt.spacing_max_m + 1e-12) << seed;
+    EXPECT_EQ(a.scene.wall_width_m, b.scene.wall_width_m);
+    EXPECT_EQ(a.scene.occluders.size(), b.scene.occluders.size());
+    EXPECT_EQ(a.scanner.yaw_deg, b.scanner.yaw_deg);
+    EXPECT_EQ(a.scanner.range_noise_m, b.scanner.range_noise_m);
+  }
+  EXPECT_GT(tall, 30);
+  EXPECT_GT(wide, 30);
 }
 
 TEST(RandomScene, BoxesSpareTheDoorUnlessAllowed) {

@@ -146,6 +146,17 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   sn.step_deg = 0.0;
   sn = fit_fov_to_wall(sc, sn, o.fov_margin_deg);
   place_occluders(rng, o, r);
+  if (o.max_tilt_per_pan_step > 1.0) {
+    const double lm = std::log(o.max_tilt_per_pan_step);
+    const double ratio = std::exp(rng.uniform(-lm, lm));
+    // Pan and tilt spacings s / sqrt(ratio) and s * sqrt(ratio), moved into the limits.
+    const double lo = std::min(1.0, ratio), hi = std::max(1.0, ratio);
+    double pan = sn.spacing_m / std::sqrt(ratio);
+    pan = std::min(pan, o.spacing_max_m / hi);
+    pan = std::max(pan, o.spacing_min_m / lo);
+    sn.spacing_m = pan;
+    sn.tilt_per_pan_step = ratio;
+  }
   return r;
 }
 

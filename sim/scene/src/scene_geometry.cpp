@@ -113,7 +113,7 @@ RayGrid ray_grid(const SceneSpec& scene, const ScannerSpec& scanner) {
   const double tilt_span = scanner.tilt_max_deg - scanner.tilt_min_deg;
   const double limit = static_cast<double>(kMaxRays);
   const double pan_n = std::max(1.0, std::round(pan_span / step));
-  const double tilt_n = std::max(1.0, std::round(tilt_span / step));
+  const double tilt_n = std::max(1.0, std::round(tilt_span / (step * scanner.tilt_per_pan_step)));
   if (!(pan_n < limit) || !(tilt_n < limit)) return g;
   g.columns = static_cast<std::size_t>(pan_n) + 1;
   g.rows = static_cast<std::size_t>(tilt_n) + 1;
@@ -208,7 +208,8 @@ Status validate(const SceneSpec& scene, const ScannerSpec& scanner) {
   if (!finite(s.position_m) || !finite(s.yaw_deg) || !finite(s.pitch_deg) || !finite(s.roll_deg) ||
       !finite(s.pan_min_deg) || !finite(s.pan_max_deg) || !finite(s.tilt_min_deg) ||
       !finite(s.tilt_max_deg) || !finite(s.step_deg) || !finite(s.spacing_m) ||
-      !finite(s.range_noise_m) || !finite(s.dropout_probability) || !finite(s.max_range_m)) {
+      !finite(s.range_noise_m) || !finite(s.dropout_probability) || !finite(s.max_range_m) ||
+      !finite(s.tilt_per_pan_step)) {
     return Status::kInvalidArgument;
   }
   const Eigen::Vector3d& p = s.position_m;
@@ -234,6 +235,7 @@ Status validate(const SceneSpec& scene, const ScannerSpec& scanner) {
   if (s.step_deg < 0.0 || (s.step_deg == 0.0 && !(s.spacing_m > 0.0))) {
     return Status::kInvalidArgument;
   }
+  if (!(s.tilt_per_pan_step >= 0.01 && s.tilt_per_pan_step <= 100.0)) return Status::kInvalidArgument;
   if (s.range_noise_m < 0.0 || s.range_noise_m > 1.0 || s.dropout_probability < 0.0 ||
       s.dropout_probability > 1.0 || !(s.max_range_m > 0.0)) {
     return Status::kInvalidArgument;

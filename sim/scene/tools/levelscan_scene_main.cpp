@@ -72,6 +72,7 @@ json truth_json(const RandomScene& r, const SceneTruth& t, std::uint64_t seed,
                   {"columns", t.columns},
                   {"rows", t.rows},
                   {"spacing_m", sn.spacing_m},
+                  {"tilt_per_pan_step", sn.tilt_per_pan_step},
                   {"range_noise_m", sn.range_noise_m},
                   {"dropout_probability", sn.dropout_probability},
                   {"max_range_m", sn.max_range_m}};
@@ -104,6 +105,7 @@ int run(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::string door = "random";
   std::optional<double> spacing_mm;
+  double tilt_per_pan_step = 1.0;
   std::optional<double> noise_mm;
   std::optional<double> yaw_deg;
   std::optional<double> pitch_deg;
@@ -119,7 +121,10 @@ int run(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of every draw (room, pose, noise, dropouts)");
   app.add_option("--door", door, "door kind: none, leaf_recessed, leaf_flush, opening or random")
       ->capture_default_str();
-  app.add_option("--spacing-mm", spacing_mm, "point spacing on the wall straight ahead, mm");
+  app.add_option("--spacing-mm", spacing_mm, "point spacing across the wall straight ahead, mm");
+  app.add_option("--tilt-per-pan-step", tilt_per_pan_step,
+                 "row spacing over column spacing of the scan grid (0.01..100)")
+      ->capture_default_str();
   app.add_option("--noise-mm", noise_mm, "range noise sigma along the ray, mm");
   app.add_option("--yaw-deg", yaw_deg, "scanner yaw misalignment (positive turns left), degrees");
   app.add_option("--pitch-deg", pitch_deg, "scanner pitch misalignment (positive up), degrees");
@@ -165,7 +170,8 @@ int run(int argc, char** argv) {
   opt.wall_distance_m = wall_distance_m;
 
   const auto t0 = std::chrono::steady_clock::now();
-  const RandomScene r = levelscan::sim::draw_scene(seed, opt);
+  RandomScene r = levelscan::sim::draw_scene(seed, opt);
+  r.scanner.tilt_per_pan_step = tilt_per_pan_step;
   std::vector<float> xyz;
   std::vector<SurfaceKind> labels;
   SceneTruth truth;
@@ -174,7 +180,8 @@ int run(int argc, char** argv) {
     const char* why = st == levelscan::Status::kOutOfRange
                           ? "more rays than the generator casts at once (spacing too fine?)"
                           : "inconsistent parameters (noise < 0, dropout outside 0..1, misalignment "
-                            "beyond 45 degrees, or a room the door or boxes do not fit)";
+                            "beyond 45 degrees, tilt-per-pan-step outside 0.01..100, or a room the "
+                            "door or boxes do not fit)";
     std::fprintf(stderr, "levelscan-scene: cannot generate this scene: %s: %s\n",
                  levelscan::to_string(st), why);
     return 1;

@@ -59,6 +59,9 @@ struct ForwardResult {
   DoorReport door;
   float spacing_m = 0;             ///< sample spacing on the wall straight ahead
   float step_rad = 0;              ///< the scanner's angular step, as estimated
+  /// The ratio of its tilt (row) step to its pan (column) step, as estimated (1: a square grid,
+  /// or none found); step_rad is their geometric mean.
+  float tilt_per_pan_step = 1;
   ScanParams used;                 ///< the parameters of the final scan
   std::uint32_t wall_corners = 0;  ///< sides where the wall meets a perpendicular surface
   float corner_line_m[4] = {0, 0, 0, 0};  ///< z bottom, z top, y left, y right of those sides
@@ -145,7 +148,7 @@ class ForwardView {
   bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg);
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
-                     float& step_rad);
+                     float& step_rad, float& tilt_aspect);
   struct Corners {
     std::uint32_t sides = 0;             // CornerSide bits
     float line_m[4] = {0, 0, 0, 0};      // z bottom, z top, y left, y right
@@ -189,7 +192,7 @@ class ForwardView {
   WallFit wall_fit_;          // the wall's plane of the current analysis (redraw_wall_mask)
   bool wall_fitted_ = false;
   BitImage mask_, body_;
-  float qd_ = 0, lvls_ = 0, footprint_ = 0;  // of the current analysis
+  float qd_ = 0, lvls_ = 0, footprint_ = 0, footprint_tilt_ = 0;  // of the current analysis
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;
   std::uint32_t mask_regions_ = 0;  // parts of the wall's clipped mask, labelled in lent_.shapes

@@ -36,6 +36,9 @@ struct ScanParams {
   /// the pixels of its sample cell on the level's plane instead of one pixel, so the image is the
   /// union of the cells the scan covers, and the area needs no boundary correction. 0 = off.
   float footprint_rad = 0;
+  /// The grid's tilt (row) step when its rows are spaced unlike its columns (radians), with
+  /// footprint_rad then the pan (column) step; 0 = the same as footprint_rad.
+  float footprint_tilt_rad = 0;
   /// Keep a per-point plane label (Eq. 10).
   bool label_points = true;
 };

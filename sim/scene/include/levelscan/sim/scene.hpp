@@ -96,10 +96,14 @@ struct ScannerSpec {
   double pan_max_deg = 45.0;
   double tilt_min_deg = -35.0;
   double tilt_max_deg = 35.0;
-  /// Angular step of both axes; when 0 it is derived from spacing_m at the wall's distance.
+  /// Angular step of the pan axis (columns); when 0 it is derived from spacing_m at the wall's
+  /// distance.
   double step_deg = 0.0;
-  /// Target point spacing on the wall straight ahead (used when step_deg is 0).
+  /// Target point spacing across the wall straight ahead (used when step_deg is 0).
   double spacing_m = 0.01;
+  /// The tilt axis's step (rows) over the pan axis's: scanners whose rows lie further apart (or
+  /// closer) than their columns. 1 = a square grid.
+  double tilt_per_pan_step = 1.0;
   /// Gaussian range noise, sigma along the ray.
   double range_noise_m = 0.0;
   /// Probability that a ray returns nothing.
@@ -229,6 +233,10 @@ struct RandomSceneOptions {
   double max_dropout_probability = 0.02;
   double spacing_min_m = 0.005;
   double spacing_max_m = 0.025;
+  /// Tilt step over pan step, drawn log-uniformly in [1/max, max] when max > 1 (after every other
+  /// draw, so a seed's other choices stay put); the spacings of both axes then stay within
+  /// [spacing_min_m, spacing_max_m], their geometric mean as drawn where it can.
+  double max_tilt_per_pan_step = 1.0;
   /// Field of view: the wall's outline in the sensor frame plus this margin on every side.
   double fov_margin_deg = 5.0;
   /// Fixed values instead of draws (the draws are still made, so a seed's other choices stay put).
