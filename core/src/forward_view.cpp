@@ -60,6 +60,11 @@ constexpr double kGridBinsPerStep = 8.0;
 constexpr std::uint32_t kMinGridRows = 8;
 constexpr double kSquareGrid = 1.1;
 constexpr std::size_t kGridSamplePoints = 16384;
+/// A wall fit that may have settled on a band searches the densest layer over tilts of
+/// +-kTiltSearchSteps steps in both slopes: coarse ones (+-3 deg), then fine ones about the best.
+constexpr int kTiltSearchSteps = 4;
+constexpr double kTiltSearchCoarse = 0.0131;  // tan 0.75 deg
+constexpr double kTiltSearchFine = 0.0022;    // tan 0.125 deg
 /// Gaps between rows longer than this many bins are missing rows (kept out of the mean gap).
 constexpr std::uint32_t kMaxGridGapBins = 256;
 /// Occlusion is judged in blocks of at least this many pixels a side.
@@ -532,7 +537,7 @@ struct NormalSums {
 // cut along X, is tilted and shifted by whatever else shares that window (a leaf just behind,
 // strips of floor); nor a cut from the RMS, which those inflate.
 bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img,
-                                 float qd_m, float lvls_m, WallFit& fit) {
+                                 float qd_m, float lvls_m, WallFit& fit, bool search_tilt) {
   const PixelGrid grid = grid_of(wall, qd_m, img);
   const double window = 2.0 * static_cast<double>(lvls_m);  // about the plane's mean, both ways
   Eigen::Vector3d coef(static_cast<double>(wall.mean_m.x()), 0.0, 0.0);
@@ -621,6 +626,31 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   const std::uint32_t fitted_count = densest_layer(offset, [](double, double, double) {});
   coef.x() += offset;
   if (flat_count >= fitted_count) coef = flat;
+  if (search_tilt) {
+    // The plane whose 11 mm layer is densest over a grid of tilts about this one, pivoting on the
+    // wall plane's mean (coarse steps, then fine ones about the best): the passes below settle
+    // on a band of a wall turned a degree or two from the first plane (their cut keeps the band,
+    // and the band's least squares hardly turn), which a tilt search sees as a thinner layer.
+    const double ym = static_cast<double>(wall.mean_m.y()), zm = static_cast<double>(wall.mean_m.z());
+    std::uint32_t best = 0;
+    Eigen::Vector3d best_coef = coef;
+    for (const double step : {kTiltSearchCoarse, kTiltSearchFine}) {
+      const Eigen::Vector3d centre = best_coef;
+      for (int i = -kTiltSearchSteps; i <= kTiltSearchSteps; ++i) {
+        for (int j = -kTiltSearchSteps; j <= kTiltSearchSteps; ++j) {
+          const double dy = i * step, dz = j * step;
+          coef = Eigen::Vector3d(centre.x() - dy * ym - dz * zm, centre.y() + dy, centre.z() + dz);
+          double off = 0;
+          const std::uint32_t count = densest_layer(off, [](double, double, double) {});
+          if (count > best) {
+            best = count;
+            best_coef = coef + Eigen::Vector3d(off, 0, 0);
+          }
+        }
+      }
+    }
+    coef = best_coef;
+  }
   // Then least squares within kFitCut robust sigmas (1.4826 times the median absolute residual)
   // about the last plane: a tight cut, because a plane pulled part way towards a leaf 2 cm behind
   // spreads the wall's residuals and a loose one keeps it there; for a plane's symmetric noise
@@ -652,7 +682,7 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
 // The wall's normal in the frame of `sub`, the points the coarse scan `coarse` last scanned, and
 // the robust sigma of the points about the fitted plane.
 bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal,
-                                  double& sigma_m) {
+                                  double& sigma_m, bool search_tilt) {
   const Span<const PlaneStats> planes = scanner_.planes();
   if (planes.empty()) return false;
   std::uint16_t id = 0;
@@ -663,7 +693,7 @@ bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, E
   // left turned lies in the plane's level window only in a band, whose points, cut along X,
   // hardly show the turn.
   WallFit fit;
-  if (!fit_wall_plane(sub, planes[id], BitImage(), coarse.qD_m, coarse.lvlS_m, fit)) return false;
+  if (!fit_wall_plane(sub, planes[id], BitImage(), coarse.qD_m, coarse.lvlS_m, fit, search_tilt)) return false;
   normal = Eigen::Vector3f(1.0f, static_cast<float>(-fit.coef.y()), static_cast<float>(-fit.coef.z())).normalized();
   sigma_m = fit.sigma_m;
   return true;
@@ -837,14 +867,18 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   // Returns how far the first fit moved the angles.
   const float kDeg = 3.14159265358979f / 180.0f;
   double sigma_m = 0;  // the last fit's robust sigma
-  auto refit = [&] {
+  // With search_tilt the first fit searches the densest layer over tilts (see fit_wall_plane).
+  auto refit = [&](bool search_tilt) {
     float first_move_deg = 0;
     for (int it = 0; it < kAlignMaxRefits; ++it) {
       const Points& turned = turned_by(yaw, pitch);
       const Status s = scan(turned, coarse);
       ++scans;
       Eigen::Vector3f n_rot;
-      if ((s != Status::kOk && s != Status::kResourceExhausted) || !fit_wall_normal(turned, coarse, n_rot, sigma_m)) break;
+      if ((s != Status::kOk && s != Status::kResourceExhausted) ||
+          !fit_wall_normal(turned, coarse, n_rot, sigma_m, search_tilt && it == 0)) {
+        break;
+      }
       const Eigen::Matrix3f& r = turned.r;
       // Rz(yaw) Ry(pitch) n = +X  <=>  n = (cos p cos y, -sin y, sin p cos y).
       const Eigen::Vector3f n = r.transpose() * n_rot;
@@ -865,11 +899,15 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   // with a recessed leaf beside the wall's band); a last fit whose points lie about it as
   // thickly as a level window's band is still no wall seen square. Either way: search again from
   // there, then fit again.
-  const float first_move_deg = refit();
-  if (first_move_deg > kAlignFarOff_deg || sigma_m > kAlignMaxWallSigma * static_cast<double>(coarse.lvlS_m)) {
+  const float first_move_deg = refit(false);
+  const double max_sigma_m = kAlignMaxWallSigma * static_cast<double>(coarse.lvlS_m);
+  if (first_move_deg > kAlignFarOff_deg || sigma_m > max_sigma_m) {
     search(kAlignRetryStep_deg, true);
-    (void)refit();
+    (void)refit(false);
   }
+  // Still a band: the fits settled on it (a recessed leaf's layer next to the wall's kept both
+  // the search and the fits a degree or two off). The densest layer over tilts finds the wall.
+  if (sigma_m > max_sigma_m) (void)refit(true);
   // Roll about the wall's normal: twice from the largest horizontal surface (the second fit sees
   // it almost level), then from all large ones, which must agree once levelled (else none). A
   // first estimate too small to correct ends it there (the square scanner's usual case). A

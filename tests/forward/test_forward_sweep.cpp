@@ -289,6 +289,23 @@ TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
+TEST(ForwardSweep, AWallFitHeldOnABandFindsTheWallByItsDensestLayer) {
+  // 4024 (default options): yaw 2.3, pitch 1.3, a leaf 7.4 cm behind a 5 m2 wall, 9 mm range
+  // noise. The search ended at yaw 1.5, pitch 0.5, and every fit from there settled on a band
+  // of the turned wall (robust sigma 0.84 lvlS) and took it for square: wall -15%, door -37%.
+  int ok = 0, n = 0;
+  for_each_scene(4024, 1, sim::RandomSceneOptions{}, [&](const sim::RandomScene& rs, const sim::SceneTruth& truth, const ForwardResult& r) {
+    const bool angles = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
+                        std::fabs(static_cast<double>(r.pitch_deg) + rs.scanner.pitch_deg) < 0.2;
+    const bool wall = std::fabs(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1.0) < 0.005;
+    const bool door = std::fabs(static_cast<double>(r.door.area_m2) / truth.door_visible_area_m2 - 1.0) < 0.015;
+    EXPECT_TRUE(angles) << r.yaw_deg << " " << r.pitch_deg;
+    ok += angles && wall && door ? 1 : 0;
+    ++n;
+  });
+  EXPECT_EQ(ok, n);
+}
+
 sim::RandomSceneOptions rolled_view() {
   // A scanner mounted with up to 5 degrees of roll (and the usual small yaw and pitch).
   sim::RandomSceneOptions opt;

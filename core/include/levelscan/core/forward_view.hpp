@@ -142,9 +142,9 @@ class ForwardView {
     double sigma_m = 0;                               // robust sigma of the residuals
   };
   bool fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img, float qd_m,
-                      float lvls_m, WallFit& fit);
+                      float lvls_m, WallFit& fit, bool search_tilt = false);
   bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal,
-                       double& sigma_m);
+                       double& sigma_m, bool search_tilt = false);
   bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg);
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
