@@ -1566,19 +1566,43 @@ inline U64x2 square_even(ULanes4 a) {
 #endif
 }
 
+/// A lane below 0x7F800000 - 2^23, plus 2^23 (kLeastNormalBits), is the bits of a normal, finite,
+/// positive float, and such floats order as their bits do: their float minimum and maximum
+/// (whatever the MXCSR's denormal modes) are the integers'. In accumulate_ticks_by_image a lane
+/// is a frame-relative sub-pixel tick (below max(width, height) * 2^16), a tick from the window's
+/// base (below 2^14) or an index (below 2^22): frames up to kFloatOrderMaxSide qualify.
+constexpr std::uint32_t kLeastNormalBits = 0x00800000u, kGreatestFiniteBits = 0x7F7FFFFFu;
+constexpr std::uint32_t kFloatOrderMaxSide = (0x7F800000u - kLeastNormalBits) / kSubPixelTicks;
+inline Floats4 float_bits(ULanes4 a) {
+  Floats4 f;
+  std::memcpy(&f, &a, sizeof f);
+  return f;
+}
+inline Lanes4 int_bits(Floats4 a) {
+  Lanes4 i;
+  std::memcpy(&i, &a, sizeof i);
+  return i;
+}
+
 }  // namespace
 
 // accumulate_ticks() with components from the label image: no run state, and the sums and squares
 // of (tk, su, sv) in vector lanes, so that the loop's running values all stay in registers.
 void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f) {
-  if (point_labels_) {
-    accumulate_ticks_by_image<true>(w, f);
+  if (std::max(f.width, f.height) > kFloatOrderMaxSide) {
+    if (point_labels_) {
+      accumulate_ticks_by_image<true, false>(w, f);
+    } else {
+      accumulate_ticks_by_image<false, false>(w, f);
+    }
+  } else if (point_labels_) {
+    accumulate_ticks_by_image<true, true>(w, f);
   } else {
-    accumulate_ticks_by_image<false>(w, f);
+    accumulate_ticks_by_image<false, true>(w, f);
   }
 }
 
-template <bool kPointLabels>
+template <bool kPointLabels, bool kFloatOrder>
 void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f) {
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   const std::int32_t base = range.lo;
@@ -1606,7 +1630,17 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   ULanes4 sum = {0, 0, 0, 0};
   U64x2 sq_kv = {0, 0}, sq_u = {0, 0};
   Lanes4 lo = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF}, hi = {0, 0, 0, 0};
+  // kFloatOrder: the extremes of d + 2^23 seen as floats (see kFloatOrderMaxSide), one minps and
+  // one maxps a point instead of SSE2's four operations each.
+  constexpr std::uint32_t kLeast = kLeastNormalBits, kGreatest = kGreatestFiniteBits;
+  const ULanes4 to_normal = {kLeast, kLeast, kLeast, kLeast};
+  const Floats4 greatest = float_bits(ULanes4{kGreatest, kGreatest, kGreatest, kGreatest});
+  Floats4 lo_f = greatest, hi_f = float_bits(to_normal);
   auto flush = [&] {
+    if (kFloatOrder) {
+      lo = int_bits(lo_f) - Lanes4{kLeast, kLeast, kLeast, kLeast};
+      hi = int_bits(hi_f) - Lanes4{kLeast, kLeast, kLeast, kLeast};
+    }
     PartialTicks part;
     part.count = limit - left;
     part.sum_k = sum[0];
@@ -1641,6 +1675,8 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
       sq_kv = sq_u = U64x2{0, 0};
       lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
       hi = Lanes4{0, 0, 0, 0};
+      lo_f = greatest;
+      hi_f = float_bits(to_normal);
       Accum& a = accums[image_labels_[cur]];
       k_bins = a.k_bins;
       col_base = a.col_bin0;
@@ -1650,10 +1686,16 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     sum += d;
     sq_kv += square_even(d);
     sq_u += square_even(__builtin_shufflevector(d, d, 1, 3, 3, 3));
-    Lanes4 sd;
-    std::memcpy(&sd, &d, sizeof sd);
-    lo = lanes_min(lo, sd);
-    hi = lanes_max(hi, sd);
+    if (kFloatOrder) {
+      const Floats4 o = float_bits(d + to_normal);
+      lo_f = lanes_min(lo_f, o);  // (this operand order: one minps into lo_f)
+      hi_f = lanes_max(hi_f, o);
+    } else {
+      Lanes4 sd;
+      std::memcpy(&sd, &d, sizeof sd);
+      lo = lanes_min(lo, sd);
+      hi = lanes_max(hi, sd);
+    }
     ++k_bins[tk / kModeBinTicks];  // tk <= span <= 2 kTicksPerLevelStep: bin <= 16
     ++bins[col_base + x];
     ++bins[row_base + y];

@@ -98,5 +98,52 @@ TEST(ScanModes, BoxesHoldThePointsToWithinATick) {
   EXPECT_LE(d(pl.bbox_max_m.z()), d(zmax) + tick);
 }
 
+TEST(ScanModes, FramesTooWideForFloatOrderedExtremesGiveTheSameStatistics) {
+  // Tick mode's accumulation takes the per-component minima and maxima of its frame-relative
+  // sub-pixel ticks as float bits while max(width, height) <= 32512 pixels, and as integers in a
+  // wider frame. A point 16.3 m to the left of a strip of wall at y = 16 m (qD 1 mm) widens its
+  // level's frame to ~32,700 pixels when it lies in the wall's level (a), not when it lies in
+  // another (b); the wall's far end is then beyond pixel 32512 of the frame, where float bits
+  // would no longer order. The wall's statistics must be the same (the box and variance are exact
+  // integer results on the absolute grid; the mean is rounded after a frame-relative sum).
+  auto cloud = [](float outlier_x) {
+    std::vector<float> xyz;
+    testing::add_wall_x(xyz, 2.0f, 15.9869f, 0.0007f, 0.4f, 0.0045f, 0.0009f, 0.002f);
+    xyz.insert(xyz.end(), {outlier_x, -16.3f, 0.002f});
+    return xyz;
+  };
+  ScanParams p;
+  p.qD_m = 0.001f;
+  p.close_px = 0;
+  p.open_px = 0;
+  p.min_area_m2 = 0.0005f;
+  Capacities c;
+  c.max_image_side = kMaxImageSideLimit;
+  c.max_image_pixels = 1u << 20;
+  c.max_points = 1u << 17;  // a label image of the wide frame fits the scratch words
+  const std::vector<float> wide = cloud(2.0f), narrow = cloud(2.5f);
+  LevelScanner a(c), b(c);
+  ASSERT_EQ(a.scan(CloudView::interleaved(wide.data(), wide.size() / 3), p), Status::kOk);
+  ASSERT_EQ(b.scan(CloudView::interleaved(narrow.data(), narrow.size() / 3), p), Status::kOk);
+  ASSERT_EQ(a.planes().size(), 1u);
+  ASSERT_EQ(b.planes().size(), 1u);
+  const PlaneStats& pa = a.planes()[0];
+  const PlaneStats& pb = b.planes()[0];
+  ASSERT_GT(pa.image_width, 32600u);  // the integer path, the wall's end beyond pixel 32512
+  ASSERT_LT(pb.image_width, 1000u);   // the float-ordered path
+  EXPECT_EQ(pa.points, pb.points);
+  EXPECT_GT(pa.points, 1000u);
+  EXPECT_EQ(pa.pixels, pb.pixels);
+  EXPECT_EQ(pa.area_m2, pb.area_m2);
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_EQ(pa.bbox_min_m[d], pb.bbox_min_m[d]) << d;
+    EXPECT_EQ(pa.bbox_max_m[d], pb.bbox_max_m[d]) << d;
+    EXPECT_EQ(pa.var_m2[d], pb.var_m2[d]) << d;
+    EXPECT_NEAR(pa.mean_m[d], pb.mean_m[d], 1e-6) << d;
+  }
+  EXPECT_EQ(a.labels()[0], 0);
+  EXPECT_EQ(b.labels()[0], 0);
+}
+
 }  // namespace
 }  // namespace levelscan

@@ -140,7 +140,7 @@ class LevelScanner {
   void accumulate(const LevelWindow& w, const LevelFrame& f);
   void accumulate_ticks(const LevelWindow& w, const LevelFrame& f);
   void accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f);
-  template <bool kPointLabels>
+  template <bool kPointLabels, bool kFloatOrder>
   void accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f);
   static void add_partial(Accum& a, PartialSums part);
   struct PartialTicks;  // the same in tick mode
