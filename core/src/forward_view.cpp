@@ -43,6 +43,10 @@ constexpr float kAlignRetryStep_deg = 4.0f;
 /// points about the plane of a wall seen square lie within the range noise (at most 0.40 lvlS in
 /// 140 generated scenes), those of a turned wall's band spread over the level window.
 constexpr double kAlignMaxWallSigma = 0.8;
+/// Above this share of lvlS a last fit's sigma sends it to a search over tilts (fit_wall_plane),
+/// whose fits replace it when their sigma is below kAlignTiltSearchGain times its own.
+constexpr double kAlignTiltSearchSigma = 0.4;
+constexpr double kAlignTiltSearchGain = 0.8;
 /// The wall's plane fit: least-squares passes, each within this many robust sigmas.
 constexpr int kFitPasses = 5;
 constexpr double kFitCut = 1.5;
@@ -905,9 +909,19 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
     search(kAlignRetryStep_deg, true);
     (void)refit(false);
   }
-  // Still a band: the fits settled on it (a recessed leaf's layer next to the wall's kept both
-  // the search and the fits a degree or two off). The densest layer over tilts finds the wall.
-  if (sigma_m > max_sigma_m) (void)refit(true);
+  // Still looser than a wall seen square: the fits may have settled on a band (a recessed leaf's
+  // layer next to the wall's kept both the search and the fits a degree or two off). The densest
+  // layer over tilts finds the wall; its fits are kept when they are tighter.
+  if (sigma_m > kAlignTiltSearchSigma * static_cast<double>(coarse.lvlS_m)) {
+    const float yaw0 = yaw, pitch0 = pitch;
+    const double sigma0_m = sigma_m;
+    (void)refit(true);
+    if (!(sigma_m < kAlignTiltSearchGain * sigma0_m)) {
+      yaw = yaw0;
+      pitch = pitch0;
+      sigma_m = sigma0_m;
+    }
+  }
   // Roll about the wall's normal: twice from the largest horizontal surface (the second fit sees
   // it almost level), then from all large ones, which must agree once levelled (else none). A
   // first estimate too small to correct ends it there (the square scanner's usual case). A

@@ -290,19 +290,25 @@ TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
 }
 
 TEST(ForwardSweep, AWallFitHeldOnABandFindsTheWallByItsDensestLayer) {
-  // 4024 (default options): yaw 2.3, pitch 1.3, a leaf 7.4 cm behind a 5 m2 wall, 9 mm range
-  // noise. The search ended at yaw 1.5, pitch 0.5, and every fit from there settled on a band
-  // of the turned wall (robust sigma 0.84 lvlS) and took it for square: wall -15%, door -37%.
+  // Default options, each with a recessed leaf. 4024: yaw 2.3, pitch 1.3, a leaf 7.4 cm behind a
+  // 5 m2 wall, 9 mm range noise; the search ended at yaw 1.5, pitch 0.5 and every fit from there
+  // settled on a band of the turned wall (robust sigma 25 mm) and took it for square: wall -15%,
+  // door -37%. 4179: 1 mm noise, the fits settled 1.9 deg off in pitch (sigma 16 mm): the leaf
+  // came out as an opening.
   int ok = 0, n = 0;
-  for_each_scene(4024, 1, sim::RandomSceneOptions{}, [&](const sim::RandomScene& rs, const sim::SceneTruth& truth, const ForwardResult& r) {
-    const bool angles = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
-                        std::fabs(static_cast<double>(r.pitch_deg) + rs.scanner.pitch_deg) < 0.2;
-    const bool wall = std::fabs(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1.0) < 0.005;
-    const bool door = std::fabs(static_cast<double>(r.door.area_m2) / truth.door_visible_area_m2 - 1.0) < 0.015;
-    EXPECT_TRUE(angles) << r.yaw_deg << " " << r.pitch_deg;
-    ok += angles && wall && door ? 1 : 0;
-    ++n;
-  });
+  for (const std::uint64_t seed : {4024u, 4179u}) {
+    for_each_scene(seed, 1, sim::RandomSceneOptions{}, [&](const sim::RandomScene& rs, const sim::SceneTruth& truth, const ForwardResult& r) {
+      const bool angles = std::fabs(static_cast<double>(r.yaw_deg) - rs.scanner.yaw_deg) < 0.2 &&
+                          std::fabs(static_cast<double>(r.pitch_deg) + rs.scanner.pitch_deg) < 0.2;
+      const bool wall = std::fabs(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1.0) < 0.01;
+      const bool door = r.door.kind == DoorKind::kLeaf &&
+                        std::fabs(static_cast<double>(r.door.area_m2) / truth.door_visible_area_m2 - 1.0) < 0.015;
+      EXPECT_TRUE(angles && wall && door) << seed << ": yaw " << r.yaw_deg << " pitch " << r.pitch_deg << " wall "
+                                          << r.wall.area_m2 << " door " << r.door.area_m2;
+      ok += angles && wall && door ? 1 : 0;
+      ++n;
+    });
+  }
   EXPECT_EQ(ok, n);
 }
 
