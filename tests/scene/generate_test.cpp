@@ -277,15 +277,21 @@ TEST(Generate, SpacingHonoured) {
   }
 }
 
-TEST(Generate, GridSpansTheLimitsExactly) {
-  SceneSpec scene;
-  scene.door.kind = DoorKind::kNone;
+/// Pan -12..17 deg, tilt -9..11 deg, steps of 0.7 deg, facing a blank wall.
+ScannerSpec limited_scanner() {
   ScannerSpec scanner;
   scanner.pan_min_deg = -12.0;
   scanner.pan_max_deg = 17.0;
   scanner.tilt_min_deg = -9.0;
   scanner.tilt_max_deg = 11.0;
   scanner.step_deg = 0.7;
+  return scanner;
+}
+
+TEST(Generate, GridSpansTheLimitsExactly) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  const ScannerSpec scanner = limited_scanner();
   const Scan s = run(scene, scanner, 1);
   double pan_lo = 1e9;
   double pan_hi = -1e9;
@@ -311,12 +317,7 @@ TEST(Generate, GridSpansTheLimitsExactly) {
 TEST(Generate, RowsAndColumnsTakeTheirOwnSteps) {
   SceneSpec scene;
   scene.door.kind = DoorKind::kNone;
-  ScannerSpec scanner;
-  scanner.pan_min_deg = -12.0;
-  scanner.pan_max_deg = 17.0;
-  scanner.tilt_min_deg = -9.0;
-  scanner.tilt_max_deg = 11.0;
-  scanner.step_deg = 0.7;
+  ScannerSpec scanner = limited_scanner();
   scanner.tilt_per_pan_step = 2.5;
   const Scan s = run(scene, scanner, 1);
   EXPECT_EQ(s.truth.columns, 42u);  // round(29 / 0.7) + 1
