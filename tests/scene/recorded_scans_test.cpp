@@ -137,6 +137,9 @@ TEST(SceneTool, RejectsBadInputWithNonZeroExit) {
   EXPECT_NE(run_tool("--yaw-deg 90 --out " + out), 0);
   EXPECT_NE(run_tool("--spacing-mm 0.0001 --out " + out), 0);
   EXPECT_NE(run_tool("--boxes 9 --out " + out), 0);
+  EXPECT_NE(run_tool("--tilt-per-pan-step 0 --out " + out), 0);
+  EXPECT_NE(run_tool("--tilt-per-pan-step nan --out " + out), 0);
+  EXPECT_NE(run_tool("--tilt-per-pan-step 1e9 --out " + out), 0);
   EXPECT_NE(run_tool("--seed 1"), 0) << "--out is required";
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/no/such/dir/x.pcd"), 0);
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/x.unknown"), 0);
