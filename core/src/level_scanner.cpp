@@ -332,7 +332,9 @@ Status validate(const ScanParams& p) {
   if (p.lvlS_m <= 0 || p.qD_m <= 0 || p.lvlRS < 1.0f) return Status::kInvalidArgument;
   // Beyond any scene: a pixel of qD > 1 km has an area of up to 1e6 m2, and qD^2 overflows float
   // (area = inf) long before qD reaches FLT_MAX.
-  if (p.lvlS_m > kMaxLengthParam_m || p.qD_m > kMaxLengthParam_m) return Status::kInvalidArgument;
+  if (p.lvlS_m > kMaxLengthParam_m || p.qD_m > kMaxLengthParam_m || p.spacing_m > kMaxLengthParam_m) {
+    return Status::kInvalidArgument;
+  }
   if (p.lvlRS > 1000.0f) return Status::kInvalidArgument;
   if (p.close_px < 0 || p.close_px > kMaxKernelRadius || p.open_px < 0 ||
       p.open_px > kMaxKernelRadius) {

@@ -56,6 +56,35 @@ TEST(RobustCore, FootprintOfAPointAtFloatMaxIsNotNan) {
   for (const PlaneStats& pl : scanner.planes()) EXPECT_TRUE(std::isfinite(pl.area_m2));
 }
 
+// Found by core_scan (session 7): a given spacing of 1.7e38 m. The area's boundary correction
+// (qD - spacing) / 2 * perimeter came out -inf, and the plane's area +inf. A spacing beyond
+// kMaxLengthParam_m is now an invalid argument, as lvlS and qD are; 1 km still gives finite areas.
+TEST(RobustCore, AbsurdSpacingIsAnInvalidArgument) {
+  std::vector<float> xyz;
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 9; ++j) {
+      xyz.insert(xyz.end(), {-3.9f, -1.4f + 0.092f * static_cast<float>(i), 2.75f + 0.092f * static_cast<float>(j)});
+    }
+  }
+  ScanParams p;
+  p.lvlS_m = 0.1f;
+  p.qD_m = 0.02f;
+  p.close_px = 2;
+  p.open_px = 2;
+  p.min_points = 3;
+  p.min_area_m2 = 0.1f;
+  p.project_from_origin = true;
+  p.footprint_tilt_rad = 0.003f;
+  p.spacing_m = 1.70145e38f;
+  LevelScanner scanner(small_caps());
+  EXPECT_EQ(scanner.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p), Status::kInvalidArgument);
+  EXPECT_EQ(scanner.planes().size(), 0u);
+  p.spacing_m = kMaxLengthParam_m;
+  ASSERT_EQ(scanner.scan(CloudView::interleaved(xyz.data(), xyz.size() / 3), p), Status::kOk);
+  ASSERT_EQ(scanner.planes().size(), 1u);
+  EXPECT_TRUE(std::isfinite(scanner.planes()[0].area_m2));
+}
+
 // Found by core_forward: qD = 7.6e-39 m (valid: positive, finite, if denormal) made the sample spacing 1e36
 // pixels, and complete_frame_gaps() cast 1.5 of that to uint32 (UB). No slit fits an image less
 // than three samples across, so it now stops there.

@@ -7,8 +7,9 @@
 
 namespace levelscan {
 
-/// Largest lvlS and qD accepted (metres): beyond it pixel areas and level windows stop being
-/// meaningful (and qD^2 overflows float long before FLT_MAX).
+/// Largest lvlS, qD and spacing accepted (metres): beyond it pixel areas and level windows stop
+/// being meaningful (qD^2 overflows float long before FLT_MAX, and a spacing of 1e38 m made the
+/// boundary correction of an area infinite).
 inline constexpr float kMaxLengthParam_m = 1000.0f;
 
 struct ScanParams {
@@ -44,6 +45,7 @@ struct ScanParams {
 };
 
 /// kInvalidArgument for parameters outside their domain (lvlS or qD <= 0 or > kMaxLengthParam_m,
+/// a spacing above kMaxLengthParam_m,
 /// lvlRS < 1, NaN,
 /// negative radii or minimums, an empty or inverted range).
 Status validate(const ScanParams& p);
