@@ -968,7 +968,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   qd_ = sp.qD_m;
   lvls_ = sp.lvlS_m;
   footprint_ = sp.footprint_rad;
-  footprint_tilt_ = sp.footprint_tilt_rad > 0 ? sp.footprint_tilt_rad : sp.footprint_rad;
+  footprint_tilt_ = footprint_tilt_step(sp);
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats* wall = nullptr;
   // planes() is {planes_.data(), count}: never null with a nonzero count (the analyzer cannot

@@ -1057,7 +1057,7 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     const auto vm = static_cast<double>(std::max(std::fabs(vmin), std::fabs(vmax)));
     const double k = level_m - static_cast<double>(params_.lvlS_m);
     const double rho2 = k * k + um * um;
-    const auto h = static_cast<float>(0.5 * static_cast<double>(std::max(params_.footprint_rad, params_.footprint_tilt_rad)) *
+    const auto h = static_cast<float>(0.5 * static_cast<double>(std::max(params_.footprint_rad, footprint_tilt_step(params_))) *
                                       (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k));
     umin -= h;
     umax += h;
@@ -1147,8 +1147,8 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const std::size_t stride = img.stride();
   std::uint32_t* const pixel = scratch_.data();
   const SortedPoint* const pts = pts_.data();
-  const float tilt_rad = params_.footprint_tilt_rad > 0 ? params_.footprint_tilt_rad : params_.footprint_rad;
-  const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, 0.5f * tilt_rad, inv_q, gu, gv, wmax, hmax};
+  const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, 0.5f * footprint_tilt_step(params_), inv_q,
+                      gu, gv, wmax, hmax};
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   std::uint32_t count = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {

@@ -44,6 +44,11 @@ struct ScanParams {
   bool label_points = true;
 };
 
+/// The sample cell's tilt step: footprint_tilt_rad, or footprint_rad when that is 0.
+inline float footprint_tilt_step(const ScanParams& p) {
+  return p.footprint_tilt_rad > 0 ? p.footprint_tilt_rad : p.footprint_rad;
+}
+
 /// kInvalidArgument for parameters outside their domain (lvlS or qD <= 0 or > kMaxLengthParam_m,
 /// a spacing above kMaxLengthParam_m,
 /// lvlRS < 1, NaN,
