@@ -89,6 +89,12 @@ constexpr float kMaxLeafOverWall = 0.25f;
 /// Frame-gap completion: a part counts as enclosed when slits run along this share of its left,
 /// right and top sides.
 constexpr float kMinGapSupport = 0.6f;
+/// Pixels too fine for the image capacity grow by this factor a try, at most this many tries
+/// (1.03^40 = 3.3x); without an exact try (see fit_image_capacity), the planes' extents fill
+/// this share of it.
+constexpr float kCapacityStep = 1.03f;
+constexpr int kMaxCapacitySteps = 40;
+constexpr float kCapacityMargin = 0.7f;
 /// When a level image does not fit, the fine pass is repeated with pixels this much coarser.
 constexpr int kMaxPixelRetries = 3;
 constexpr float kPixelRetryGrowth = 1.4f;
@@ -452,11 +458,6 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
                             Span<std::uint64_t>(other_words_));
   const float spacing = step_rad * wall->mean_m.x();  // straight ahead
   float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
-  // Stay inside the image capacity (with room for padding).
-  const Capacities& caps = scanner_.capacities();
-  const float side = static_cast<float>(caps.max_image_side) - 16.0f;
-  qd = std::max({qd, extent_u / side, extent_v / side,
-                 std::sqrt(extent_u * extent_v / (0.7f * static_cast<float>(caps.max_image_pixels)))});
   out.qD_m = qd;
   out.footprint_rad = step_rad;
   if (tilt_aspect != 1.0f) {  // the cell's area stays step^2
@@ -466,7 +467,32 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   out.close_px = 1;
   out.open_px = 1;
   out.fill_holes_max_m2 = 9.0f * spacing * spacing;  // up to 3 x 3 missing samples
+  fit_image_capacity(extent_u, extent_v, out);
   return Status::kOk;
+}
+
+// Pixels no finer than the image capacity allows. The coarse pass's levels are the fine pass's
+// (the same lvlS and points), so the fine frames can be tried on them exactly. A fixed margin
+// under the capacity used to leave pixels up to 1.2x coarser than needed, enough for the 3 x 3
+// close to bridge a one-sample frame gap.
+void ForwardView::fit_image_capacity(float extent_u, float extent_v, ScanParams& sp) {
+  const Capacities& caps = scanner_.capacities();
+  const auto pixels = static_cast<float>(caps.max_image_pixels);
+  bool fit = false;
+  if (scanner_.levels_fit(sp, fit) != Status::kOk) {  // (not after a float-mode pass): the margin
+    const float side = static_cast<float>(caps.max_image_side) - 16.0f;
+    sp.qD_m = std::max({sp.qD_m, extent_u / side, extent_v / side,
+                        std::sqrt(extent_u * extent_v / (kCapacityMargin * pixels))});
+    return;
+  }
+  if (fit) return;
+  // The planes' extents at the full capacity are a lower bound; then a little coarser each try.
+  // What still does not fit is left to analyse_view's retries.
+  sp.qD_m = std::min(std::max(sp.qD_m, std::sqrt(extent_u * extent_v / pixels)), kMaxQd_m);
+  for (int i = 0; i < kMaxCapacitySteps && sp.qD_m < kMaxQd_m; ++i) {
+    if (scanner_.levels_fit(sp, fit) != Status::kOk || fit) return;
+    sp.qD_m = std::min(sp.qD_m * kCapacityStep, kMaxQd_m);
+  }
 }
 
 Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,

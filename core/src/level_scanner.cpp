@@ -962,13 +962,11 @@ bool LevelScanner::next_tick_after(std::int32_t t, std::int32_t& next) const {
   return false;
 }
 
-Status LevelScanner::sweep() {
-  if (npoints_ == 0) return Status::kOk;
+template <class F>
+void LevelScanner::for_each_level_window(F&& f) const {
   const double step = kTicksPerLevelStep;
   const double range_ticks = static_cast<double>(params_.lvlRS) * step;
   double drl = 0;  // DRL in ticks
-  std::uint32_t level_index = 0;
-  Status worst = Status::kOk;
   while (drl <= max_tick_) {
     const auto a = static_cast<std::int32_t>(std::ceil(drl));
     const double drh = std::min(drl + range_ticks, static_cast<double>(max_tick_));
@@ -978,7 +976,7 @@ Status LevelScanner::sweep() {
     window_sum(a, b, cnt, sum);
     if (cnt == 0) {  // empty window: move DRL to the next point beyond it
       std::int32_t next = 0;
-      if (!next_tick_after(b, next)) break;
+      if (!next_tick_after(b, next)) return;
       drl = next;
       continue;
     }
@@ -986,6 +984,16 @@ Status LevelScanner::sweep() {
     w.level_tick = static_cast<double>(sum) / cnt;  // Eq. 7, exact
     w.lo_tick = static_cast<std::int32_t>(std::ceil(w.level_tick - step));
     w.hi_tick = static_cast<std::int32_t>(std::floor(w.level_tick + step));
+    if (!f(w)) return;
+    drl = w.level_tick + step;  // Eq. 8
+  }
+}
+
+Status LevelScanner::sweep() {
+  if (npoints_ == 0) return Status::kOk;
+  std::uint32_t level_index = 0;
+  Status worst = Status::kOk;
+  for_each_level_window([&](const LevelWindow& w) {
     if (level_index >= caps_.max_levels) {
       // Out of level capacity: everything from here on is counted as unscanned.
       std::uint32_t rest = 0;
@@ -993,15 +1001,41 @@ Status LevelScanner::sweep() {
       window_sum(w.lo_tick, max_tick_, rest, ignored);
       summary_.points_unscanned += rest;
       worst = Status::kResourceExhausted;
-      break;
+      return false;
     }
     const Status s = scan_level(w, level_index);
     if (s != Status::kOk) worst = s;
     ++level_index;
-    drl = w.level_tick + step;  // Eq. 8
-  }
+    return true;
+  });
   summary_.levels = level_index;
   return worst;
+}
+
+Status LevelScanner::levels_fit(const ScanParams& trial, bool& fit) {
+  fit = false;
+  const ScanParams& p = params_;
+  const bool same_levels = trial.axis == p.axis && trial.lvlS_m == p.lvlS_m && trial.lvlRS == p.lvlRS &&
+                           trial.has_range == p.has_range &&
+                           (!p.has_range || (trial.range_lo_m == p.range_lo_m && trial.range_hi_m == p.range_hi_m));
+  if (tick_mode_ || !same_levels || validate(trial) != Status::kOk) return Status::kInvalidArgument;
+  if (npoints_ == 0) {
+    fit = true;
+    return Status::kOk;
+  }
+  // level_frame reads the frame's parameters from params_: the trial's for the replay, then back.
+  const ScanParams scanned = params_;
+  params_ = trial;
+  fit = true;
+  std::uint32_t levels = 0;
+  for_each_level_window([&](const LevelWindow& w) {
+    LevelFrame f;
+    if (levels++ >= caps_.max_levels) return false;  // scan() would stop here too
+    fit = level_frame(w, f) == Status::kOk;
+    return fit;
+  });
+  params_ = scanned;
+  return Status::kOk;
 }
 
 Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {

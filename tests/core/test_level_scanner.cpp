@@ -291,6 +291,64 @@ TEST(LevelScanner, ImageLargerThanTheWorkspaceIsReportedAndCounted) {
   EXPECT_NEAR(s.planes()[0].level_m, 2.0f, 1e-4f);
 }
 
+TEST(LevelScanner, LevelsFitTellsWhichPixelSizesAScanCanImage) {
+  // Walls at three depths, the largest 1.4 x 1 m, a footprint growing the frames further out:
+  // levels_fit after a coarse scan must say exactly whether a scan at the trial qD images every
+  // level, checked against that scan itself over a sweep of pixel sizes.
+  Capacities c;
+  c.max_image_pixels = 64 * 1024;
+  c.max_image_side = 1024;
+  LevelScanner s(c);
+  std::vector<float> xyz;
+  add_wall_x(xyz, 1.5f, -0.7f, -0.5f, 1.4f, 1.0f, 0.01f);
+  add_wall_x(xyz, 2.5f, 0.2f, 0.1f, 0.5f, 0.6f, 0.01f);
+  add_wall_x(xyz, 3.5f, -0.9f, 0.3f, 0.3f, 0.3f, 0.01f);
+  ScanParams coarse = fine_params();
+  coarse.qD_m = 0.04f;
+  coarse.project_from_origin = true;
+  int fits = 0, misses = 0;
+  for (float qd = 0.003f; qd < 0.012f; qd *= 1.05f) {
+    ScanParams trial = coarse;
+    trial.qD_m = qd;
+    trial.footprint_rad = 0.004f;
+    trial.close_px = 2;
+    ASSERT_EQ(run(s, xyz, coarse), Status::kOk);
+    bool fit = false;
+    ASSERT_EQ(s.levels_fit(trial, fit), Status::kOk);
+    const Status scanned = run(s, xyz, trial);
+    EXPECT_EQ(fit, scanned == Status::kOk) << "qD " << qd;
+    EXPECT_EQ(fit, s.summary().points_unscanned == 0) << "qD " << qd;
+    (fit ? fits : misses) += 1;
+  }
+  EXPECT_GT(fits, 3);  // the sweep crosses the capacity
+  EXPECT_GT(misses, 3);
+}
+
+TEST(LevelScanner, LevelsFitRefusesOtherLevelsAndTickModeScans) {
+  LevelScanner s;
+  std::vector<float> xyz;
+  add_wall_x(xyz, 1.0f, 0.0f, 0.0f, 0.5f, 0.5f, 0.01f);
+  ScanParams p = fine_params();
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);  // tick mode: pixel boxes of this qD only
+  bool fit = true;
+  EXPECT_EQ(s.levels_fit(p, fit), Status::kInvalidArgument);
+  EXPECT_FALSE(fit);
+  p.project_from_origin = true;
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  EXPECT_EQ(s.levels_fit(p, fit), Status::kOk);
+  EXPECT_TRUE(fit);
+  ScanParams other = p;
+  other.lvlS_m = 0.03f;  // other levels
+  EXPECT_EQ(s.levels_fit(other, fit), Status::kInvalidArgument);
+  other = p;
+  other.axis = Axis::kY;
+  EXPECT_EQ(s.levels_fit(other, fit), Status::kInvalidArgument);
+  other = p;
+  other.qD_m = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(s.levels_fit(other, fit), Status::kInvalidArgument);
+  EXPECT_EQ(s.params().qD_m, p.qD_m);  // the scan's own parameters stay
+}
+
 TEST(LevelScanner, HolesOverflowingTheLabellingAreCounted) {
   // A wall with 100 sampling holes: filling them labels the background, 101 components, more
   // than the workspace holds. The level cannot be imaged; its points must be counted as

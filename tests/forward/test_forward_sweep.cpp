@@ -312,6 +312,30 @@ TEST(ForwardSweep, AWallFitHeldOnABandFindsTheWallByItsDensestLayer) {
   EXPECT_EQ(ok, n);
 }
 
+TEST(ForwardSweep, PixelsAsFineAsTheCapacityAllowsKeepAFlushLeafsFrameGap) {
+  // 9262 (yaw 15, pitch 8, roll 3 options): a flush leaf in an 11 m2 wall at 12.8 mm spacing.
+  // Sized from the planes' extents with a fixed margin under the image capacity, the pixels came
+  // out at 0.39 of the spacing, the one-sample frame gap left a slit of 2 to 3 pixels, and the
+  // 3 x 3 close bridged it: no door, wall +15%. Tried on the coarse pass's levels, the frames fit
+  // at a third of the spacing, the pixel size of every scan the capacity does not limit.
+  sim::RandomSceneOptions opt;
+  opt.max_yaw_deg = 15;
+  opt.max_pitch_deg = 8;
+  opt.max_roll_deg = 3;
+  int n = 0;
+  for_each_scene(9262, 1, opt, [&](const sim::RandomScene&, const sim::SceneTruth& truth, const ForwardResult& r) {
+    const double spacing_m = static_cast<double>(r.step_rad) * static_cast<double>(r.wall.level_m);
+    std::printf("qD %.2f mm, %.3f of the spacing\n", static_cast<double>(r.used.qD_m) * 1e3,
+                static_cast<double>(r.used.qD_m) / spacing_m);
+    EXPECT_LT(static_cast<double>(r.used.qD_m), 0.37 * spacing_m);
+    EXPECT_EQ(r.door.kind, DoorKind::kLeaf);
+    EXPECT_NEAR(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2, 1.0, 0.005);
+    EXPECT_NEAR(static_cast<double>(r.door.area_m2) / truth.door_visible_area_m2, 1.0, 0.015);
+    ++n;
+  });
+  EXPECT_EQ(n, 1);
+}
+
 sim::RandomSceneOptions rolled_view() {
   // A scanner mounted with up to 5 degrees of roll (and the usual small yaw and pitch).
   sim::RandomSceneOptions opt;

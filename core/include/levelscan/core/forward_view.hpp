@@ -149,6 +149,7 @@ class ForwardView {
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad, float& tilt_aspect);
+  void fit_image_capacity(float extent_u, float extent_v, ScanParams& sp);
   struct Corners {
     std::uint32_t sides = 0;             // CornerSide bits
     float line_m[4] = {0, 0, 0, 0};      // z bottom, z top, y left, y right

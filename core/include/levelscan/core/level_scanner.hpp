@@ -72,6 +72,14 @@ class LevelScanner {
   };
   LabelScratch label_scratch();
 
+  /// Whether every level image of the last scan would fit this workspace if it were scanned
+  /// again with `trial`: the same levels (trial differs from the scan's parameters only in qD,
+  /// the morphology, the footprints and spacing), and frames as scan() would make them. Needs a
+  /// last scan in float mode (project_from_origin or footprints): kInvalidArgument otherwise,
+  /// or when trial differs elsewhere or is invalid. Cheap: a pass over the buckets per level, no
+  /// point is read.
+  Status levels_fit(const ScanParams& trial, bool& fit);
+
  private:
   struct Bucket {
     std::uint32_t begin = 0, count = 0;  // its points are pts_[begin, begin + count)
@@ -118,6 +126,9 @@ class LevelScanner {
   void bucket_sums_and_boxes();
   void bucket_pixel_boxes();
   Status sweep();
+  /// Calls f(window) for each level of the sweep (Eq. 6-8) in order while f returns true.
+  template <class F>
+  void for_each_level_window(F&& f) const;
   Status scan_level(const LevelWindow& w, std::uint32_t level_index);
   void window_sum(std::int32_t lo, std::int32_t hi, std::uint32_t& count, std::int64_t& sum) const;
   bool next_tick_after(std::int32_t t, std::int32_t& next) const;
