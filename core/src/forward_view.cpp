@@ -89,11 +89,13 @@ constexpr float kMaxLeafOverWall = 0.25f;
 /// Frame-gap completion: a part counts as enclosed when slits run along this share of its left,
 /// right and top sides.
 constexpr float kMinGapSupport = 0.6f;
-/// Pixels too fine for the image capacity grow by this factor a try, at most this many tries
-/// (1.03^40 = 3.3x); without an exact try (see fit_image_capacity), the planes' extents fill
-/// this share of it.
-constexpr float kCapacityStep = 1.03f;
-constexpr int kMaxCapacitySteps = 40;
+/// Pixels too fine for the image capacity: the finest that fit are bracketed in steps of this
+/// factor, then found within kCapacityTolerance, in at most this many tries (each a pass over the
+/// buckets of every level); without an exact try (see fit_image_capacity), the planes' extents
+/// fill kCapacityMargin of the capacity.
+constexpr float kCapacityGrowth = 1.1f;
+constexpr float kCapacityTolerance = 1.01f;
+constexpr int kMaxCapacityTries = 48;
 constexpr float kCapacityMargin = 0.7f;
 /// When a level image does not fit, the fine pass is repeated with pixels this much coarser.
 constexpr int kMaxPixelRetries = 3;
@@ -486,13 +488,35 @@ void ForwardView::fit_image_capacity(float extent_u, float extent_v, ScanParams&
     return;
   }
   if (fit) return;
-  // The planes' extents at the full capacity are a lower bound; then a little coarser each try.
-  // What still does not fit is left to analyse_view's retries.
-  sp.qD_m = std::min(std::max(sp.qD_m, std::sqrt(extent_u * extent_v / pixels)), kMaxQd_m);
-  for (int i = 0; i < kMaxCapacitySteps && sp.qD_m < kMaxQd_m; ++i) {
-    if (scanner_.levels_fit(sp, fit) != Status::kOk || fit) return;
-    sp.qD_m = std::min(sp.qD_m * kCapacityStep, kMaxQd_m);
+  // Bracket the finest fitting qD, from the planes' extents filling the capacity, then halve the
+  // bracket (geometrically) down to kCapacityTolerance. What fits nowhere below kMaxQd_m is left
+  // to analyse_view's retries.
+  ScanParams trial = sp;
+  float lo = sp.qD_m;  // does not fit
+  float hi = std::min(std::max(lo * kCapacityGrowth, std::sqrt(extent_u * extent_v / pixels)), kMaxQd_m);
+  int tries = 0;
+  auto fits = [&](float qd) {
+    trial.qD_m = qd;
+    ++tries;
+    return scanner_.levels_fit(trial, fit) == Status::kOk && fit;
+  };
+  while (!fits(hi)) {
+    if (hi >= kMaxQd_m || tries >= kMaxCapacityTries) {
+      sp.qD_m = hi;
+      return;
+    }
+    lo = hi;
+    hi = std::min(hi * kCapacityGrowth, kMaxQd_m);
   }
+  while (hi > lo * kCapacityTolerance && tries < kMaxCapacityTries) {
+    const float mid = std::sqrt(lo * hi);
+    if (fits(mid)) {
+      hi = mid;
+    } else {
+      lo = mid;
+    }
+  }
+  sp.qD_m = hi;
 }
 
 Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
