@@ -1623,11 +1623,13 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   // Window point p's candidate number goes to point_labels[p - range.begin].
   unsigned char* const point_labels = label_image + width * f.height;
   const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
-  // cur: the candidate number `part` belongs to; left: how many more points it may take (a count
-  // down rather than a count up to limit keeps one register free in the loop).
-  std::uint32_t cur = kNoImageLabel, left = 0;
+  // cur: the candidate number the partial sums belong to. Their point count is not kept: each
+  // point adds one to a k bin of its candidate, whose count is the sum of those bins.
+  std::uint32_t cur = kNoImageLabel;
   std::uint32_t* k_bins = nullptr;
-  std::uint32_t col_base = 0, row_base = 0;  // mode_bins_[col_base + x] (modulo 2^32), x in the frame
+  // mode_bins_[col_base + x] and [row_base + y] for x and y in the frame: signed, so that the
+  // sums are plain address arithmetic (the loop adds no base to each index).
+  std::ptrdiff_t col_base = 0, row_base = 0;
   // Lanes (tk, su, sv, index - 0): the index lane's sums and squares are never read.
   ULanes4 sum = {0, 0, 0, 0};
   U64x2 sq_kv = {0, 0}, sq_u = {0, 0};
@@ -1638,13 +1640,23 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   const ULanes4 to_normal = {kLeast, kLeast, kLeast, kLeast};
   const Floats4 greatest = float_bits(ULanes4{kGreatest, kGreatest, kGreatest, kGreatest});
   Floats4 lo_f = greatest, hi_f = float_bits(to_normal);
-  auto flush = [&] {
+  auto restart = [&] {
+    sum = ULanes4{0, 0, 0, 0};
+    sq_kv = sq_u = U64x2{0, 0};
+    lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+    hi = Lanes4{0, 0, 0, 0};
+    lo_f = greatest;
+    hi_f = float_bits(to_normal);
+  };
+  // The partial sums hold a point when the least tk (lane 0, below 2^14) is not the initial value.
+  auto holds_points = [&] { return kFloatOrder ? lo_f[0] != greatest[0] : lo[0] != 0x7FFFFFFF; };
+  auto flush = [&] {  // adds the partial sums (of at least one point) to candidate cur's
     if (kFloatOrder) {
       lo = int_bits(lo_f) - Lanes4{kLeast, kLeast, kLeast, kLeast};
       hi = int_bits(hi_f) - Lanes4{kLeast, kLeast, kLeast, kLeast};
     }
     PartialTicks part;
-    part.count = limit - left;
+    part.count = 0;  // see cur
     part.sum_k = sum[0];
     part.sum_u = sum[1];
     part.sum_v = sum[2];
@@ -1654,37 +1666,37 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     part.lo = lo;
     part.hi = hi;
     add_partial_ticks(accums[image_labels_[cur]], base, part);
+    restart();
   };
-  for_each_window_point(range, [&](std::uint32_t p, auto checked) {
+  typedef std::uint16_t UShorts8 __attribute__((vector_size(16)));
+  constexpr bool kLittle = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+  constexpr int kPixelU = kLittle ? 3 : 2, kPixelV = kLittle ? 5 : 4;  // su's and sv's high halves
+  // Point q's candidate number goes to *out.
+  auto one = [&](const SortedPoint* q, unsigned char* out, auto checked) {
     ULanes4 d;
-    std::memcpy(&d, &pts[p], sizeof d);
+    std::memcpy(&d, q, sizeof d);
     d -= origin;  // (tk, su, sv, index): window- and frame-relative, in [0, 2^31) (modulo 2^32)
     const std::uint32_t tk = d[0];
     if (decltype(checked)::value && tk > range.span) {
-      if (kPointLabels) point_labels[p - range.begin] = kNoImageLabel;
+      if (kPointLabels) *out = kNoImageLabel;
       return;
     }
-    const std::uint32_t x = d[1] >> 16, y = d[2] >> 16;
+    // The pixel is the high half of a frame-relative sub-pixel tick (one pextrw each).
+    UShorts8 halves;
+    std::memcpy(&halves, &d, sizeof halves);
+    const std::uint32_t x = halves[kPixelU], y = halves[kPixelV];
     // NOLINTNEXTLINE(clang-analyzer-core.NullDereference): scratch_ has max_points >= 1 words
     const std::uint32_t label = label_image[y * width + x];
-    if (kPointLabels) point_labels[p - range.begin] = static_cast<unsigned char>(label);
+    if (kPointLabels) *out = static_cast<unsigned char>(label);
     if (label == kNoImageLabel) return;
-    if (label != cur || left == 0) {
-      if (cur != kNoImageLabel) flush();
+    if (label != cur) {
+      if (holds_points()) flush();
       cur = label;
-      left = limit;
-      sum = ULanes4{0, 0, 0, 0};
-      sq_kv = sq_u = U64x2{0, 0};
-      lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
-      hi = Lanes4{0, 0, 0, 0};
-      lo_f = greatest;
-      hi_f = float_bits(to_normal);
       Accum& a = accums[image_labels_[cur]];
       k_bins = a.k_bins;
-      col_base = a.col_bin0;
-      row_base = a.row_bin0;
+      col_base = static_cast<std::int32_t>(a.col_bin0);  // mode_u - min_x, modulo 2^32
+      row_base = static_cast<std::int32_t>(a.row_bin0);
     }
-    --left;
     sum += d;
     sq_kv += square_even(d);
     sq_u += square_even(__builtin_shufflevector(d, d, 1, 3, 3, 3));
@@ -1701,8 +1713,29 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     ++k_bins[tk / kModeBinTicks];  // tk <= span <= 2 kTicksPerLevelStep: bin <= 16
     ++bins[col_base + x];
     ++bins[row_base + y];
-  });
-  if (cur != kNoImageLabel) flush();
+  };
+  // Each segment in chunks of at most `limit` points, the partial sums flushed after each: the
+  // loop then tests no count against the limit.
+  auto segment = [&](std::uint32_t b, std::uint32_t e, auto checked) {
+    while (b < e) {
+      const std::uint32_t chunk_end = e - b > limit ? b + limit : e;
+      unsigned char* out = kPointLabels ? point_labels + (b - range.begin) : nullptr;
+      for (const SortedPoint *q = pts + b, *qe = pts + chunk_end; q != qe; ++q) {
+        one(q, out, checked);
+        if (kPointLabels) ++out;
+      }
+      if (holds_points()) flush();
+      b = chunk_end;
+    }
+  };
+  segment(range.begin, range.inner_begin, std::true_type{});
+  segment(range.inner_begin, range.inner_end, std::false_type{});
+  segment(range.inner_end, range.end, std::true_type{});
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    Accum& a = accums[c];
+    if (a.plane == -2) continue;
+    for (const std::uint32_t k : a.k_bins) a.count += k;
+  }
 }
 
 // Eq. 10: a point keeps the label of the largest plane it was part of.
@@ -1761,42 +1794,53 @@ void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame&
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
   const auto sv0 = static_cast<std::uint32_t>(f.grid_v * kSubPixelTicks);
-  std::uint32_t last = kNoImageLabel;
-  std::int16_t id = kNoLabel;
-  float area = 0;
+  // Per candidate number its plane (kNoLabel when it is none, as for kNoImageLabel) and area, so
+  // that a point's label is two lookups and no branch.
+  std::int16_t ids[kMaxImageLabels + 1];
+  float areas[kMaxImageLabels + 1];
+  std::fill(ids, ids + kMaxImageLabels + 1, kNoLabel);
+  std::fill(areas, areas + kMaxImageLabels + 1, 0.0f);
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    const Accum& a = accums[c];
+    if (a.plane < 0) continue;  // (every plane is a candidate, numbered by paint_label_image)
+    ids[a.image_label] = static_cast<std::int16_t>(a.plane);
+    areas[a.image_label] = planes[static_cast<std::size_t>(a.plane)].area_m2;
+  }
   const unsigned char* const point_labels = point_labels_ ? label_image + width * f.height : nullptr;
-  // A point beyond every window labelled so far has no label yet: its own is stored unread.
+  auto number_of = [&](std::uint32_t p) -> std::uint32_t {
+    if (point_labels != nullptr) return point_labels[p - range.begin];  // as the accumulation found it
+    const SortedPoint& q = pts[p];
+    if (!range.contains(q.tick)) return kNoImageLabel;
+    const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
+    const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
+    return label_image[y * width + x];
+  };
+  // A point beyond every window labelled so far has no label yet: its own (kNoLabel too) is
+  // stored unread.
   const std::uint32_t fresh = first_unlabelled(range);
   std::uint32_t labelled = 0;
-  auto one = [&](std::uint32_t p, auto unlabelled) {
-    const SortedPoint& q = pts[p];
-    std::uint32_t c = kNoImageLabel;
-    if (point_labels != nullptr) {  // as the accumulation found it
-      c = point_labels[p - range.begin];
-    } else if (range.contains(q.tick)) {
-      const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
-      const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
-      c = label_image[y * width + x];
-    }
-    if (c == kNoImageLabel) return;
-    if (c != last) {
-      last = c;
-      const Accum& a = accums[image_labels_[c]];
-      id = a.plane < 0 ? kNoLabel : static_cast<std::int16_t>(a.plane);
-      area = id == kNoLabel ? 0.0f : planes[static_cast<std::size_t>(id)].area_m2;
-    }
-    if (id == kNoLabel) return;
-    std::int16_t& lab = labels[q.index];
-    if (decltype(unlabelled)::value) {
-      lab = id;
-      ++labelled;
-      return;
-    }
+  for (std::uint32_t p = range.begin; p < fresh; ++p) {
+    const std::uint32_t c = number_of(p);
+    const std::int16_t id = ids[c];
+    if (id == kNoLabel) continue;
+    std::int16_t& lab = labels[pts[p].index];
     labelled += lab == kNoLabel ? 1u : 0u;
-    if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
-  };
-  for (std::uint32_t p = range.begin; p < fresh; ++p) one(p, std::false_type{});
-  for (std::uint32_t p = fresh; p < range.end; ++p) one(p, std::true_type{});
+    if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < areas[c]) lab = id;
+  }
+  if (point_labels != nullptr) {
+    const SortedPoint* const window = pts + range.begin;
+    for (std::uint32_t i = fresh - range.begin; i < range.end - range.begin; ++i) {
+      const std::int16_t id = ids[point_labels[i]];
+      labels[window[i].index] = id;
+      labelled += id >= 0 ? 1u : 0u;
+    }
+  } else {
+    for (std::uint32_t p = fresh; p < range.end; ++p) {
+      const std::int16_t id = ids[number_of(p)];
+      labels[pts[p].index] = id;
+      labelled += id >= 0 ? 1u : 0u;
+    }
+  }
   labelled_ += labelled;
 }
 
