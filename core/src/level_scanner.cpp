@@ -613,7 +613,8 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   } else {
     count_buckets(points, lo, all_valid);
   }
-  bucket_starts();
+  // Tick mode's scatter keeps its fill positions in bytes (at most 2^22 * 16): one shift less a point.
+  bucket_starts(tick_mode_ ? sizeof(SortedPoint) : 1);
   if (tick_mode_) {
     scatter_sub_pixel_ticks(points, all_valid);
     bucket_pixel_boxes();
@@ -634,15 +635,17 @@ void LevelScanner::count_ticks() {
 }
 
 // Bucket counts and starts from the four lane counts; each lane's count becomes the position its
-// next point goes to (lane j's range follows lane j - 1's, so a bucket is in input order).
-void LevelScanner::bucket_starts() {
+// next point goes to (lane j's range follows lane j - 1's, so a bucket is in input order), in
+// units of 1 / `scale` point.
+void LevelScanner::bucket_starts(std::uint32_t scale) {
+  static_assert(std::uint64_t{kMaxPointsLimit} * sizeof(SortedPoint) <= 0xFFFFFFFFu, "byte positions fit");
   std::uint32_t end = 0;
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     BucketSlot& slot = bucket_slots_[b];
     buckets_[b].begin = end;
     for (std::uint32_t& lane : slot.lane) {
       const std::uint32_t c = lane;
-      lane = end;
+      lane = end * scale;
       end += c;
     }
     buckets_[b].count = end - buckets_[b].begin;
@@ -757,17 +760,21 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
                     offsetof(SortedPoint, sv) == 8 && offsetof(SortedPoint, index) == 12,
                 "a sorted point is the lanes (tick, su, sv, index)");
   // x holds (0, u, v, 0): |x| < 2^31 (prepare checked), so the conversion truncates exactly.
-  // Captures by value: the stores to pts_ cannot then make the compiler reload them.
-  auto store = [=](std::uint32_t i, std::uint32_t lane, std::uint32_t t, Floats4 x) {
-    const std::uint32_t pos = slots[t >> shift].lane[lane]++;
+  // `index` is (0, 0, 0, i). Captures by value: the stores to pts_ cannot then make the compiler
+  // reload them. The lanes' fill positions are in bytes (bucket_starts).
+  auto store_indexed = [=](Lanes4 index, std::uint32_t lane, std::uint32_t t, Floats4 x) {
+    std::uint32_t& at = slots[t >> shift].lane[lane];
+    const std::uint32_t pos = at;
+    at = pos + sizeof(SortedPoint);
     Lanes4 r = __builtin_convertvector(x, Lanes4);  // truncation
     r += x < __builtin_convertvector(r, Floats4);   // -1 where it rounded up: floor
     // Lanes 0 and 3 are 0 (so are x's): the tick and the index go there, and the record is one
     // store instead of three.
-    const Lanes4 tick = {static_cast<std::int32_t>(t), 0, 0, 0};
-    const Lanes4 index = {static_cast<std::int32_t>(i), 0, 0, 0};
-    r |= tick | __builtin_shufflevector(index, tick, 5, 6, 7, 0);
-    std::memcpy(&pts[pos], &r, sizeof r);
+    r |= Lanes4{static_cast<std::int32_t>(t), 0, 0, 0} | index;
+    std::memcpy(reinterpret_cast<unsigned char*>(pts) + pos, &r, sizeof r);
+  };
+  auto store = [=](std::uint32_t i, std::uint32_t lane, std::uint32_t t, Floats4 x) {
+    store_indexed(Lanes4{0, 0, 0, static_cast<std::int32_t>(i)}, lane, t, x);
   };
   auto put = [&](std::uint32_t i, std::uint32_t lane, std::uint32_t t) {
     float u, v;
@@ -781,7 +788,15 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
       const float* const xyz = points.xyz;
       const Lanes4 keep_uv = {0, -1, -1, 0};
       auto each = [&](auto clean, auto lanes_of_uv) {
-        auto one = [=](std::uint32_t i, std::uint32_t lane) {
+        // Per lane the record's index lane (0, 0, 0, i) of its next point, stepped in a register
+        // (for_each_quartered visits each lane's points in order, lane j's from j * (n / 4)).
+        const auto quarter = static_cast<std::int32_t>(n / 4);
+        Lanes4 next[4] = {{0, 0, 0, 0}, {0, 0, 0, quarter}, {0, 0, 0, 2 * quarter}, {0, 0, 0, 3 * quarter}};
+        const Lanes4 step = {0, 0, 0, 1};
+        // By value (mutable: its own `next`), so that the stores to pts_ make no capture reload.
+        auto one = [=](std::uint32_t i, std::uint32_t lane) mutable {
+          const Lanes4 index = next[lane];
+          next[lane] += step;
           const std::uint32_t t = scratch[i];
           if (!decltype(clean)::value && t == kInvalid) return;
           Lanes4 bits;
@@ -789,7 +804,7 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
           bits = lanes_of_uv(bits) & keep_uv;
           Floats4 a;
           std::memcpy(&a, &bits, sizeof a);
-          store(i, lane, t, a * to_px * to_sub);
+          store_indexed(index, lane, t, a * to_px * to_sub);
         };
         for_each_quartered(n, one, [&](std::uint32_t i, std::uint32_t lane) {
           if (scratch[i] != kInvalid) put(i, lane, scratch[i]);

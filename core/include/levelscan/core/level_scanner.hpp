@@ -110,7 +110,7 @@ class LevelScanner {
   template <class Points>
   void count_buckets(const Points& points, double lo, bool all_valid);
   void count_ticks();
-  void bucket_starts();
+  void bucket_starts(std::uint32_t scale);
   template <class Points>
   void scatter_into_buckets(const Points& points, bool all_valid);
   template <class Points>
