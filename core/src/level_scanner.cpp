@@ -1125,17 +1125,66 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   return Status::kOk;
 }
 
+namespace {
+
+/// Bits 0..63 of a bit image word from 64 bytes of a byte image (bit i set where byte i has its
+/// top bit set): four pmovmskb on x86-64.
+inline std::uint64_t pack_byte_pixels(const unsigned char* bytes) {
+#if defined(__SSE2__)
+  typedef char Bytes16 __attribute__((vector_size(16)));
+  std::uint64_t word = 0;
+  for (int k = 0; k < 4; ++k) {
+    Bytes16 v;
+    std::memcpy(&v, bytes + 16 * k, sizeof v);
+    word |= std::uint64_t{static_cast<std::uint16_t>(__builtin_ia32_pmovmskb128(v))} << (16 * k);
+  }
+  return word;
+#else
+  std::uint64_t word = 0;
+  for (unsigned i = 0; i < 64; ++i) word |= std::uint64_t{bytes[i] >> 7u} << i;
+  return word;
+#endif
+}
+
+}  // namespace
+
 // Tick mode: every point of the window's buckets lies inside the frame (it was made from their
 // boxes), so the pixel needs no clamp; points of the end buckets outside the window set no bit.
 // Branch-free: which end-bucket points are in the window follows input order, not a pattern.
 std::uint32_t LevelScanner::plot_tick_points(const LevelWindow& w, const LevelFrame& f,
-                                             const BitImage& img) const {
+                                             const BitImage& img) {
   const auto gu = static_cast<std::int32_t>(f.grid_u), gv = static_cast<std::int32_t>(f.grid_v);
   std::uint64_t* const words = img.row(0);
   const std::size_t stride = img.stride();
   const SortedPoint* const pts = pts_.data();
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   std::uint32_t count = 0;
+  // Dense windows plot a byte a pixel into the scratch words (free until the label image), rows
+  // padded to whole image words, then pack the bytes into the image: a plain store a point instead
+  // of a read-modify-write of its word, for one clear and one pack per pixel.
+  const std::size_t byte_stride = stride * 64, bytes = byte_stride * f.height;
+  const bool dense = bytes <= scratch_.size() * sizeof(std::uint32_t) && range.end - range.begin >= bytes / 16;
+  if (dense) {
+    auto* const pixels = reinterpret_cast<unsigned char*>(scratch_.data());
+    std::memset(pixels, 0, bytes);
+    // Byte (x, y) of absolute pixel (pu, pv) is pixels[pv * byte_stride + pu - corner].
+    const auto row_bytes = static_cast<std::ptrdiff_t>(byte_stride);
+    const std::ptrdiff_t corner = gv * row_bytes + gu;
+    for_each_window_point(range, [&](std::uint32_t p, auto checked) {
+      const SortedPoint q = pts[p];
+      unsigned char& px = pixels[pixel_of(q.sv) * row_bytes + pixel_of(q.su) - corner];
+      if (decltype(checked)::value) {
+        const std::uint32_t in = range.contains(q.tick) ? 1u : 0u;
+        px = static_cast<unsigned char>(px | (0u - in));
+        count += in;
+      } else {
+        px = 0xFF;
+        ++count;
+      }
+    });
+    for (std::size_t i = 0, n = stride * f.height; i < n; ++i) words[i] = pack_byte_pixels(pixels + 64 * i);
+    return count;
+  }
   for_each_window_point(range, [&](std::uint32_t p, auto checked) {
     const SortedPoint q = pts[p];
     const std::uint32_t in = !decltype(checked)::value || range.contains(q.tick) ? 1u : 0u;

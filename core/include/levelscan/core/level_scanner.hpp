@@ -135,7 +135,7 @@ class LevelScanner {
   Status grid_frame(double gu, double gv, double wd, double hd, LevelFrame& f) const;
   Status build_level_image(const LevelWindow& w, const LevelFrame& f, std::uint32_t& npts);
   std::uint32_t plot_points(const LevelWindow& w, const LevelFrame& f, const BitImage& img);
-  std::uint32_t plot_tick_points(const LevelWindow& w, const LevelFrame& f, const BitImage& img) const;
+  std::uint32_t plot_tick_points(const LevelWindow& w, const LevelFrame& f, const BitImage& img);
   Status fill_small_holes(const BitImage& img, const BitImage& inverted);
   void accumulate(const LevelWindow& w, const LevelFrame& f);
   void accumulate_ticks(const LevelWindow& w, const LevelFrame& f);
