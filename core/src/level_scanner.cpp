@@ -188,13 +188,16 @@ bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, flo
     bad[q] = Floats4{0, 0, 0, 0};
   }
   const std::uint32_t blocks = n / 4;
+  const float* const xyz = p.xyz;  // (a local: the k_cache stores cannot make it reload)
   for (std::uint32_t j = 0; j < blocks; ++j) {
-    const float* const block = p.xyz + 12 * static_cast<std::size_t>(j);
+    const float* const block = xyz + 12 * static_cast<std::size_t>(j);
     for (std::size_t q = 0; q < 3; ++q) {
       Floats4 a;
       std::memcpy(&a, block + 4 * q, sizeof a);
-      lo[q] = lanes_min(a, lo[q]);
-      hi[q] = lanes_max(a, hi[q]);
+      // (lo, a) in this order: one minps into lo. Which of +0 and -0 a lane keeps, or whether a
+      // NaN sticks, does not matter: either makes the caller run measure_extent.
+      lo[q] = lanes_min(lo[q], a);
+      hi[q] = lanes_max(hi[q], a);
       bad[q] += a * 0.0f;  // 0 (or -0) for a finite value, NaN for NaN and +-Inf
     }
     const Floats4 k = {block[p.ki], block[3 + p.ki], block[6 + p.ki], block[9 + p.ki]};
@@ -244,7 +247,7 @@ bool fast_extent(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax
 void ticks_in_place(std::uint32_t* cache, std::uint32_t n, double lo, double inv_tick, std::int32_t max_tick) {
   for (std::uint32_t i = 0; i < n; ++i) {
     const auto t = static_cast<std::int32_t>((static_cast<double>(load_k(cache, i)) - lo) * inv_tick);
-    cache[i] = static_cast<std::uint32_t>(std::min(t, max_tick));
+    cache[i] = static_cast<std::uint32_t>(t - (t > max_tick ? 1 : 0));  // = min(t, max_tick): t <= max_tick + 1
   }
 }
 
