@@ -1694,9 +1694,19 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   // point adds one to a k bin of its candidate, whose count is the sum of those bins.
   std::uint32_t cur = kNoImageLabel;
   std::uint32_t* k_bins = nullptr;
-  // mode_bins_[col_base + x] and [row_base + y] for x and y in the frame: signed, so that the
-  // sums are plain address arithmetic (the loop adds no base to each index).
-  std::ptrdiff_t col_base = 0, row_base = 0;
+  // The addresses of mode_bins_[col_bin0] and [row_bin0], bin "0" of the candidate's columns and
+  // rows: frame column x counts in the word at col0 + 4 x, one addressing mode and no add a point.
+  // Integers, not pointers: for a component right of the frame's first column bin 0 lies before
+  // its bins (possibly before mode_bins_); every bin a point counts in is one of its own.
+  std::uintptr_t col0 = 0, row0 = 0;
+  auto bin_address = [bins](std::uint32_t bin0) {  // bin0 is an index modulo 2^32
+    const auto offset = static_cast<std::intptr_t>(static_cast<std::int32_t>(bin0)) * 4;
+    return reinterpret_cast<std::uintptr_t>(bins) + static_cast<std::uintptr_t>(offset);
+  };
+  auto count_in = [](std::uintptr_t bin0, std::uint32_t i) {
+    // NOLINTNEXTLINE(performance-no-int-to-ptr): an element of mode_bins_ (see col0)
+    ++*reinterpret_cast<std::uint32_t*>(bin0 + std::uintptr_t{i} * sizeof(std::uint32_t));
+  };
   // Lanes (tk, su, sv, index - 0): the index lane's sums and squares are never read.
   ULanes4 sum = {0, 0, 0, 0};
   U64x2 sq_kv = {0, 0}, sq_u = {0, 0};
@@ -1761,8 +1771,8 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
       cur = label;
       Accum& a = accums[image_labels_[cur]];
       k_bins = a.k_bins;
-      col_base = static_cast<std::int32_t>(a.col_bin0);  // mode_u - min_x, modulo 2^32
-      row_base = static_cast<std::int32_t>(a.row_bin0);
+      col0 = bin_address(a.col_bin0);  // mode_u - min_x, modulo 2^32
+      row0 = bin_address(a.row_bin0);
     }
     sum += d;
     sq_kv += square_even(d);
@@ -1778,8 +1788,8 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
       hi = lanes_max(hi, sd);
     }
     ++k_bins[tk / kModeBinTicks];  // tk <= span <= 2 kTicksPerLevelStep: bin <= 16
-    ++bins[col_base + x];
-    ++bins[row_base + y];
+    count_in(col0, x);
+    count_in(row0, y);
   };
   // Each segment in chunks of at most `limit` points, the partial sums flushed after each: the
   // loop then tests no count against the limit.
