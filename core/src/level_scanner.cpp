@@ -804,7 +804,9 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
           if (!decltype(clean)::value && t == kInvalid) return;
           Lanes4 bits;
           std::memcpy(&bits, xyz + 3 * static_cast<std::size_t>(i), sizeof bits);
-          bits = lanes_of_uv(bits) & keep_uv;
+          // Clean input: lanes 0 and 3 are finite coordinates, which to_px's zeros make +-0 and
+          // the floor 0, so they need no clearing; otherwise they may be NaN or Inf.
+          bits = decltype(clean)::value ? lanes_of_uv(bits) : lanes_of_uv(bits) & keep_uv;
           Floats4 a;
           std::memcpy(&a, &bits, sizeof a);
           store_indexed(index, lane, t, a * to_px * to_sub);
