@@ -1138,7 +1138,7 @@ inline std::uint64_t pack_byte_pixels(const unsigned char* bytes) {
 #if defined(__SSE2__)
   typedef char Bytes16 __attribute__((vector_size(16)));
   std::uint64_t word = 0;
-  for (int k = 0; k < 4; ++k) {
+  for (std::size_t k = 0; k < 4; ++k) {
     Bytes16 v;
     std::memcpy(&v, bytes + 16 * k, sizeof v);
     word |= std::uint64_t{static_cast<std::uint16_t>(__builtin_ia32_pmovmskb128(v))} << (16 * k);
