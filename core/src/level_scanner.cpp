@@ -188,13 +188,16 @@ bool measure_interleaved(const PlainPoints& p, std::uint32_t n, float& kmin, flo
     bad[q] = Floats4{0, 0, 0, 0};
   }
   const std::uint32_t blocks = n / 4;
+  const float* const xyz = p.xyz;  // (a local: the k_cache stores cannot make it reload)
   for (std::uint32_t j = 0; j < blocks; ++j) {
-    const float* const block = p.xyz + 12 * static_cast<std::size_t>(j);
+    const float* const block = xyz + 12 * static_cast<std::size_t>(j);
     for (std::size_t q = 0; q < 3; ++q) {
       Floats4 a;
       std::memcpy(&a, block + 4 * q, sizeof a);
-      lo[q] = lanes_min(a, lo[q]);
-      hi[q] = lanes_max(a, hi[q]);
+      // (lo, a) in this order: one minps into lo. Which of +0 and -0 a lane keeps, or whether a
+      // NaN sticks, does not matter: either makes the caller run measure_extent.
+      lo[q] = lanes_min(lo[q], a);
+      hi[q] = lanes_max(hi[q], a);
       bad[q] += a * 0.0f;  // 0 (or -0) for a finite value, NaN for NaN and +-Inf
     }
     const Floats4 k = {block[p.ki], block[3 + p.ki], block[6 + p.ki], block[9 + p.ki]};
@@ -244,7 +247,7 @@ bool fast_extent(const PlainPoints& p, std::uint32_t n, float& kmin, float& kmax
 void ticks_in_place(std::uint32_t* cache, std::uint32_t n, double lo, double inv_tick, std::int32_t max_tick) {
   for (std::uint32_t i = 0; i < n; ++i) {
     const auto t = static_cast<std::int32_t>((static_cast<double>(load_k(cache, i)) - lo) * inv_tick);
-    cache[i] = static_cast<std::uint32_t>(std::min(t, max_tick));
+    cache[i] = static_cast<std::uint32_t>(t - (t > max_tick ? 1 : 0));  // = min(t, max_tick): t <= max_tick + 1
   }
 }
 
@@ -613,7 +616,8 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   } else {
     count_buckets(points, lo, all_valid);
   }
-  bucket_starts();
+  // Tick mode's scatter keeps its fill positions in bytes (at most 2^22 * 16): one shift less a point.
+  bucket_starts(tick_mode_ ? sizeof(SortedPoint) : 1);
   if (tick_mode_) {
     scatter_sub_pixel_ticks(points, all_valid);
     bucket_pixel_boxes();
@@ -634,15 +638,17 @@ void LevelScanner::count_ticks() {
 }
 
 // Bucket counts and starts from the four lane counts; each lane's count becomes the position its
-// next point goes to (lane j's range follows lane j - 1's, so a bucket is in input order).
-void LevelScanner::bucket_starts() {
+// next point goes to (lane j's range follows lane j - 1's, so a bucket is in input order), in
+// units of 1 / `scale` point.
+void LevelScanner::bucket_starts(std::uint32_t scale) {
+  static_assert(std::uint64_t{kMaxPointsLimit} * sizeof(SortedPoint) <= 0xFFFFFFFFu, "byte positions fit");
   std::uint32_t end = 0;
   for (std::uint32_t b = 0; b < nbuckets_; ++b) {
     BucketSlot& slot = bucket_slots_[b];
     buckets_[b].begin = end;
     for (std::uint32_t& lane : slot.lane) {
       const std::uint32_t c = lane;
-      lane = end;
+      lane = end * scale;
       end += c;
     }
     buckets_[b].count = end - buckets_[b].begin;
@@ -757,17 +763,21 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
                     offsetof(SortedPoint, sv) == 8 && offsetof(SortedPoint, index) == 12,
                 "a sorted point is the lanes (tick, su, sv, index)");
   // x holds (0, u, v, 0): |x| < 2^31 (prepare checked), so the conversion truncates exactly.
-  // Captures by value: the stores to pts_ cannot then make the compiler reload them.
-  auto store = [=](std::uint32_t i, std::uint32_t lane, std::uint32_t t, Floats4 x) {
-    const std::uint32_t pos = slots[t >> shift].lane[lane]++;
+  // `index` is (0, 0, 0, i). Captures by value: the stores to pts_ cannot then make the compiler
+  // reload them. The lanes' fill positions are in bytes (bucket_starts).
+  auto store_indexed = [=](Lanes4 index, std::uint32_t lane, std::uint32_t t, Floats4 x) {
+    std::uint32_t& at = slots[t >> shift].lane[lane];
+    const std::uint32_t pos = at;
+    at = pos + sizeof(SortedPoint);
     Lanes4 r = __builtin_convertvector(x, Lanes4);  // truncation
     r += x < __builtin_convertvector(r, Floats4);   // -1 where it rounded up: floor
     // Lanes 0 and 3 are 0 (so are x's): the tick and the index go there, and the record is one
     // store instead of three.
-    const Lanes4 tick = {static_cast<std::int32_t>(t), 0, 0, 0};
-    const Lanes4 index = {static_cast<std::int32_t>(i), 0, 0, 0};
-    r |= tick | __builtin_shufflevector(index, tick, 5, 6, 7, 0);
-    std::memcpy(&pts[pos], &r, sizeof r);
+    r |= Lanes4{static_cast<std::int32_t>(t), 0, 0, 0} | index;
+    std::memcpy(reinterpret_cast<unsigned char*>(pts) + pos, &r, sizeof r);
+  };
+  auto store = [=](std::uint32_t i, std::uint32_t lane, std::uint32_t t, Floats4 x) {
+    store_indexed(Lanes4{0, 0, 0, static_cast<std::int32_t>(i)}, lane, t, x);
   };
   auto put = [&](std::uint32_t i, std::uint32_t lane, std::uint32_t t) {
     float u, v;
@@ -781,15 +791,25 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
       const float* const xyz = points.xyz;
       const Lanes4 keep_uv = {0, -1, -1, 0};
       auto each = [&](auto clean, auto lanes_of_uv) {
-        auto one = [=](std::uint32_t i, std::uint32_t lane) {
+        // Per lane the record's index lane (0, 0, 0, i) of its next point, stepped in a register
+        // (for_each_quartered visits each lane's points in order, lane j's from j * (n / 4)).
+        const auto quarter = static_cast<std::int32_t>(n / 4);
+        Lanes4 next[4] = {{0, 0, 0, 0}, {0, 0, 0, quarter}, {0, 0, 0, 2 * quarter}, {0, 0, 0, 3 * quarter}};
+        const Lanes4 step = {0, 0, 0, 1};
+        // By value (mutable: its own `next`), so that the stores to pts_ make no capture reload.
+        auto one = [=](std::uint32_t i, std::uint32_t lane) mutable {
+          const Lanes4 index = next[lane];
+          next[lane] += step;
           const std::uint32_t t = scratch[i];
           if (!decltype(clean)::value && t == kInvalid) return;
           Lanes4 bits;
           std::memcpy(&bits, xyz + 3 * static_cast<std::size_t>(i), sizeof bits);
-          bits = lanes_of_uv(bits) & keep_uv;
+          // Clean input: lanes 0 and 3 are finite coordinates, which to_px's zeros make +-0 and
+          // the floor 0, so they need no clearing; otherwise they may be NaN or Inf.
+          bits = decltype(clean)::value ? lanes_of_uv(bits) : lanes_of_uv(bits) & keep_uv;
           Floats4 a;
           std::memcpy(&a, &bits, sizeof a);
-          store(i, lane, t, a * to_px * to_sub);
+          store_indexed(index, lane, t, a * to_px * to_sub);
         };
         for_each_quartered(n, one, [&](std::uint32_t i, std::uint32_t lane) {
           if (scratch[i] != kInvalid) put(i, lane, scratch[i]);
@@ -1144,17 +1164,66 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   return Status::kOk;
 }
 
+namespace {
+
+/// Bits 0..63 of a bit image word from 64 bytes of a byte image (bit i set where byte i has its
+/// top bit set): four pmovmskb on x86-64.
+inline std::uint64_t pack_byte_pixels(const unsigned char* bytes) {
+#if defined(__SSE2__)
+  typedef char Bytes16 __attribute__((vector_size(16)));
+  std::uint64_t word = 0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    Bytes16 v;
+    std::memcpy(&v, bytes + 16 * k, sizeof v);
+    word |= std::uint64_t{static_cast<std::uint16_t>(__builtin_ia32_pmovmskb128(v))} << (16 * k);
+  }
+  return word;
+#else
+  std::uint64_t word = 0;
+  for (unsigned i = 0; i < 64; ++i) word |= std::uint64_t{bytes[i] >> 7u} << i;
+  return word;
+#endif
+}
+
+}  // namespace
+
 // Tick mode: every point of the window's buckets lies inside the frame (it was made from their
 // boxes), so the pixel needs no clamp; points of the end buckets outside the window set no bit.
 // Branch-free: which end-bucket points are in the window follows input order, not a pattern.
 std::uint32_t LevelScanner::plot_tick_points(const LevelWindow& w, const LevelFrame& f,
-                                             const BitImage& img) const {
+                                             const BitImage& img) {
   const auto gu = static_cast<std::int32_t>(f.grid_u), gv = static_cast<std::int32_t>(f.grid_v);
   std::uint64_t* const words = img.row(0);
   const std::size_t stride = img.stride();
   const SortedPoint* const pts = pts_.data();
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   std::uint32_t count = 0;
+  // Dense windows plot a byte a pixel into the scratch words (free until the label image), rows
+  // padded to whole image words, then pack the bytes into the image: a plain store a point instead
+  // of a read-modify-write of its word, for one clear and one pack per pixel.
+  const std::size_t byte_stride = stride * 64, bytes = byte_stride * f.height;
+  const bool dense = bytes <= scratch_.size() * sizeof(std::uint32_t) && range.end - range.begin >= bytes / 16;
+  if (dense) {
+    auto* const pixels = reinterpret_cast<unsigned char*>(scratch_.data());
+    std::memset(pixels, 0, bytes);
+    // Byte (x, y) of absolute pixel (pu, pv) is pixels[pv * byte_stride + pu - corner].
+    const auto row_bytes = static_cast<std::ptrdiff_t>(byte_stride);
+    const std::ptrdiff_t corner = gv * row_bytes + gu;
+    for_each_window_point(range, [&](std::uint32_t p, auto checked) {
+      const SortedPoint q = pts[p];
+      unsigned char& px = pixels[pixel_of(q.sv) * row_bytes + pixel_of(q.su) - corner];
+      if (decltype(checked)::value) {
+        const std::uint32_t in = range.contains(q.tick) ? 1u : 0u;
+        px = static_cast<unsigned char>(px | (0u - in));
+        count += in;
+      } else {
+        px = 0xFF;
+        ++count;
+      }
+    });
+    for (std::size_t i = 0, n = stride * f.height; i < n; ++i) words[i] = pack_byte_pixels(pixels + 64 * i);
+    return count;
+  }
   for_each_window_point(range, [&](std::uint32_t p, auto checked) {
     const SortedPoint q = pts[p];
     const std::uint32_t in = !decltype(checked)::value || range.contains(q.tick) ? 1u : 0u;
@@ -1657,11 +1726,23 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   // Window point p's candidate number goes to point_labels[p - range.begin].
   unsigned char* const point_labels = label_image + width * f.height;
   const ULanes4 origin = {static_cast<std::uint32_t>(base), su0, sv0, 0};
-  // cur: the candidate number `part` belongs to; left: how many more points it may take (a count
-  // down rather than a count up to limit keeps one register free in the loop).
-  std::uint32_t cur = kNoImageLabel, left = 0;
+  // cur: the candidate number the partial sums belong to. Their point count is not kept: each
+  // point adds one to a k bin of its candidate, whose count is the sum of those bins.
+  std::uint32_t cur = kNoImageLabel;
   std::uint32_t* k_bins = nullptr;
-  std::uint32_t col_base = 0, row_base = 0;  // mode_bins_[col_base + x] (modulo 2^32), x in the frame
+  // The addresses of mode_bins_[col_bin0] and [row_bin0], bin "0" of the candidate's columns and
+  // rows: frame column x counts in the word at col0 + 4 x, one addressing mode and no add a point.
+  // Integers, not pointers: for a component right of the frame's first column bin 0 lies before
+  // its bins (possibly before mode_bins_); every bin a point counts in is one of its own.
+  std::uintptr_t col0 = 0, row0 = 0;
+  auto bin_address = [bins](std::uint32_t bin0) {  // bin0 is an index modulo 2^32
+    const auto offset = static_cast<std::intptr_t>(static_cast<std::int32_t>(bin0)) * 4;
+    return reinterpret_cast<std::uintptr_t>(bins) + static_cast<std::uintptr_t>(offset);
+  };
+  auto count_in = [](std::uintptr_t bin0, std::uint32_t i) {
+    // NOLINTNEXTLINE(performance-no-int-to-ptr): an element of mode_bins_ (see col0)
+    ++*reinterpret_cast<std::uint32_t*>(bin0 + std::uintptr_t{i} * sizeof(std::uint32_t));
+  };
   // Lanes (tk, su, sv, index - 0): the index lane's sums and squares are never read.
   ULanes4 sum = {0, 0, 0, 0};
   U64x2 sq_kv = {0, 0}, sq_u = {0, 0};
@@ -1672,13 +1753,23 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   const ULanes4 to_normal = {kLeast, kLeast, kLeast, kLeast};
   const Floats4 greatest = float_bits(ULanes4{kGreatest, kGreatest, kGreatest, kGreatest});
   Floats4 lo_f = greatest, hi_f = float_bits(to_normal);
-  auto flush = [&] {
+  auto restart = [&] {
+    sum = ULanes4{0, 0, 0, 0};
+    sq_kv = sq_u = U64x2{0, 0};
+    lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+    hi = Lanes4{0, 0, 0, 0};
+    lo_f = greatest;
+    hi_f = float_bits(to_normal);
+  };
+  // The partial sums hold a point when the least tk (lane 0, below 2^14) is not the initial value.
+  auto holds_points = [&] { return kFloatOrder ? lo_f[0] != greatest[0] : lo[0] != 0x7FFFFFFF; };
+  auto flush = [&] {  // adds the partial sums (of at least one point) to candidate cur's
     if (kFloatOrder) {
       lo = int_bits(lo_f) - Lanes4{kLeast, kLeast, kLeast, kLeast};
       hi = int_bits(hi_f) - Lanes4{kLeast, kLeast, kLeast, kLeast};
     }
     PartialTicks part;
-    part.count = limit - left;
+    part.count = 0;  // see cur
     part.sum_k = sum[0];
     part.sum_u = sum[1];
     part.sum_v = sum[2];
@@ -1688,37 +1779,37 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
     part.lo = lo;
     part.hi = hi;
     add_partial_ticks(accums[image_labels_[cur]], base, part);
+    restart();
   };
-  for_each_window_point(range, [&](std::uint32_t p, auto checked) {
+  typedef std::uint16_t UShorts8 __attribute__((vector_size(16)));
+  constexpr bool kLittle = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+  constexpr int kPixelU = kLittle ? 3 : 2, kPixelV = kLittle ? 5 : 4;  // su's and sv's high halves
+  // Point q's candidate number goes to *out.
+  auto one = [&](const SortedPoint* q, unsigned char* out, auto checked) {
     ULanes4 d;
-    std::memcpy(&d, &pts[p], sizeof d);
+    std::memcpy(&d, q, sizeof d);
     d -= origin;  // (tk, su, sv, index): window- and frame-relative, in [0, 2^31) (modulo 2^32)
     const std::uint32_t tk = d[0];
     if (decltype(checked)::value && tk > range.span) {
-      if (kPointLabels) point_labels[p - range.begin] = kNoImageLabel;
+      if (kPointLabels) *out = kNoImageLabel;
       return;
     }
-    const std::uint32_t x = d[1] >> 16, y = d[2] >> 16;
+    // The pixel is the high half of a frame-relative sub-pixel tick (one pextrw each).
+    UShorts8 halves;
+    std::memcpy(&halves, &d, sizeof halves);
+    const std::uint32_t x = halves[kPixelU], y = halves[kPixelV];
     // NOLINTNEXTLINE(clang-analyzer-core.NullDereference): scratch_ has max_points >= 1 words
     const std::uint32_t label = label_image[y * width + x];
-    if (kPointLabels) point_labels[p - range.begin] = static_cast<unsigned char>(label);
+    if (kPointLabels) *out = static_cast<unsigned char>(label);
     if (label == kNoImageLabel) return;
-    if (label != cur || left == 0) {
-      if (cur != kNoImageLabel) flush();
+    if (label != cur) {
+      if (holds_points()) flush();
       cur = label;
-      left = limit;
-      sum = ULanes4{0, 0, 0, 0};
-      sq_kv = sq_u = U64x2{0, 0};
-      lo = Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
-      hi = Lanes4{0, 0, 0, 0};
-      lo_f = greatest;
-      hi_f = float_bits(to_normal);
       Accum& a = accums[image_labels_[cur]];
       k_bins = a.k_bins;
-      col_base = a.col_bin0;
-      row_base = a.row_bin0;
+      col0 = bin_address(a.col_bin0);  // mode_u - min_x, modulo 2^32
+      row0 = bin_address(a.row_bin0);
     }
-    --left;
     sum += d;
     sq_kv += square_even(d);
     sq_u += square_even(__builtin_shufflevector(d, d, 1, 3, 3, 3));
@@ -1733,10 +1824,31 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
       hi = lanes_max(hi, sd);
     }
     ++k_bins[tk / kModeBinTicks];  // tk <= span <= 2 kTicksPerLevelStep: bin <= 16
-    ++bins[col_base + x];
-    ++bins[row_base + y];
-  });
-  if (cur != kNoImageLabel) flush();
+    count_in(col0, x);
+    count_in(row0, y);
+  };
+  // Each segment in chunks of at most `limit` points, the partial sums flushed after each: the
+  // loop then tests no count against the limit.
+  auto segment = [&](std::uint32_t b, std::uint32_t e, auto checked) {
+    while (b < e) {
+      const std::uint32_t chunk_end = e - b > limit ? b + limit : e;
+      unsigned char* out = kPointLabels ? point_labels + (b - range.begin) : nullptr;
+      for (const SortedPoint *q = pts + b, *qe = pts + chunk_end; q != qe; ++q) {
+        one(q, out, checked);
+        if (kPointLabels) ++out;
+      }
+      if (holds_points()) flush();
+      b = chunk_end;
+    }
+  };
+  segment(range.begin, range.inner_begin, std::true_type{});
+  segment(range.inner_begin, range.inner_end, std::false_type{});
+  segment(range.inner_end, range.end, std::true_type{});
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    Accum& a = accums[c];
+    if (a.plane == -2) continue;
+    for (const std::uint32_t k : a.k_bins) a.count += k;
+  }
 }
 
 // Eq. 10: a point keeps the label of the largest plane it was part of.
@@ -1795,42 +1907,53 @@ void LevelScanner::label_points_by_image(const LevelWindow& w, const LevelFrame&
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   const auto su0 = static_cast<std::uint32_t>(f.grid_u * kSubPixelTicks);  // modulo 2^32
   const auto sv0 = static_cast<std::uint32_t>(f.grid_v * kSubPixelTicks);
-  std::uint32_t last = kNoImageLabel;
-  std::int16_t id = kNoLabel;
-  float area = 0;
+  // Per candidate number its plane (kNoLabel when it is none, as for kNoImageLabel) and area, so
+  // that a point's label is two lookups and no branch.
+  std::int16_t ids[kMaxImageLabels + 1];
+  float areas[kMaxImageLabels + 1];
+  std::fill(ids, ids + kMaxImageLabels + 1, kNoLabel);
+  std::fill(areas, areas + kMaxImageLabels + 1, 0.0f);
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    const Accum& a = accums[c];
+    if (a.plane < 0) continue;  // (every plane is a candidate, numbered by paint_label_image)
+    ids[a.image_label] = static_cast<std::int16_t>(a.plane);
+    areas[a.image_label] = planes[static_cast<std::size_t>(a.plane)].area_m2;
+  }
   const unsigned char* const point_labels = point_labels_ ? label_image + width * f.height : nullptr;
-  // A point beyond every window labelled so far has no label yet: its own is stored unread.
+  auto number_of = [&](std::uint32_t p) -> std::uint32_t {
+    if (point_labels != nullptr) return point_labels[p - range.begin];  // as the accumulation found it
+    const SortedPoint& q = pts[p];
+    if (!range.contains(q.tick)) return kNoImageLabel;
+    const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
+    const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
+    return label_image[y * width + x];
+  };
+  // A point beyond every window labelled so far has no label yet: its own (kNoLabel too) is
+  // stored unread.
   const std::uint32_t fresh = first_unlabelled(range);
   std::uint32_t labelled = 0;
-  auto one = [&](std::uint32_t p, auto unlabelled) {
-    const SortedPoint& q = pts[p];
-    std::uint32_t c = kNoImageLabel;
-    if (point_labels != nullptr) {  // as the accumulation found it
-      c = point_labels[p - range.begin];
-    } else if (range.contains(q.tick)) {
-      const std::uint32_t x = (static_cast<std::uint32_t>(q.su) - su0) >> 16;
-      const std::uint32_t y = (static_cast<std::uint32_t>(q.sv) - sv0) >> 16;
-      c = label_image[y * width + x];
-    }
-    if (c == kNoImageLabel) return;
-    if (c != last) {
-      last = c;
-      const Accum& a = accums[image_labels_[c]];
-      id = a.plane < 0 ? kNoLabel : static_cast<std::int16_t>(a.plane);
-      area = id == kNoLabel ? 0.0f : planes[static_cast<std::size_t>(id)].area_m2;
-    }
-    if (id == kNoLabel) return;
-    std::int16_t& lab = labels[q.index];
-    if (decltype(unlabelled)::value) {
-      lab = id;
-      ++labelled;
-      return;
-    }
+  for (std::uint32_t p = range.begin; p < fresh; ++p) {
+    const std::uint32_t c = number_of(p);
+    const std::int16_t id = ids[c];
+    if (id == kNoLabel) continue;
+    std::int16_t& lab = labels[pts[p].index];
     labelled += lab == kNoLabel ? 1u : 0u;
-    if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
-  };
-  for (std::uint32_t p = range.begin; p < fresh; ++p) one(p, std::false_type{});
-  for (std::uint32_t p = fresh; p < range.end; ++p) one(p, std::true_type{});
+    if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < areas[c]) lab = id;
+  }
+  if (point_labels != nullptr) {
+    const SortedPoint* const window = pts + range.begin;
+    for (std::uint32_t i = fresh - range.begin; i < range.end - range.begin; ++i) {
+      const std::int16_t id = ids[point_labels[i]];
+      labels[window[i].index] = id;
+      labelled += id >= 0 ? 1u : 0u;
+    }
+  } else {
+    for (std::uint32_t p = fresh; p < range.end; ++p) {
+      const std::int16_t id = ids[number_of(p)];
+      labels[pts[p].index] = id;
+      labelled += id >= 0 ? 1u : 0u;
+    }
+  }
   labelled_ += labelled;
 }
 
