@@ -1180,7 +1180,7 @@ inline std::uint64_t pack_byte_pixels(const unsigned char* bytes) {
   return word;
 #else
   std::uint64_t word = 0;
-  for (unsigned i = 0; i < 64; ++i) word |= std::uint64_t{bytes[i] >> 7u} << i;
+  for (unsigned i = 0; i < 64; ++i) word |= static_cast<std::uint64_t>(bytes[i] >> 7u) << i;
   return word;
 #endif
 }
