@@ -91,12 +91,10 @@ constexpr float kMaxLeafOverWall = 0.25f;
 constexpr float kMinGapSupport = 0.6f;
 /// Pixels too fine for the image capacity: the finest that fit are bracketed in steps of this
 /// factor, then found within kCapacityTolerance, in at most this many tries (each a pass over the
-/// buckets of every level); without an exact try (see fit_image_capacity), the planes' extents
-/// fill kCapacityMargin of the capacity.
+/// buckets of every level).
 constexpr float kCapacityGrowth = 1.1f;
 constexpr float kCapacityTolerance = 1.01f;
 constexpr int kMaxCapacityTries = 48;
-constexpr float kCapacityMargin = 0.7f;
 /// When a level image does not fit, the fine pass is repeated with pixels this much coarser.
 constexpr int kMaxPixelRetries = 3;
 constexpr float kPixelRetryGrowth = 1.4f;
@@ -478,16 +476,11 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
 // under the capacity used to leave pixels up to 1.2x coarser than needed, enough for the 3 x 3
 // close to bridge a one-sample frame gap.
 void ForwardView::fit_image_capacity(float extent_u, float extent_v, ScanParams& sp) {
-  const Capacities& caps = scanner_.capacities();
-  const auto pixels = static_cast<float>(caps.max_image_pixels);
+  const auto pixels = static_cast<float>(scanner_.capacities().max_image_pixels);
+  // The coarse pass projects from the origin (float mode) with the fine pass's levels, so
+  // levels_fit answers; were it ever refused, analyse_view's retries still size the pixels.
   bool fit = false;
-  if (scanner_.levels_fit(sp, fit) != Status::kOk) {  // (not after a float-mode pass): the margin
-    const float side = static_cast<float>(caps.max_image_side) - 16.0f;
-    sp.qD_m = std::max({sp.qD_m, extent_u / side, extent_v / side,
-                        std::sqrt(extent_u * extent_v / (kCapacityMargin * pixels))});
-    return;
-  }
-  if (fit) return;
+  if (scanner_.levels_fit(sp, fit) != Status::kOk || fit) return;
   // Bracket the finest fitting qD, from the planes' extents filling the capacity, then halve the
   // bracket (geometrically) down to kCapacityTolerance. What fits nowhere below kMaxQd_m is left
   // to analyse_view's retries.
