@@ -16,6 +16,19 @@ option(LEVELSCAN_WERROR "Treat warnings as errors on the project's own targets" 
 # Fuzzing (clang): every target gets ASan + UBSan + libFuzzer coverage and fuzz/ adds the fuzz_*
 # executables; the tests of the same tree then run sanitized too (scripts/sanitize.sh, fuzz.sh).
 option(LEVELSCAN_FUZZ "Build the libFuzzer targets in fuzz/, everything with ASan + UBSan" OFF)
+# levelscan-fw as one static executable: a board needs nothing installed beside it, and its
+# resident memory holds no shared-library pages (libc, libm and libstdc++ cost 2.5 MiB of it
+# dynamically linked; docs/performance.md, "Memory"). Sanitizer builds cannot link statically.
+if(LEVELSCAN_FUZZ)
+  set(levelscan_fw_static_default OFF)
+else()
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -static)
+  check_cxx_source_compiles("#include <cstdio>\nint main() { std::puts(\"\"); }" LEVELSCAN_CAN_LINK_STATIC)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  set(levelscan_fw_static_default ${LEVELSCAN_CAN_LINK_STATIC})
+endif()
+option(LEVELSCAN_FW_STATIC "Link levelscan-fw statically" ${levelscan_fw_static_default})
 
 include(GNUInstallDirs)
 include(cmake/Warnings.cmake)

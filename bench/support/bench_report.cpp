@@ -5,6 +5,7 @@
 #include <sys/utsname.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -44,6 +45,15 @@ double median(std::vector<double> v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
 }
 
+/// The q-quantile (0..1) by the nearest rank: an iteration that was actually timed.
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  const std::size_t at = std::min(v.size() - 1, rank > 0 ? rank - 1 : 0);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(at), v.end());
+  return v[at];
+}
+
 std::string machine_line() {
   std::string cpu = "unknown cpu";
   std::ifstream in("/proc/cpuinfo");
@@ -71,14 +81,18 @@ void print_summary(const char* title, const std::string& csv_path) {
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
   std::printf("\n== %s: summary (every timed iteration of every repetition) ==\n", title);
   std::printf("machine: %s; %s\n", machine_line().c_str(), date);
-  std::printf("times are CPU time of the benchmark thread; wall = median wall-clock time\n");
-  std::printf("%-38s %8s %7s %9s %9s %9s %9s  %s\n", "benchmark", "points", "samples", "median ms",
-              "worst ms", "wall ms", "Mpoints/s", "ratio to baseline (medians)");
+  std::printf("times are CPU time of the benchmark thread; p99 = 99th percentile of the iterations "
+              "(a worst case that one preemption does not make); wall = median wall-clock time\n");
+  std::printf("%-38s %8s %7s %9s %9s %9s %9s %9s  %s\n", "benchmark", "points", "samples",
+              "median ms", "p99 ms", "worst ms", "wall ms", "Mpoints/s", "ratio to baseline (medians)");
   std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
   if (!csv_path.empty() && csv == nullptr) {
     std::fprintf(stderr, "cannot write %s\n", csv_path.c_str());
   }
-  if (csv) std::fprintf(csv, "name,points,samples,median_ms,worst_ms,wall_ms,mpoints_per_s,baseline,ratio\n");
+  if (csv) {
+    std::fprintf(csv, "name,points,samples,median_ms,worst_ms,wall_ms,mpoints_per_s,baseline,ratio,"
+                 "p99_ms\n");
+  }
   for (const std::string& name : r.order) {
     const Entry& e = r.entries[name];
     if (e.samples_ms.empty()) continue;  // filtered out
@@ -96,11 +110,12 @@ void print_summary(const char* title, const std::string& csv_path) {
       ratio_text = buf;
     }
     const double wall = median(e.wall_ms);
-    std::printf("%-38s %8zu %7zu %9.3f %9.3f %9.3f %9.3g  %s\n", name.c_str(), e.points,
-                e.samples_ms.size(), med, worst, wall, mpts, ratio_text.c_str());
+    const double p99 = quantile(e.samples_ms, 0.99);
+    std::printf("%-38s %8zu %7zu %9.3f %9.3f %9.3f %9.3f %9.3g  %s\n", name.c_str(), e.points,
+                e.samples_ms.size(), med, p99, worst, wall, mpts, ratio_text.c_str());
     if (csv) {
-      std::fprintf(csv, "%s,%zu,%zu,%.6f,%.6f,%.6f,%.3f,%s,%.4f\n", name.c_str(), e.points,
-                   e.samples_ms.size(), med, worst, wall, mpts, e.baseline.c_str(), ratio);
+      std::fprintf(csv, "%s,%zu,%zu,%.6f,%.6f,%.6f,%.3f,%s,%.4f,%.6f\n", name.c_str(), e.points,
+                   e.samples_ms.size(), med, worst, wall, mpts, e.baseline.c_str(), ratio, p99);
     }
   }
   for (const std::string& name : r.order) {
@@ -108,10 +123,12 @@ void print_summary(const char* title, const std::string& csv_path) {
     if (e.samples_ms.empty() || (e.goal_ms <= 0 && e.goal_ratio <= 0)) continue;
     const double med = median(e.samples_ms);
     const double worst = *std::max_element(e.samples_ms.begin(), e.samples_ms.end());
+    const double p99 = quantile(e.samples_ms, 0.99);
+    const auto verdict = [&e](double ms) { return ms <= e.goal_ms ? "met" : "MISSED"; };
     std::printf("goal %s:", name.c_str());
     if (e.goal_ms > 0) {
-      std::printf(" median %.3f ms (<= %g ms: %s), worst %.3f ms (%s)", med, e.goal_ms,
-                  med <= e.goal_ms ? "met" : "MISSED", worst, worst <= e.goal_ms ? "met" : "MISSED");
+      std::printf(" median %.3f ms (<= %g ms: %s), p99 %.3f ms (%s), worst %.3f ms (%s)", med,
+                  e.goal_ms, verdict(med), p99, verdict(p99), worst, verdict(worst));
     }
     const auto base = r.entries.find(e.baseline);
     if (e.goal_ratio > 0 && base != r.entries.end() && !base->second.samples_ms.empty()) {

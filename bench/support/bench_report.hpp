@@ -2,8 +2,8 @@
 /// Shared harness of the levelscan benchmarks: per-iteration CPU times (so the worst case is
 /// reported, not only means; CPU time so that other load on the machine does not count), benchmarks registered with a baseline, and a summary printed after the run:
 ///
-///   name                      points   median ms   worst ms   Mpoints/s   x baseline
-///   sweep/points:200000       200000       1.234      1.456       162.1     9.8 x plain/points:200000
+///   name                      points   median ms   p99 ms   worst ms   Mpoints/s   x baseline
+///   sweep/points:200000       200000       1.234    1.398      1.456       162.1     9.8 x plain/points:200000
 ///
 /// Google Benchmark's own output (means per repetition) comes first and stays unchanged.
 #include <chrono>
@@ -59,7 +59,7 @@ benchmark::internal::Benchmark* add(const std::string& name, const std::string& 
                                     std::function<void(benchmark::State&)> fn);
 
 /// A goal checked in the summary: median <= max_ms (0: none) and ratio <= max_ratio (0: none);
-/// the worst case is shown against the same limit.
+/// the 99th percentile and the worst case are shown against the same limit.
 void set_goal(const std::string& name, double max_ms, double max_ratio);
 
 /// A line printed after the summary (goals, bus rates); `text` as it should appear.

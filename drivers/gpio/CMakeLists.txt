@@ -37,21 +37,23 @@ if(GPIOD_FOUND)
   set_target_properties(levelscan_gpiod PROPERTIES EXPORT_NAME gpiod OUTPUT_NAME levelscan_gpiod)
   target_link_libraries(levelscan_gpiod PUBLIC levelscan::gpio)
 
-  # A static executable (-static in CMAKE_EXE_LINKER_FLAGS, as the VM rig builds) must link
-  # libgpiod.a: pkg-config's imported target points at the shared library.
+  # A static executable (levelscan-fw with LEVELSCAN_FW_STATIC, or everything with -static in
+  # CMAKE_EXE_LINKER_FLAGS, as the VM rig builds) must link libgpiod.a: pkg-config's imported
+  # target points at the shared library.
   set(levelscan_gpiod_static_default OFF)
   if(CMAKE_EXE_LINKER_FLAGS MATCHES "(^| )-static( |$)")
     set(levelscan_gpiod_static_default ON)
   endif()
   option(LEVELSCAN_GPIOD_STATIC "Link libgpiod statically (libgpiod.a)" ${levelscan_gpiod_static_default})
-  if(LEVELSCAN_GPIOD_STATIC)
+  if(LEVELSCAN_GPIOD_STATIC OR LEVELSCAN_FW_STATIC)
     find_library(LEVELSCAN_GPIOD_ARCHIVE NAMES libgpiod.a
       HINTS ${GPIOD_STATIC_LIBRARY_DIRS} ${GPIOD_LIBRARY_DIRS} NO_CMAKE_SYSTEM_PATH)
     if(NOT LEVELSCAN_GPIOD_ARCHIVE)
       find_library(LEVELSCAN_GPIOD_ARCHIVE NAMES libgpiod.a)
     endif()
     if(NOT LEVELSCAN_GPIOD_ARCHIVE)
-      message(FATAL_ERROR "LEVELSCAN_GPIOD_STATIC is ON but libgpiod.a was not found")
+      message(FATAL_ERROR "a static libgpiod (LEVELSCAN_GPIOD_STATIC or LEVELSCAN_FW_STATIC) was "
+        "asked for but libgpiod.a was not found (-DLEVELSCAN_FW_STATIC=OFF links it dynamically)")
     endif()
     target_include_directories(levelscan_gpiod SYSTEM PRIVATE ${GPIOD_INCLUDE_DIRS})
     target_link_libraries(levelscan_gpiod PUBLIC

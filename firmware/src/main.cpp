@@ -3,6 +3,7 @@
 // same App runs on a candump log instead of a socket. See usage_text() for the flags.
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/timerfd.h>
 #include <unistd.h>
 
@@ -123,6 +124,17 @@ void print_counters(const firmware::App& app, const can::CanBus& bus) {
       static_cast<unsigned long long>(c.frames_sent), c.tx_dropped, c.heartbeats,
       static_cast<double>(c.max_processing_us) / 1000.0,
       static_cast<double>(c.max_latency_us) / 1000.0);
+}
+
+/// Issue 7's memory goal is about this figure: the whole process at its peak (program, fixed
+/// buffers, replay buffers), as the kernel counts it.
+void print_peak_memory() {
+  rusage ru;
+  std::memset(&ru, 0, sizeof ru);
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return;
+  const double kib = static_cast<double>(ru.ru_maxrss);
+  std::fprintf(stderr, "levelscan-fw: peak resident memory %ld KiB (%.2f MiB, %.2f MB)\n",
+               ru.ru_maxrss, kib / 1024.0, kib * 1024.0 / 1e6);
 }
 
 /// Arms `tfd` for the absolute CLOCK_MONOTONIC time `deadline_us` (UINT64_MAX: disarm).
@@ -398,5 +410,6 @@ int main(int argc, char** argv) {
   if (emitter.close() != Status::kOk) rc = fail("--emit %s: writing failed", opt.emit_path);
 #endif
   std::fflush(stdout);
+  print_peak_memory();
   return rc;
 }

@@ -79,6 +79,17 @@ if(TARGET levelscan-fw AND TARGET levelscan::candump)
       -DARGS=--replay|${fw_dir}/scan.log|--faults|drop=2 -DEXPECT_RC=2 -DEXPECT_ERR=outside
       -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
   set_tests_properties(firmware.cli.bad_fault_spec PROPERTIES FIXTURES_REQUIRED fw_vectors)
+  # Issue 7: the whole firmware within 16 MB (decimal) for the default 262,144-point capacity, on
+  # the bundled scans. Only for the static build: a dynamic one's resident memory holds whatever
+  # the host's shared libraries fault in.
+  if(LEVELSCAN_FW_STATIC)
+    foreach(scan office_door_flush office_door_flush.fd blank_wall)
+      add_test(NAME firmware.cli.peak_memory_within_16MB.${scan}
+        COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:levelscan-fw>
+          -DARGS=--replay|${PROJECT_SOURCE_DIR}/sim/data/${scan}.log|--quiet
+          -DLIMIT_BYTES=16000000 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_peak_memory.cmake)
+    endforeach()
+  endif()
   add_test(NAME firmware.cli.help COMMAND levelscan-fw --help)
   set_tests_properties(firmware.cli.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: levelscan-fw")
 endif()

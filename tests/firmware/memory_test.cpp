@@ -1,7 +1,8 @@
-// Issue 7's memory goal: the firmware within 16 MiB for the default 262,144-point capacity. The
+// Issue 7's memory goal: the firmware within 16 MB for the default 262,144-point capacity. The
 // fixed buffers are all the App allocates (no_alloc_test.cpp proves nothing is allocated once it
-// runs); the rest of levelscan-fw's peak resident memory is the program itself (2.8 MiB for
-// `levelscan-fw --help`, /usr/bin/time -v) and the replay's file buffers, about 3.2 MiB in all.
+// runs); the rest of levelscan-fw's peak resident memory is the program itself (0.85 MiB for the
+// static `levelscan-fw --help`, /usr/bin/time -v) and the replay's file buffers, about 1.1 MiB in
+// all. tests/firmware/CMakeLists.txt checks the whole program's peak on the bundled scans.
 #include <gtest/gtest.h>
 
 #include "support/rig.hpp"
@@ -10,10 +11,10 @@ namespace levelscan::fwtest {
 namespace {
 
 constexpr std::size_t kMiB = 1024u * 1024u;
-constexpr std::size_t kGoalBytes = 16u * kMiB;
-constexpr std::size_t kProgramBytes = 3u * kMiB + kMiB / 4u;  // measured, with a little room
+constexpr std::size_t kGoalBytes = 16'000'000u;
+constexpr std::size_t kProgramBytes = kMiB + kMiB / 2u;  // measured, with a little room
 
-TEST(Memory, DefaultWorkspaceLeavesRoomForTheProgramIn16MiB) {
+TEST(Memory, DefaultWorkspaceLeavesRoomForTheProgramIn16MB) {
   const firmware::FirmwareConfig cfg;
   ASSERT_EQ(cfg.capacities.max_points, 262144u);
   Rig rig(cfg);

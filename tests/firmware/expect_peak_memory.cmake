@@ -1,0 +1,15 @@
+# Runs CMD ARGS ('|'-separated); passes when it exits 0 and the peak resident memory it reports
+# ("peak resident memory N KiB" on stderr) is at most LIMIT_BYTES.
+string(REPLACE "|" ";" args "${ARGS}")
+execute_process(COMMAND ${CMD} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "exit code ${rc}\nstdout: ${out}\nstderr: ${err}")
+endif()
+if(NOT err MATCHES "peak resident memory ([0-9]+) KiB")
+  message(FATAL_ERROR "stderr reports no peak resident memory:\n${err}")
+endif()
+math(EXPR bytes "${CMAKE_MATCH_1} * 1024")
+if(bytes GREATER LIMIT_BYTES)
+  message(FATAL_ERROR "peak resident memory ${bytes} bytes > ${LIMIT_BYTES}\n${err}")
+endif()
+message(STATUS "ok: ${bytes} bytes <= ${LIMIT_BYTES}")
