@@ -2,7 +2,7 @@
 // runs one job a few times on the same inputs as the benchmarks.
 //
 //   valgrind --tool=callgrind bench/profile_job sweep 200000 3
-//   profile_job forward 200000 5 | profile_job decompose 0 1 | profile_job plain 200000 100
+//   profile_job forward 200000 5 | profile_job forward_noalign 200000 5 | profile_job decompose 0 1 | profile_job plain 200000 100
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -21,7 +21,7 @@ namespace lb = levelscan::bench;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: profile_job sweep|sweep_rotated|forward|decompose|plain [POINTS] [RUNS]\n");
+    std::fprintf(stderr, "usage: profile_job sweep|sweep_rotated|forward|forward_noalign|decompose|plain [POINTS] [RUNS]\n");
     return 2;
   }
   const std::string job = argv[1];
@@ -71,16 +71,18 @@ int main(int argc, char** argv) {
         total_ns += lb::thread_cpu_ns() - t0;
       }
       std::printf("sweep: %u planes, %u levels\n", scanner.summary().planes, scanner.summary().levels);
-    } else if (job == "forward") {
+    } else if (job == "forward" || job == "forward_noalign") {  // as bench_forward's two rows
       levelscan::ForwardView fv(caps);
       levelscan::ForwardResult r;
+      levelscan::ForwardParams params;
+      params.self_align = job == "forward";
       for (int i = 0; i < runs; ++i) {
         const std::int64_t t0 = lb::thread_cpu_ns();
-        s = fv.analyse(cloud, levelscan::ForwardParams{}, r);
+        s = fv.analyse(cloud, params, r);
         total_ns += lb::thread_cpu_ns() - t0;
       }
-      std::printf("forward: wall %.3f m2 door %.3f m2\n", static_cast<double>(r.wall.area_m2),
-                  static_cast<double>(r.door.area_m2));
+      std::printf("%s: wall %.3f m2 door %.3f m2\n", job.c_str(),
+                  static_cast<double>(r.wall.area_m2), static_cast<double>(r.door.area_m2));
     } else if (job == "plain") {
       double sum = 0;
       for (int i = 0; i < runs; ++i) {
