@@ -1253,13 +1253,31 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, 0.5f * footprint_tilt_step(params_), inv_q,
                       gu, gv, wmax, hmax};
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  // Each tick's projection factor, worked out once a window (the same expression, so the same
+  // floats) when it has more than half as many points as ticks: a table load instead of a double
+  // division a point. Kept as bytes of the scratch image words, idle until the morphology.
+  auto* const factors = reinterpret_cast<unsigned char*>(image_scratch_.data());  // memcpy only
+  const bool tabled = project && range.end - range.begin > range.span / 2u &&
+                      range.span < image_scratch_.size() * (sizeof(std::uint64_t) / sizeof(float));
+  if (tabled) {
+    for (std::uint32_t t = 0; t <= range.span; ++t) {
+      const std::int32_t tick = range.lo + static_cast<std::int32_t>(t);
+      const auto k = static_cast<float>(level_m / (lo_m + (tick + 0.5) * tick_m));
+      std::memcpy(factors + t * sizeof(float), &k, sizeof(float));
+    }
+  }
   std::uint32_t count = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
     if (!range.contains(q.tick)) continue;
     float pu = q.u, pv = q.v;
     if (project) {
-      const float k = static_cast<float>(level_m / (lo_m + (q.tick + 0.5) * tick_m));
+      float k = 0;
+      if (tabled) {
+        std::memcpy(&k, factors + static_cast<std::uint32_t>(q.tick - range.lo) * sizeof(float), sizeof(float));
+      } else {
+        k = static_cast<float>(level_m / (lo_m + (q.tick + 0.5) * tick_m));
+      }
       pu *= k;
       pv *= k;
     }
