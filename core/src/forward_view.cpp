@@ -413,6 +413,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   coarse.spacing_m = 0;
   coarse.footprint_rad = 0;
   coarse.label_points = true;
+  scanner_.keep_largest_level(Span<std::uint64_t>(mask_words_));  // the wall's image, rendered below
   const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   const PlaneStats* wall = nullptr;
@@ -515,6 +516,7 @@ void ForwardView::fit_image_capacity(float extent_u, float extent_v, ScanParams&
 Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
                             ForwardResult& out) {
   out = ForwardResult{};
+  scanner_.keep_largest_level({});  // only the scans that render the wall keep its image
   if (const Status v = validate(params.scan); v != Status::kOk) return v;
   auto angle_ok = [](float a) { return a >= 0 && a <= 45; };  // false for NaN
   const bool limits_ok = angle_ok(params.max_yaw_deg) && angle_ok(params.max_pitch_deg) &&
@@ -995,6 +997,8 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   float aspect = 1;
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad, aspect));
   out.tilt_per_pan_step = aspect;
+  // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
+  scanner_.keep_largest_level(Span<std::uint64_t>(mask_words_));
   Status s = scan(cloud, sp);
   // The coarse pass sizes the pixels from its planes' images, but a level without a plane (floor,
   // ceiling and a side wall cut at a slant) can need a larger image; its points would go
@@ -1044,6 +1048,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   out.wall_corners = wc.sides;
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
+  scanner_.keep_largest_level({});  // mask_words_ are the wall's mask from here on
   wall_fitted_ = false;
   if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
   clip_to_corners(mask_, *wall, wc, wc.sides);

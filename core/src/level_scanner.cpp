@@ -502,6 +502,8 @@ LevelScanner::LabelScratch LevelScanner::label_scratch() {
 Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* rotation) {
   summary_ = ScanSummary{};
   label_count_ = 0;
+  kept_ = false;
+  kept_area_m2_ = 0;
   if (!caps_ok_) return summary_.status = Status::kInvalidArgument;
   if (const Status s = validate(params_); s != Status::kOk) return summary_.status = s;
   other_axes(params_.axis, ua_, va_);
@@ -1378,6 +1380,7 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
 
   // Accept planes (area, points, std along the axis <= lvlS) into the table.
   bool accepted_any = false;
+  float largest_m2 = 0;  // of this level's planes
   for (std::uint32_t c = 0; c < labelling_.components; ++c) {
     Accum& a = accums_[c];
     if (a.plane == -2 || a.count == 0) {
@@ -1403,7 +1406,9 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
     plane_windows_[summary_.planes] = w;
     planes_[summary_.planes++] = ps;
     accepted_any = true;
+    largest_m2 = std::max(largest_m2, ps.area_m2);
   }
+  if (accepted_any) keep_level(w, f, largest_m2);
   if (!accepted_any || !params_.label_points) return Status::kOk;
   label_points(w, f);
   return Status::kOk;
@@ -2089,12 +2094,38 @@ void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const 
   ps.area_m2 = static_cast<float>(area);
 }
 
+// The level image just built (image_ is not written after build_level_image), into the lent
+// words when this level holds the scan's largest plane so far: the first of equal areas, as a
+// caller looking for the largest plane finds it.
+void LevelScanner::keep_level(const LevelWindow& w, const LevelFrame& f, float area_m2) {
+  if (keep_words_.empty() || !(area_m2 > kept_area_m2_)) return;
+  kept_area_m2_ = area_m2;
+  const std::size_t n = BitImage::words_for(f.width, f.height);
+  if (n > keep_words_.size()) return;  // an earlier level's image stays right for that level
+  std::memcpy(keep_words_.data(), image_.data(), n * sizeof(std::uint64_t));
+  kept_ = true;
+  kept_window_ = w;
+}
+
+bool LevelScanner::kept(const LevelWindow& w) const {
+  return kept_ && w.lo_tick == kept_window_.lo_tick && w.hi_tick == kept_window_.hi_tick &&
+         w.level_tick == kept_window_.level_tick;
+}
+
 Status LevelScanner::render_level(std::uint16_t id, Span<std::uint64_t> words, BitImage& out) {
   if (id >= summary_.planes) return Status::kNotFound;
   const PlaneStats& ps = planes_[id];
   const std::uint32_t w = ps.image_width, h = ps.image_height;
   if (words.size() < BitImage::words_for(w, h)) return Status::kResourceExhausted;
   const LevelWindow& lw = plane_windows_[id];
+  const bool into_kept = !keep_words_.empty() && words.data() == keep_words_.data();
+  if (kept(lw)) {
+    out = BitImage(words.data(), w, h);
+    if (!into_kept) std::memcpy(words.data(), keep_words_.data(), BitImage::words_for(w, h) * sizeof(std::uint64_t));
+    kept_ = kept_ && !into_kept;  // the caller may now write its image
+    return Status::kOk;
+  }
+  if (into_kept) kept_ = false;
   LevelFrame f;
   LEVELSCAN_TRY(level_frame(lw, f));
   std::uint32_t npts = 0;
@@ -2108,8 +2139,7 @@ Status LevelScanner::render_level(std::uint16_t id, Span<std::uint64_t> words, B
 Status LevelScanner::render_plane(std::uint16_t id, Span<std::uint64_t> words, BitImage& out) {
   LEVELSCAN_TRY(render_level(id, words, out));
   const PlaneStats& ps = planes_[id];
-  const BitImage img(image_.data(), out.width(), out.height());
-  LEVELSCAN_TRY(label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),
+  LEVELSCAN_TRY(label_components(out, Span<Run>(runs_), Span<std::uint32_t>(parent_),
                                  Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_),
                                  labelling_));
   // The plane's component is the one whose box and pixel count match.

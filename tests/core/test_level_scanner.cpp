@@ -569,5 +569,48 @@ TEST(LevelScanner, RenderPlaneReproducesItsPixels) {
   EXPECT_EQ(s.plane_points(1, Span<std::uint32_t>(idx)), 5000u);
 }
 
+// keep_largest_level: every render equals a scanner's that keeps nothing, in tick and float
+// mode, whether into the kept words (which uses them up) or elsewhere.
+TEST(LevelScanner, KeptLargestLevelRendersTheSameImages) {
+  std::vector<float> xyz;
+  add_wall_x(xyz, 2.0f, -1.0f, 0.0f, 0.6f, 1.0f, 0.01f);
+  add_wall_x(xyz, 3.0f, -1.0f, 0.0f, 0.8f, 1.2f, 0.01f);  // the largest, beside a smaller one
+  add_wall_x(xyz, 3.0f, 0.2f, 0.0f, 0.5f, 1.0f, 0.01f);
+  add_wall_x(xyz, 4.0f, -1.0f, 0.0f, 0.9f, 1.0f, 0.01f);
+  for (bool project : {false, true}) {
+    ScanParams p = fine_params();
+    p.project_from_origin = project;
+    LevelScanner plain, keeping;
+    std::vector<std::uint64_t> kept(1u << 16), a(kept.size()), b(kept.size());
+    keeping.keep_largest_level(Span<std::uint64_t>(kept));
+    ASSERT_EQ(run(plain, xyz, p), Status::kOk);
+    ASSERT_EQ(run(keeping, xyz, p), Status::kOk);
+    ASSERT_EQ(plain.planes().size(), 4u);
+    ASSERT_EQ(keeping.planes().size(), 4u);
+    auto same = [&](std::uint16_t id, bool whole_level, Span<std::uint64_t> into) {
+      BitImage x, y;
+      std::fill(a.begin(), a.end(), 0u);
+      if (whole_level) {
+        ASSERT_EQ(plain.render_level(id, Span<std::uint64_t>(a), x), Status::kOk);
+        ASSERT_EQ(keeping.render_level(id, into, y), Status::kOk);
+      } else {
+        ASSERT_EQ(plain.render_plane(id, Span<std::uint64_t>(a), x), Status::kOk);
+        ASSERT_EQ(keeping.render_plane(id, into, y), Status::kOk);
+      }
+      ASSERT_EQ(x.width(), y.width());
+      ASSERT_EQ(x.height(), y.height());
+      const std::size_t n = BitImage::words_for(x.width(), x.height());
+      EXPECT_TRUE(std::equal(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(n), into.data()))
+          << "project " << project << " plane " << id << " level " << whole_level;
+    };
+    for (std::uint16_t id = 0; id < 4; ++id) {
+      for (bool whole_level : {true, false}) same(id, whole_level, Span<std::uint64_t>(b));
+    }
+    same(1, false, Span<std::uint64_t>(kept));  // from the kept image, using it up
+    same(2, true, Span<std::uint64_t>(kept));   // built again
+    same(1, false, Span<std::uint64_t>(b));
+  }
+}
+
 }  // namespace
 }  // namespace levelscan

@@ -58,6 +58,15 @@ class LevelScanner {
   Status render_plane(std::uint16_t id, Span<std::uint64_t> words, BitImage& out);
   /// Renders the whole level image of plane `id`'s level (all components), same sizes.
   Status render_level(std::uint16_t id, Span<std::uint64_t> words, BitImage& out);
+  /// Lends `words` for the level image of the largest plane: each later scan() copies into them
+  /// the image of the level where it found the largest plane so far (when it fits), and a render
+  /// of a plane of that level takes it from there instead of building it again (the same image).
+  /// The caller leaves the words alone meanwhile; rendering into them uses the kept image up.
+  /// An empty span (the default) keeps nothing; any call drops the image kept.
+  void keep_largest_level(Span<std::uint64_t> words) {
+    keep_words_ = words;
+    kept_ = false;
+  }
   /// Appends the input indices of plane `id`'s points to `out` (up to its size); returns count.
   std::uint32_t plane_points(std::uint16_t id, Span<std::uint32_t> out) const;
 
@@ -224,6 +233,13 @@ class LevelScanner {
 
   std::vector<PlaneStats> planes_;
   std::vector<LevelWindow> plane_windows_;  // each plane's level, to render it again
+  // keep_largest_level: the image of level window kept_window_ is in keep_words_ when kept_.
+  Span<std::uint64_t> keep_words_;
+  bool kept_ = false;
+  float kept_area_m2_ = 0;  // the largest plane's area of this scan so far
+  LevelWindow kept_window_;
+  void keep_level(const LevelWindow& w, const LevelFrame& f, float area_m2);
+  bool kept(const LevelWindow& w) const;
   std::vector<std::int16_t> labels_;
   std::uint32_t label_count_ = 0;
   std::uint32_t labelled_ = 0;  // points with a label (summary_.points_in_planes)
