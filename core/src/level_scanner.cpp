@@ -2156,8 +2156,7 @@ Status LevelScanner::render_plane(std::uint16_t id, Span<std::uint64_t> words, B
   out.clear();
   for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
     const Run& run = runs_[r];
-    if (run.label != static_cast<std::uint32_t>(comp)) continue;
-    for (std::uint32_t x = run.begin; x < run.end; ++x) out.set(x, run.row);
+    if (run.label == static_cast<std::uint32_t>(comp)) out.set_span(run.begin, run.end - 1u, run.row);
   }
   return Status::kOk;
 }
