@@ -469,6 +469,15 @@ inline void splat(const SplatFrame& s, float u, float v, float k) {
   for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
 }
 
+/// std::clamp(floor_i64(a) - g, 0, max) for a grid whose cells g and g + max are floats exactly
+/// (|both| <= 2^24, given as g_f and top_f): a clamped to [g, g + max] first (NaN to g, as the
+/// clamped floor sends it to 0), which a 32-bit truncation then floors.
+inline std::uint32_t grid_pixel(float a, float g_f, float top_f, std::int32_t g) {
+  const float c = std::min(std::max(g_f, a), top_f);
+  const auto t = static_cast<std::int32_t>(c);
+  return static_cast<std::uint32_t>(t - (c < static_cast<float>(t) ? 1 : 0) - g);
+}
+
 }  // namespace
 
 bool LevelScanner::projects(const LevelWindow& w) const {
@@ -1268,6 +1277,14 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
       std::memcpy(factors + t * sizeof(float), &k, sizeof(float));
     }
   }
+  // The frame's first and last cells as floats, when they are exactly (always but for absurd
+  // coordinates): the pixel is then clamped in float and floored in 32 bits, the same integer.
+  constexpr std::int64_t kExactInFloat = std::int64_t{1} << 24;
+  auto exact = [&](std::int64_t c) { return c >= -kExactInFloat && c <= kExactInFloat; };
+  const bool exact_grid = exact(gu) && exact(gu + wmax) && exact(gv) && exact(gv + hmax);
+  const auto gu32 = static_cast<std::int32_t>(exact_grid ? gu : 0), gv32 = static_cast<std::int32_t>(exact_grid ? gv : 0);
+  const auto gu_f = static_cast<float>(gu32), gv_f = static_cast<float>(gv32);
+  const auto gu_top = static_cast<float>(exact_grid ? gu + wmax : 0), gv_top = static_cast<float>(exact_grid ? gv + hmax : 0);
   std::uint32_t count = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
@@ -1283,8 +1300,14 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
       pu *= k;
       pv *= k;
     }
-    const auto x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
-    const auto y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
+    std::uint32_t x = 0, y = 0;
+    if (exact_grid) {
+      x = grid_pixel(pu * inv_q, gu_f, gu_top, gu32);
+      y = grid_pixel(pv * inv_q, gv_f, gv_top, gv32);
+    } else {
+      x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
+      y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
+    }
     words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
     pixel[p] = (y << 16) | x;
     ++count;
