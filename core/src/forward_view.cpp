@@ -127,11 +127,15 @@ struct Pixel {
 
 /// The pixel of `grid`, laid on the plane x = depth_m, that the ray from the scanner (at the
 /// origin) through (x, y, z) meets; none when the ray misses the grid or x is not positive.
-std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
+/// Also gives where the ray meets that plane, (u_m, v_m) = (y, z) depth_m / x, when it does.
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m,
+                                     float& u_m, float& v_m) {
   if (!(x > 0)) return std::nullopt;
   const float k = depth_m / x;
-  const float u = (y * k - grid.u0) * grid.inv_q;
-  const float v = (z * k - grid.v0) * grid.inv_q;
+  u_m = y * k;
+  v_m = z * k;
+  const float u = (u_m - grid.u0) * grid.inv_q;
+  const float v = (v_m - grid.v0) * grid.inv_q;
   // Pixel floor(u): floor(u) >= 0 iff u >= 0, and floor(u) < n iff u < n for an integer n, so
   // u itself is compared (as floats: NaN and huge values miss instead of overflowing a cast) and
   // then truncated, which is the floor there (no libm floor call on baseline x86-64).
@@ -139,6 +143,11 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
     return std::nullopt;
   }
   return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
+}
+
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
+  float u_m = 0, v_m = 0;
+  return pixel_along_ray(x, y, z, grid, depth_m, u_m, v_m);
 }
 
 using detail::ceil_i64;
@@ -166,15 +175,16 @@ void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& c
     }
     const double r = static_cast<double>(x) - (c0 + c1 * static_cast<double>(y) + c2 * static_cast<double>(z));
     if (!(std::fabs(r) <= slab)) continue;
-    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m);
+    float u = 0, v = 0;
+    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m, u, v);
     if (!px) continue;
-    f(i, *px, r, x, y, z);
+    f(i, *px, r, u, v);
   }
 }
 
 /// Walks the points i >= first of `pts` (in input order) that lie within `slab` of the plane
-/// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, x,
-/// y, z), r = x - coef . (1, y, z) in double. The loops of redraw_wall_mask and
+/// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, u,
+/// v), r = x - coef . (1, y, z) in double, (u, v) where the ray meets x = depth_m. The loops of redraw_wall_mask and
 /// split_leaf_by_depth, one definition so that both keep the very same arithmetic.
 /// (fit_wall_plane's for_near keeps its own: it projects only when given an image.)
 template <class Pts, class F>
@@ -819,11 +829,10 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
   const auto slab = static_cast<double>(lvls_);
   const std::int64_t wmax = w - 1u, hmax = h - 1u;
-  for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float x, float y, float z) {
+  for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
     img.set(px.x, px.y);
     if (half <= 0) return;
-    // The sample cell on the plane x = depth, as the scanner splats it.
-    const float k = depth / x, u = y * k, v = z * k;
+    // The sample cell on the plane x = depth, as the scanner splats it (u, v on that plane).
     const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
     const float hu = half * rho2 / depth, hv = half_v * (rho2 + v * v) / rho;
     // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
@@ -1572,7 +1581,7 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   std::uint32_t* n = profile_n_.data();
   std::fill(sum, sum + w + 1, 0.0);
   std::fill(n, n + w + 1, 0u);
-  for_points_near_plane(cloud, 0, c, slab, grid, wall.level_m, [&](std::size_t i, Pixel p, double r, float, float, float) {
+  for_points_near_plane(cloud, 0, c, slab, grid, wall.level_m, [&](std::size_t i, Pixel p, double r, float, float) {
     if (!body_.get(p.x, p.y)) return;
     if (kept < room) {
       std::memcpy(kept_r + kept * sizeof(double), &r, sizeof(double));
@@ -1615,7 +1624,7 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
     std::memcpy(&r, kept_r + k * sizeof(double), sizeof(double));
     add_row(Pixel{kept_px[k] & 0xffffu, kept_px[k] >> 16}, r);
   }
-  for_points_near_plane(cloud, resume, c, slab, grid, wall.level_m, [&](std::size_t, Pixel p, double r, float, float, float) {
+  for_points_near_plane(cloud, resume, c, slab, grid, wall.level_m, [&](std::size_t, Pixel p, double r, float, float) {
     if (body_.get(p.x, p.y)) add_row(p, r);
   });
   for (int g = 0; g < 3; ++g) {
