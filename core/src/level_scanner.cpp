@@ -448,25 +448,53 @@ inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1
   row[w1] |= m1;
 }
 
-// Sets the pixels whose centres lie in the point's sample footprint: the cell of a pan/tilt
-// grid of steps footprint_rad (pan) and footprint_tilt_rad around it, as seen on a plane at depth
-// k facing the scanner at the origin (the cell's sides are the grid's Jacobian times the steps).
-inline void splat(const SplatFrame& s, float u, float v, float k) {
-  const float rho2 = k * k + u * u;
-  const float rho = std::sqrt(rho2);
-  const float hu = s.half_u * rho2 / k;
-  const float hv = s.half_v * (rho2 + v * v) / rho;
-  // Pixel i's centre is at (i + 0.5) qD: inside [c - h, c + h] for i in [ceil(..), floor(..)].
-  const std::int64_t x0 = ceil_i64((u - hu) * s.inv_q - 0.5f) - s.gu;
-  const std::int64_t x1 = floor_i64((u + hu) * s.inv_q - 0.5f) - s.gu;
-  const std::int64_t y0 = ceil_i64((v - hv) * s.inv_q - 0.5f) - s.gv;
-  const std::int64_t y1 = floor_i64((v + hv) * s.inv_q - 0.5f) - s.gv;
-  if (x1 < x0 || y1 < y0) return;
-  const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
-  const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
-  const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
-  const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
-  for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
+/// Footprints worked out a chunk of points at a time: their float arithmetic in loops the
+/// compiler vectorizes (the same correctly rounded operations, lane by lane), then each cell.
+constexpr std::uint32_t kCellChunk = 64;
+
+/// sqrt of a[0..n) into r: four at a time where SSE is (sqrtps rounds as sqrtss does).
+inline void sqrt_all(const float* a, float* r, std::uint32_t n) {
+  std::uint32_t i = 0;
+#if defined(__SSE2__)
+  for (; i + 4 <= n; i += 4) {
+    Floats4 x;
+    std::memcpy(&x, a + i, sizeof x);
+    const Floats4 y = __builtin_ia32_sqrtps(x);
+    std::memcpy(r + i, &y, sizeof y);
+  }
+#endif
+  for (; i < n; ++i) r[i] = std::sqrt(a[i]);
+}
+
+// Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n: the
+// cell of a pan/tilt grid of steps footprint_rad (pan) and footprint_tilt_rad around each, as
+// seen on a plane at depth k[i] facing the scanner at the origin (the cell's sides are the
+// grid's Jacobian times the steps). Pixel j's centre is at (j + 0.5) qD: inside [c - h, c + h]
+// for j in [ceil(..), floor(..)].
+inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k, std::uint32_t n) {
+  float rho2[kCellChunk], rho[kCellChunk], e[4][kCellChunk];
+  for (std::uint32_t i = 0; i < n; ++i) rho2[i] = k[i] * k[i] + u[i] * u[i];
+  sqrt_all(rho2, rho, n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const float hu = s.half_u * rho2[i] / k[i];
+    const float hv = s.half_v * (rho2[i] + v[i] * v[i]) / rho[i];
+    e[0][i] = (u[i] - hu) * s.inv_q - 0.5f;
+    e[1][i] = (u[i] + hu) * s.inv_q - 0.5f;
+    e[2][i] = (v[i] - hv) * s.inv_q - 0.5f;
+    e[3][i] = (v[i] + hv) * s.inv_q - 0.5f;
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::int64_t x0 = ceil_i64(e[0][i]) - s.gu;
+    const std::int64_t x1 = floor_i64(e[1][i]) - s.gu;
+    const std::int64_t y0 = ceil_i64(e[2][i]) - s.gv;
+    const std::int64_t y1 = floor_i64(e[3][i]) - s.gv;
+    if (x1 < x0 || y1 < y0) continue;
+    const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
+    const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
+    const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
+    const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
+    for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
+  }
 }
 
 /// std::clamp(floor_i64(a) - g, 0, max) for a grid whose cells g and g + max are floats exactly
@@ -1286,6 +1314,9 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const auto gu_f = static_cast<float>(gu32), gv_f = static_cast<float>(gv32);
   const auto gu_top = static_cast<float>(exact_grid ? gu + wmax : 0), gv_top = static_cast<float>(exact_grid ? gv + hmax : 0);
   std::uint32_t count = 0;
+  // With footprints the points go by chunks: each point's pixel, then the chunk's cells.
+  float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
+  std::uint32_t n = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
     if (!range.contains(q.tick)) continue;
@@ -1311,8 +1342,16 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
     words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
     pixel[p] = (y << 16) | x;
     ++count;
-    if (footprint) splat(sf, pu, pv, static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m));
+    if (!footprint) continue;
+    cu[n] = pu;
+    cv[n] = pv;
+    ck[n] = static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m);
+    if (++n == kCellChunk) {
+      splat_chunk(sf, cu, cv, ck, n);
+      n = 0;
+    }
   }
+  splat_chunk(sf, cu, cv, ck, n);
   return count;
 }
 
