@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "int_floor.hpp"
+#include "sqrt_all.hpp"
 
 namespace levelscan {
 namespace {
@@ -152,6 +153,7 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
 
 using detail::ceil_i64;
 using detail::floor_i64;
+using detail::sqrt_all;
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
@@ -829,21 +831,43 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
   const auto slab = static_cast<double>(lvls_);
   const std::int64_t wmax = w - 1u, hmax = h - 1u;
+  // The sample cells as the scanner splats them, on the plane x = depth, by chunks of points: the
+  // float arithmetic in loops that vectorize (the same correctly rounded operations), then each
+  // cell's rows.
+  constexpr std::uint32_t kChunk = 64;
+  float cu[kChunk], cv[kChunk];
+  std::uint32_t cells = 0;
+  auto set_cells = [&]() {
+    float rho2[kChunk], rho[kChunk], e[4][kChunk];
+    for (std::uint32_t i = 0; i < cells; ++i) rho2[i] = depth * depth + cu[i] * cu[i];
+    sqrt_all(rho2, rho, cells);
+    for (std::uint32_t i = 0; i < cells; ++i) {
+      const float hu = half * rho2[i] / depth, hv = half_v * (rho2[i] + cv[i] * cv[i]) / rho[i];
+      e[0][i] = (cu[i] - hu - grid.u0) * grid.inv_q - 0.5f;
+      e[1][i] = (cu[i] + hu - grid.u0) * grid.inv_q - 0.5f;
+      e[2][i] = (cv[i] - hv - grid.v0) * grid.inv_q - 0.5f;
+      e[3][i] = (cv[i] + hv - grid.v0) * grid.inv_q - 0.5f;
+    }
+    for (std::uint32_t i = 0; i < cells; ++i) {
+      // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
+      // float floor and ceil did).
+      const std::int64_t x0 = ceil_i64(e[0][i]), x1 = floor_i64(e[1][i]);
+      const std::int64_t y0 = ceil_i64(e[2][i]), y1 = floor_i64(e[3][i]);
+      if (x1 < x0 || y1 < y0) continue;
+      const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax)), xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
+      const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax)), yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
+      for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
+    }
+    cells = 0;
+  };
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
     img.set(px.x, px.y);
     if (half <= 0) return;
-    // The sample cell on the plane x = depth, as the scanner splats it (u, v on that plane).
-    const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
-    const float hu = half * rho2 / depth, hv = half_v * (rho2 + v * v) / rho;
-    // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
-    // float floor and ceil did).
-    const std::int64_t x0 = ceil_i64((u - hu - grid.u0) * grid.inv_q - 0.5f), x1 = floor_i64((u + hu - grid.u0) * grid.inv_q - 0.5f);
-    const std::int64_t y0 = ceil_i64((v - hv - grid.v0) * grid.inv_q - 0.5f), y1 = floor_i64((v + hv - grid.v0) * grid.inv_q - 0.5f);
-    if (x1 < x0 || y1 < y0) return;
-    const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax)), xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
-    const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax)), yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
-    for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
+    cu[cells] = u;
+    cv[cells] = v;
+    if (++cells == kChunk) set_cells();
   });
+  set_cells();
   close_image(img, tmp, sp.close_px);
   open_image(img, tmp, sp.open_px);
   if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "int_floor.hpp"
+#include "sqrt_all.hpp"
 
 namespace levelscan {
 
@@ -34,6 +35,7 @@ inline bool all_finite(float a, float b, float c) { return (a - a) + (b - b) + (
 
 using detail::ceil_i64;
 using detail::floor_i64;
+using detail::sqrt_all;
 
 /// Calls f(p, checked) for every sorted position p of a window's range (LevelScanner::PointRange):
 /// `checked` is std::true_type in the end buckets, whose points may lie outside the window, and
@@ -451,20 +453,6 @@ inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1
 /// Footprints worked out a chunk of points at a time: their float arithmetic in loops the
 /// compiler vectorizes (the same correctly rounded operations, lane by lane), then each cell.
 constexpr std::uint32_t kCellChunk = 64;
-
-/// sqrt of a[0..n) into r: four at a time where SSE is (sqrtps rounds as sqrtss does).
-inline void sqrt_all(const float* a, float* r, std::uint32_t n) {
-  std::uint32_t i = 0;
-#if defined(__SSE2__)
-  for (; i + 4 <= n; i += 4) {
-    Floats4 x;
-    std::memcpy(&x, a + i, sizeof x);
-    const Floats4 y = __builtin_ia32_sqrtps(x);
-    std::memcpy(r + i, &y, sizeof y);
-  }
-#endif
-  for (; i < n; ++i) r[i] = std::sqrt(a[i]);
-}
 
 // Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n: the
 // cell of a pan/tilt grid of steps footprint_rad (pan) and footprint_tilt_rad around each, as
