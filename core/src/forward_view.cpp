@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "int_floor.hpp"
+#include "sqrt_all.hpp"
 
 namespace levelscan {
 namespace {
@@ -127,11 +128,15 @@ struct Pixel {
 
 /// The pixel of `grid`, laid on the plane x = depth_m, that the ray from the scanner (at the
 /// origin) through (x, y, z) meets; none when the ray misses the grid or x is not positive.
-std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
+/// Also gives where the ray meets that plane, (u_m, v_m) = (y, z) depth_m / x, when it does.
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m,
+                                     float& u_m, float& v_m) {
   if (!(x > 0)) return std::nullopt;
   const float k = depth_m / x;
-  const float u = (y * k - grid.u0) * grid.inv_q;
-  const float v = (z * k - grid.v0) * grid.inv_q;
+  u_m = y * k;
+  v_m = z * k;
+  const float u = (u_m - grid.u0) * grid.inv_q;
+  const float v = (v_m - grid.v0) * grid.inv_q;
   // Pixel floor(u): floor(u) >= 0 iff u >= 0, and floor(u) < n iff u < n for an integer n, so
   // u itself is compared (as floats: NaN and huge values miss instead of overflowing a cast) and
   // then truncated, which is the floor there (no libm floor call on baseline x86-64).
@@ -141,8 +146,14 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
   return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
 }
 
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
+  float u_m = 0, v_m = 0;
+  return pixel_along_ray(x, y, z, grid, depth_m, u_m, v_m);
+}
+
 using detail::ceil_i64;
 using detail::floor_i64;
+using detail::sqrt_all;
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
@@ -166,15 +177,16 @@ void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& c
     }
     const double r = static_cast<double>(x) - (c0 + c1 * static_cast<double>(y) + c2 * static_cast<double>(z));
     if (!(std::fabs(r) <= slab)) continue;
-    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m);
+    float u = 0, v = 0;
+    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m, u, v);
     if (!px) continue;
-    f(i, *px, r, x, y, z);
+    f(i, *px, r, u, v);
   }
 }
 
 /// Walks the points i >= first of `pts` (in input order) that lie within `slab` of the plane
-/// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, x,
-/// y, z), r = x - coef . (1, y, z) in double. The loops of redraw_wall_mask and
+/// x = coef . (1, y, z) and whose rays meet `grid` laid on x = depth_m: calls f(i, pixel, r, u,
+/// v), r = x - coef . (1, y, z) in double, (u, v) where the ray meets x = depth_m. The loops of redraw_wall_mask and
 /// split_leaf_by_depth, one definition so that both keep the very same arithmetic.
 /// (fit_wall_plane's for_near keeps its own: it projects only when given an image.)
 template <class Pts, class F>
@@ -413,6 +425,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   coarse.spacing_m = 0;
   coarse.footprint_rad = 0;
   coarse.label_points = true;
+  scanner_.keep_largest_level(Span<std::uint64_t>(mask_words_));  // the wall's image, rendered below
   const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   const PlaneStats* wall = nullptr;
@@ -515,6 +528,7 @@ void ForwardView::fit_image_capacity(float extent_u, float extent_v, ScanParams&
 Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
                             ForwardResult& out) {
   out = ForwardResult{};
+  scanner_.keep_largest_level({});  // only the scans that render the wall keep its image
   if (const Status v = validate(params.scan); v != Status::kOk) return v;
   auto angle_ok = [](float a) { return a >= 0 && a <= 45; };  // false for NaN
   const bool limits_ok = angle_ok(params.max_yaw_deg) && angle_ok(params.max_pitch_deg) &&
@@ -817,22 +831,43 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
   const auto slab = static_cast<double>(lvls_);
   const std::int64_t wmax = w - 1u, hmax = h - 1u;
-  for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float x, float y, float z) {
+  // The sample cells as the scanner splats them, on the plane x = depth, by chunks of points: the
+  // float arithmetic in loops that vectorize (the same correctly rounded operations), then each
+  // cell's rows.
+  constexpr std::uint32_t kChunk = 64;
+  float cu[kChunk], cv[kChunk];
+  std::uint32_t cells = 0;
+  auto set_cells = [&]() {
+    float rho2[kChunk], rho[kChunk], e[4][kChunk];
+    for (std::uint32_t i = 0; i < cells; ++i) rho2[i] = depth * depth + cu[i] * cu[i];
+    sqrt_all(rho2, rho, cells);
+    for (std::uint32_t i = 0; i < cells; ++i) {
+      const float hu = half * rho2[i] / depth, hv = half_v * (rho2[i] + cv[i] * cv[i]) / rho[i];
+      e[0][i] = (cu[i] - hu - grid.u0) * grid.inv_q - 0.5f;
+      e[1][i] = (cu[i] + hu - grid.u0) * grid.inv_q - 0.5f;
+      e[2][i] = (cv[i] - hv - grid.v0) * grid.inv_q - 0.5f;
+      e[3][i] = (cv[i] + hv - grid.v0) * grid.inv_q - 0.5f;
+    }
+    for (std::uint32_t i = 0; i < cells; ++i) {
+      // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
+      // float floor and ceil did).
+      const std::int64_t x0 = ceil_i64(e[0][i]), x1 = floor_i64(e[1][i]);
+      const std::int64_t y0 = ceil_i64(e[2][i]), y1 = floor_i64(e[3][i]);
+      if (x1 < x0 || y1 < y0) continue;
+      const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax)), xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
+      const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax)), yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
+      for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
+    }
+    cells = 0;
+  };
+  for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
     img.set(px.x, px.y);
     if (half <= 0) return;
-    // The sample cell on the plane x = depth, as the scanner splats it.
-    const float k = depth / x, u = y * k, v = z * k;
-    const float rho2 = depth * depth + u * u, rho = std::sqrt(rho2);
-    const float hu = half * rho2 / depth, hv = half_v * (rho2 + v * v) / rho;
-    // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
-    // float floor and ceil did).
-    const std::int64_t x0 = ceil_i64((u - hu - grid.u0) * grid.inv_q - 0.5f), x1 = floor_i64((u + hu - grid.u0) * grid.inv_q - 0.5f);
-    const std::int64_t y0 = ceil_i64((v - hv - grid.v0) * grid.inv_q - 0.5f), y1 = floor_i64((v + hv - grid.v0) * grid.inv_q - 0.5f);
-    if (x1 < x0 || y1 < y0) return;
-    const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax)), xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
-    const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax)), yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
-    for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
+    cu[cells] = u;
+    cv[cells] = v;
+    if (++cells == kChunk) set_cells();
   });
+  set_cells();
   close_image(img, tmp, sp.close_px);
   open_image(img, tmp, sp.open_px);
   if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes
@@ -995,6 +1030,8 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   float aspect = 1;
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad, aspect));
   out.tilt_per_pan_step = aspect;
+  // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
+  scanner_.keep_largest_level(Span<std::uint64_t>(mask_words_));
   Status s = scan(cloud, sp);
   // The coarse pass sizes the pixels from its planes' images, but a level without a plane (floor,
   // ceiling and a side wall cut at a slant) can need a larger image; its points would go
@@ -1044,6 +1081,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   out.wall_corners = wc.sides;
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
+  scanner_.keep_largest_level({});  // mask_words_ are the wall's mask from here on
   wall_fitted_ = false;
   if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
   clip_to_corners(mask_, *wall, wc, wc.sides);
@@ -1567,7 +1605,7 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   std::uint32_t* n = profile_n_.data();
   std::fill(sum, sum + w + 1, 0.0);
   std::fill(n, n + w + 1, 0u);
-  for_points_near_plane(cloud, 0, c, slab, grid, wall.level_m, [&](std::size_t i, Pixel p, double r, float, float, float) {
+  for_points_near_plane(cloud, 0, c, slab, grid, wall.level_m, [&](std::size_t i, Pixel p, double r, float, float) {
     if (!body_.get(p.x, p.y)) return;
     if (kept < room) {
       std::memcpy(kept_r + kept * sizeof(double), &r, sizeof(double));
@@ -1610,7 +1648,7 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
     std::memcpy(&r, kept_r + k * sizeof(double), sizeof(double));
     add_row(Pixel{kept_px[k] & 0xffffu, kept_px[k] >> 16}, r);
   }
-  for_points_near_plane(cloud, resume, c, slab, grid, wall.level_m, [&](std::size_t, Pixel p, double r, float, float, float) {
+  for_points_near_plane(cloud, resume, c, slab, grid, wall.level_m, [&](std::size_t, Pixel p, double r, float, float) {
     if (body_.get(p.x, p.y)) add_row(p, r);
   });
   for (int g = 0; g < 3; ++g) {

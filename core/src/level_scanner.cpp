@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "int_floor.hpp"
+#include "sqrt_all.hpp"
 
 namespace levelscan {
 
@@ -34,6 +35,7 @@ inline bool all_finite(float a, float b, float c) { return (a - a) + (b - b) + (
 
 using detail::ceil_i64;
 using detail::floor_i64;
+using detail::sqrt_all;
 
 /// Calls f(p, checked) for every sorted position p of a window's range (LevelScanner::PointRange):
 /// `checked` is std::true_type in the end buckets, whose points may lie outside the window, and
@@ -448,25 +450,48 @@ inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1
   row[w1] |= m1;
 }
 
-// Sets the pixels whose centres lie in the point's sample footprint: the cell of a pan/tilt
-// grid of steps footprint_rad (pan) and footprint_tilt_rad around it, as seen on a plane at depth
-// k facing the scanner at the origin (the cell's sides are the grid's Jacobian times the steps).
-inline void splat(const SplatFrame& s, float u, float v, float k) {
-  const float rho2 = k * k + u * u;
-  const float rho = std::sqrt(rho2);
-  const float hu = s.half_u * rho2 / k;
-  const float hv = s.half_v * (rho2 + v * v) / rho;
-  // Pixel i's centre is at (i + 0.5) qD: inside [c - h, c + h] for i in [ceil(..), floor(..)].
-  const std::int64_t x0 = ceil_i64((u - hu) * s.inv_q - 0.5f) - s.gu;
-  const std::int64_t x1 = floor_i64((u + hu) * s.inv_q - 0.5f) - s.gu;
-  const std::int64_t y0 = ceil_i64((v - hv) * s.inv_q - 0.5f) - s.gv;
-  const std::int64_t y1 = floor_i64((v + hv) * s.inv_q - 0.5f) - s.gv;
-  if (x1 < x0 || y1 < y0) return;
-  const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
-  const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
-  const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
-  const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
-  for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
+/// Footprints worked out a chunk of points at a time: their float arithmetic in loops the
+/// compiler vectorizes (the same correctly rounded operations, lane by lane), then each cell.
+constexpr std::uint32_t kCellChunk = 64;
+
+// Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n: the
+// cell of a pan/tilt grid of steps footprint_rad (pan) and footprint_tilt_rad around each, as
+// seen on a plane at depth k[i] facing the scanner at the origin (the cell's sides are the
+// grid's Jacobian times the steps). Pixel j's centre is at (j + 0.5) qD: inside [c - h, c + h]
+// for j in [ceil(..), floor(..)].
+inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k, std::uint32_t n) {
+  float rho2[kCellChunk], rho[kCellChunk], e[4][kCellChunk];
+  for (std::uint32_t i = 0; i < n; ++i) rho2[i] = k[i] * k[i] + u[i] * u[i];
+  sqrt_all(rho2, rho, n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const float hu = s.half_u * rho2[i] / k[i];
+    const float hv = s.half_v * (rho2[i] + v[i] * v[i]) / rho[i];
+    e[0][i] = (u[i] - hu) * s.inv_q - 0.5f;
+    e[1][i] = (u[i] + hu) * s.inv_q - 0.5f;
+    e[2][i] = (v[i] - hv) * s.inv_q - 0.5f;
+    e[3][i] = (v[i] + hv) * s.inv_q - 0.5f;
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::int64_t x0 = ceil_i64(e[0][i]) - s.gu;
+    const std::int64_t x1 = floor_i64(e[1][i]) - s.gu;
+    const std::int64_t y0 = ceil_i64(e[2][i]) - s.gv;
+    const std::int64_t y1 = floor_i64(e[3][i]) - s.gv;
+    if (x1 < x0 || y1 < y0) continue;
+    const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
+    const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
+    const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
+    const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
+    for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
+  }
+}
+
+/// std::clamp(floor_i64(a) - g, 0, max) for a grid whose cells g and g + max are floats exactly
+/// (|both| <= 2^24, given as g_f and top_f): a clamped to [g, g + max] first (NaN to g, as the
+/// clamped floor sends it to 0), which a 32-bit truncation then floors.
+inline std::uint32_t grid_pixel(float a, float g_f, float top_f, std::int32_t g) {
+  const float c = std::min(std::max(g_f, a), top_f);
+  const auto t = static_cast<std::int32_t>(c);
+  return static_cast<std::uint32_t>(t - (c < static_cast<float>(t) ? 1 : 0) - g);
 }
 
 }  // namespace
@@ -502,6 +527,8 @@ LevelScanner::LabelScratch LevelScanner::label_scratch() {
 Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* rotation) {
   summary_ = ScanSummary{};
   label_count_ = 0;
+  kept_ = false;
+  kept_area_m2_ = 0;
   if (!caps_ok_) return summary_.status = Status::kInvalidArgument;
   if (const Status s = validate(params_); s != Status::kOk) return summary_.status = s;
   other_axes(params_.axis, ua_, va_);
@@ -1253,23 +1280,66 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, 0.5f * footprint_tilt_step(params_), inv_q,
                       gu, gv, wmax, hmax};
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  // Each tick's projection factor, worked out once a window (the same expression, so the same
+  // floats) when it has more than half as many points as ticks: a table load instead of a double
+  // division a point. Kept as bytes of the scratch image words, idle until the morphology.
+  auto* const factors = reinterpret_cast<unsigned char*>(image_scratch_.data());  // memcpy only
+  const bool tabled = project && range.end - range.begin > range.span / 2u &&
+                      range.span < image_scratch_.size() * (sizeof(std::uint64_t) / sizeof(float));
+  if (tabled) {
+    for (std::uint32_t t = 0; t <= range.span; ++t) {
+      const std::int32_t tick = range.lo + static_cast<std::int32_t>(t);
+      const auto k = static_cast<float>(level_m / (lo_m + (tick + 0.5) * tick_m));
+      std::memcpy(factors + t * sizeof(float), &k, sizeof(float));
+    }
+  }
+  // The frame's first and last cells as floats, when they are exactly (always but for absurd
+  // coordinates): the pixel is then clamped in float and floored in 32 bits, the same integer.
+  constexpr std::int64_t kExactInFloat = std::int64_t{1} << 24;
+  auto exact = [&](std::int64_t c) { return c >= -kExactInFloat && c <= kExactInFloat; };
+  const bool exact_grid = exact(gu) && exact(gu + wmax) && exact(gv) && exact(gv + hmax);
+  const auto gu32 = static_cast<std::int32_t>(exact_grid ? gu : 0), gv32 = static_cast<std::int32_t>(exact_grid ? gv : 0);
+  const auto gu_f = static_cast<float>(gu32), gv_f = static_cast<float>(gv32);
+  const auto gu_top = static_cast<float>(exact_grid ? gu + wmax : 0), gv_top = static_cast<float>(exact_grid ? gv + hmax : 0);
   std::uint32_t count = 0;
+  // With footprints the points go by chunks: each point's pixel, then the chunk's cells.
+  float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
+  std::uint32_t n = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
     if (!range.contains(q.tick)) continue;
     float pu = q.u, pv = q.v;
     if (project) {
-      const float k = static_cast<float>(level_m / (lo_m + (q.tick + 0.5) * tick_m));
+      float k = 0;
+      if (tabled) {
+        std::memcpy(&k, factors + static_cast<std::uint32_t>(q.tick - range.lo) * sizeof(float), sizeof(float));
+      } else {
+        k = static_cast<float>(level_m / (lo_m + (q.tick + 0.5) * tick_m));
+      }
       pu *= k;
       pv *= k;
     }
-    const auto x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
-    const auto y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
+    std::uint32_t x = 0, y = 0;
+    if (exact_grid) {
+      x = grid_pixel(pu * inv_q, gu_f, gu_top, gu32);
+      y = grid_pixel(pv * inv_q, gv_f, gv_top, gv32);
+    } else {
+      x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
+      y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
+    }
     words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
     pixel[p] = (y << 16) | x;
     ++count;
-    if (footprint) splat(sf, pu, pv, static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m));
+    if (!footprint) continue;
+    cu[n] = pu;
+    cv[n] = pv;
+    ck[n] = static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m);
+    if (++n == kCellChunk) {
+      splat_chunk(sf, cu, cv, ck, n);
+      n = 0;
+    }
   }
+  splat_chunk(sf, cu, cv, ck, n);
   return count;
 }
 
@@ -1360,6 +1430,7 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
 
   // Accept planes (area, points, std along the axis <= lvlS) into the table.
   bool accepted_any = false;
+  float largest_m2 = 0;  // of this level's planes
   for (std::uint32_t c = 0; c < labelling_.components; ++c) {
     Accum& a = accums_[c];
     if (a.plane == -2 || a.count == 0) {
@@ -1385,7 +1456,9 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
     plane_windows_[summary_.planes] = w;
     planes_[summary_.planes++] = ps;
     accepted_any = true;
+    largest_m2 = std::max(largest_m2, ps.area_m2);
   }
+  if (accepted_any) keep_level(w, f, largest_m2);
   if (!accepted_any || !params_.label_points) return Status::kOk;
   label_points(w, f);
   return Status::kOk;
@@ -2071,12 +2144,38 @@ void LevelScanner::finish_plane(const Accum& a, const ComponentShape& sh, const 
   ps.area_m2 = static_cast<float>(area);
 }
 
+// The level image just built (image_ is not written after build_level_image), into the lent
+// words when this level holds the scan's largest plane so far: the first of equal areas, as a
+// caller looking for the largest plane finds it.
+void LevelScanner::keep_level(const LevelWindow& w, const LevelFrame& f, float area_m2) {
+  if (keep_words_.empty() || !(area_m2 > kept_area_m2_)) return;
+  kept_area_m2_ = area_m2;
+  const std::size_t n = BitImage::words_for(f.width, f.height);
+  if (n > keep_words_.size()) return;  // an earlier level's image stays right for that level
+  std::memcpy(keep_words_.data(), image_.data(), n * sizeof(std::uint64_t));
+  kept_ = true;
+  kept_window_ = w;
+}
+
+bool LevelScanner::kept(const LevelWindow& w) const {
+  return kept_ && w.lo_tick == kept_window_.lo_tick && w.hi_tick == kept_window_.hi_tick &&
+         w.level_tick == kept_window_.level_tick;
+}
+
 Status LevelScanner::render_level(std::uint16_t id, Span<std::uint64_t> words, BitImage& out) {
   if (id >= summary_.planes) return Status::kNotFound;
   const PlaneStats& ps = planes_[id];
   const std::uint32_t w = ps.image_width, h = ps.image_height;
   if (words.size() < BitImage::words_for(w, h)) return Status::kResourceExhausted;
   const LevelWindow& lw = plane_windows_[id];
+  const bool into_kept = !keep_words_.empty() && words.data() == keep_words_.data();
+  if (kept(lw)) {
+    out = BitImage(words.data(), w, h);
+    if (!into_kept) std::memcpy(words.data(), keep_words_.data(), BitImage::words_for(w, h) * sizeof(std::uint64_t));
+    kept_ = kept_ && !into_kept;  // the caller may now write its image
+    return Status::kOk;
+  }
+  if (into_kept) kept_ = false;
   LevelFrame f;
   LEVELSCAN_TRY(level_frame(lw, f));
   std::uint32_t npts = 0;
@@ -2090,8 +2189,7 @@ Status LevelScanner::render_level(std::uint16_t id, Span<std::uint64_t> words, B
 Status LevelScanner::render_plane(std::uint16_t id, Span<std::uint64_t> words, BitImage& out) {
   LEVELSCAN_TRY(render_level(id, words, out));
   const PlaneStats& ps = planes_[id];
-  const BitImage img(image_.data(), out.width(), out.height());
-  LEVELSCAN_TRY(label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),
+  LEVELSCAN_TRY(label_components(out, Span<Run>(runs_), Span<std::uint32_t>(parent_),
                                  Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_),
                                  labelling_));
   // The plane's component is the one whose box and pixel count match.
@@ -2108,8 +2206,7 @@ Status LevelScanner::render_plane(std::uint16_t id, Span<std::uint64_t> words, B
   out.clear();
   for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
     const Run& run = runs_[r];
-    if (run.label != static_cast<std::uint32_t>(comp)) continue;
-    for (std::uint32_t x = run.begin; x < run.end; ++x) out.set(x, run.row);
+    if (run.label == static_cast<std::uint32_t>(comp)) out.set_span(run.begin, run.end - 1u, run.row);
   }
   return Status::kOk;
 }
