@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "int_floor.hpp"
-#include "sqrt_all.hpp"
+#include "sample_cells.hpp"
 
 namespace levelscan {
 namespace {
@@ -153,7 +153,8 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
 
 using detail::ceil_i64;
 using detail::floor_i64;
-using detail::sqrt_all;
+using detail::cell_half_sides;
+using detail::kCellChunk;
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
@@ -831,18 +832,16 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
   const auto slab = static_cast<double>(lvls_);
   const std::int64_t wmax = w - 1u, hmax = h - 1u;
-  // The sample cells as the scanner splats them, on the plane x = depth, by chunks of points: the
-  // float arithmetic in loops that vectorize (the same correctly rounded operations), then each
-  // cell's rows.
-  constexpr std::uint32_t kChunk = 64;
-  float cu[kChunk], cv[kChunk];
+  // The sample cells as the scanner splats them, on the plane x = depth, by chunks of points
+  // (sample_cells.hpp), then each cell's rows.
+  float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
+  std::fill(ck, ck + kCellChunk, depth);
   std::uint32_t cells = 0;
   auto set_cells = [&]() {
-    float rho2[kChunk], rho[kChunk], e[4][kChunk];
-    for (std::uint32_t i = 0; i < cells; ++i) rho2[i] = depth * depth + cu[i] * cu[i];
-    sqrt_all(rho2, rho, cells);
+    float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
+    cell_half_sides(cu, cv, ck, half, half_v, cells, hus, hvs);
     for (std::uint32_t i = 0; i < cells; ++i) {
-      const float hu = half * rho2[i] / depth, hv = half_v * (rho2[i] + cv[i] * cv[i]) / rho[i];
+      const float hu = hus[i], hv = hvs[i];
       e[0][i] = (cu[i] - hu - grid.u0) * grid.inv_q - 0.5f;
       e[1][i] = (cu[i] + hu - grid.u0) * grid.inv_q - 0.5f;
       e[2][i] = (cv[i] - hv - grid.v0) * grid.inv_q - 0.5f;
@@ -865,7 +864,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
     if (half <= 0) return;
     cu[cells] = u;
     cv[cells] = v;
-    if (++cells == kChunk) set_cells();
+    if (++cells == kCellChunk) set_cells();
   });
   set_cells();
   close_image(img, tmp, sp.close_px);

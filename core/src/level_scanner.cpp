@@ -8,7 +8,7 @@
 #include <type_traits>
 
 #include "int_floor.hpp"
-#include "sqrt_all.hpp"
+#include "sample_cells.hpp"
 
 namespace levelscan {
 
@@ -35,7 +35,8 @@ inline bool all_finite(float a, float b, float c) { return (a - a) + (b - b) + (
 
 using detail::ceil_i64;
 using detail::floor_i64;
-using detail::sqrt_all;
+using detail::cell_half_sides;
+using detail::kCellChunk;
 
 /// Calls f(p, checked) for every sorted position p of a window's range (LevelScanner::PointRange):
 /// `checked` is std::true_type in the end buckets, whose points may lie outside the window, and
@@ -450,22 +451,14 @@ inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1
   row[w1] |= m1;
 }
 
-/// Footprints worked out a chunk of points at a time: their float arithmetic in loops the
-/// compiler vectorizes (the same correctly rounded operations, lane by lane), then each cell.
-constexpr std::uint32_t kCellChunk = 64;
-
-// Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n: the
-// cell of a pan/tilt grid of steps footprint_rad (pan) and footprint_tilt_rad around each, as
-// seen on a plane at depth k[i] facing the scanner at the origin (the cell's sides are the
-// grid's Jacobian times the steps). Pixel j's centre is at (j + 0.5) qD: inside [c - h, c + h]
-// for j in [ceil(..), floor(..)].
+// Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n <=
+// kCellChunk, on planes at depth k[i] (cell_half_sides). Pixel j's centre is at (j + 0.5) qD:
+// inside [c - h, c + h] for j in [ceil(..), floor(..)].
 inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k, std::uint32_t n) {
-  float rho2[kCellChunk], rho[kCellChunk], e[4][kCellChunk];
-  for (std::uint32_t i = 0; i < n; ++i) rho2[i] = k[i] * k[i] + u[i] * u[i];
-  sqrt_all(rho2, rho, n);
+  float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
+  cell_half_sides(u, v, k, s.half_u, s.half_v, n, hus, hvs);
   for (std::uint32_t i = 0; i < n; ++i) {
-    const float hu = s.half_u * rho2[i] / k[i];
-    const float hv = s.half_v * (rho2[i] + v[i] * v[i]) / rho[i];
+    const float hu = hus[i], hv = hvs[i];
     e[0][i] = (u[i] - hu) * s.inv_q - 0.5f;
     e[1][i] = (u[i] + hu) * s.inv_q - 0.5f;
     e[2][i] = (v[i] - hv) * s.inv_q - 0.5f;
@@ -2172,7 +2165,7 @@ Status LevelScanner::render_level(std::uint16_t id, Span<std::uint64_t> words, B
   if (kept(lw)) {
     out = BitImage(words.data(), w, h);
     if (!into_kept) std::memcpy(words.data(), keep_words_.data(), BitImage::words_for(w, h) * sizeof(std::uint64_t));
-    kept_ = kept_ && !into_kept;  // the caller may now write its image
+    kept_ = !into_kept;  // the caller may now write its image
     return Status::kOk;
   }
   if (into_kept) kept_ = false;
