@@ -28,6 +28,8 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
 constexpr std::size_t kAlignPoints = 30000;
 constexpr float kAlignSearchStop_deg = 0.5f;
+/// Angles whose scan areas the alignment remembers (more than it scans but for odd limits).
+constexpr std::uint32_t kAlignMaxSeen = 64;
 /// The search's first step: a third of the limits, at most this (wider limits reach further
 /// out, but a scanner within the usual few degrees is searched the same way).
 constexpr float kAlignFirstStep_deg = 4.0f;
@@ -370,13 +372,18 @@ ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner
   // Sized from the scanner's capacities: they are valid even when `caps` were not.
   const Capacities& c = scanner_.capacities();
   const std::size_t words = c.max_image_pixels / 64u + c.max_image_side + 1u;
-  for (auto* w : {&mask_words_, &body_words_, &other_words_}) w->resize(words);
   // The occlusion image has a bit per block of a plane image (w x h <= 64 * words pixels, sides
   // <= max_image_side): ceil(bw / 64) * bh <= bw * bh / 64 + bh with bw, bh <= side / 4 + 1.
   const std::size_t blocks =
       64u * words / (std::size_t{kMinOcclusionBlock_px} * kMinOcclusionBlock_px) +
       c.max_image_side / 2u + 2u;
-  occluder_words_.resize(blocks / 64u + c.max_image_side / kMinOcclusionBlock_px + 8u);
+  const std::size_t occluder = blocks / 64u + c.max_image_side / kMinOcclusionBlock_px + 8u;
+  image_words_.resize(3u * words + occluder);
+  std::uint64_t* const w = image_words_.data();
+  mask_words_ = Span<std::uint64_t>(w, words);
+  body_words_ = Span<std::uint64_t>(w + words, words);
+  other_words_ = Span<std::uint64_t>(w + 2u * words, words);
+  occluder_words_ = Span<std::uint64_t>(w + 3u * words, occluder);
   column_bottom_.resize(c.max_image_side);
   heights_.resize(c.max_image_side);
   profile_sum_.resize(3u * c.max_image_side + 3u);
@@ -386,9 +393,7 @@ ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner
 ForwardView::~ForwardView() = default;
 
 std::size_t ForwardView::workspace_bytes() const {
-  return scanner_.workspace_bytes() +
-         (mask_words_.capacity() + body_words_.capacity() + other_words_.capacity() +
-          occluder_words_.capacity()) * sizeof(std::uint64_t) +
+  return scanner_.workspace_bytes() + image_words_.capacity() * sizeof(std::uint64_t) +
          (column_bottom_.capacity() + heights_.capacity() + profile_n_.capacity()) * sizeof(std::uint32_t) +
          profile_sum_.capacity() * sizeof(double) + sizeof(*this);
 }
@@ -426,7 +431,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   coarse.spacing_m = 0;
   coarse.footprint_rad = 0;
   coarse.label_points = true;
-  scanner_.keep_largest_level(Span<std::uint64_t>(mask_words_));  // the wall's image, rendered below
+  scanner_.keep_largest_level(mask_words_);  // the wall's image, rendered below
   const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   const PlaneStats* wall = nullptr;
@@ -442,7 +447,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   // whose ray meets the wall's image counts, not only the wall plane's own: range noise spreads
   // the wall over two level windows, and the plane holds the points of one.
   BitImage img;
-  if (scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), img) != Status::kOk) return Status::kOk;
+  if (scanner_.render_plane(wall->id, mask_words_, img) != Status::kOk) return Status::kOk;
   const PixelGrid grid = grid_of(*wall, kCoarseQd_m, img);
   const float near_m = wall->mean_m.x() - 2.0f * out.lvlS_m, far_m = wall->mean_m.x() + 2.0f * out.lvlS_m;
   double jsum = 0;
@@ -468,8 +473,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   }
   step_rad = static_cast<float>(step);
   // (the bins' bits in the scratch words of the body and the other image, idle until the mask)
-  tilt_aspect = grid_aspect(cloud, *wall, img, grid, near_m, far_m, step, Span<std::uint64_t>(body_words_),
-                            Span<std::uint64_t>(other_words_));
+  tilt_aspect = grid_aspect(cloud, *wall, img, grid, near_m, far_m, step, body_words_, other_words_);
   const float spacing = step_rad * wall->mean_m.x();  // straight ahead
   float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
   out.qD_m = qd;
@@ -553,11 +557,17 @@ Status ForwardView::analyse(const CloudView& cloud, const ForwardParams& params,
   return s;
 }
 
-float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse) {
+// The largest plane's area (0 for none) of a coarse scan of `sub`, and that plane (the first of
+// the largest, which the refits fit) in `wall` when there is one.
+float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse, std::optional<PlaneStats>& wall) {
+  wall.reset();
   const Status s = scan(sub, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return 0;
   float best = 0;
-  for (const PlaneStats& p : scanner_.planes()) best = std::max(best, p.area_m2);
+  for (const PlaneStats& p : scanner_.planes()) {
+    best = std::max(best, p.area_m2);
+    if (!wall || p.area_m2 > wall->area_m2) wall = p;
+  }
   return best;
 }
 
@@ -741,21 +751,15 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   return true;
 }
 
-// The wall's normal in the frame of `sub`, the points the coarse scan `coarse` last scanned, and
-// the robust sigma of the points about the fitted plane.
-bool ForwardView::fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal,
-                                  double& sigma_m, bool search_tilt) {
-  const Span<const PlaneStats> planes = scanner_.planes();
-  if (planes.empty()) return false;
-  std::uint16_t id = 0;
-  for (const PlaneStats& p : planes) {
-    if (p.area_m2 > planes[id].area_m2) id = p.id;
-  }
+// The wall's normal in the frame of `sub`, from `wall`, the largest plane of the coarse scan
+// `coarse` of those points, and the robust sigma of the points about the fitted plane.
+bool ForwardView::fit_wall_normal(const Points& sub, const PlaneStats& wall, const ScanParams& coarse,
+                                  Eigen::Vector3f& normal, double& sigma_m, bool search_tilt) {
   // Every point near the plane, not only those whose rays meet its image: a wall the search
   // left turned lies in the plane's level window only in a band, whose points, cut along X,
   // hardly show the turn.
   WallFit fit;
-  if (!fit_wall_plane(sub, planes[id], BitImage(), coarse.qD_m, coarse.lvlS_m, fit, search_tilt)) return false;
+  if (!fit_wall_plane(sub, wall, BitImage(), coarse.qD_m, coarse.lvlS_m, fit, search_tilt)) return false;
   normal = Eigen::Vector3f(1.0f, static_cast<float>(-fit.coef.y()), static_cast<float>(-fit.coef.z())).normalized();
   sigma_m = fit.sigma_m;
   return true;
@@ -891,6 +895,29 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   return Status::kOk;
 }
 
+// Every stride-th point of `cloud` (about kAlignPoints), as one interleaved array in the order
+// (y, z, x) when it fits the image words (idle until analyse_view, which rewrites them):
+// ForwardView::scan gives the scanner the channels as (y, z, x), which is then one interleaved
+// x y z array to it, read by its vector passes, where the caller's strided channels cost a cache
+// line a point in every scan. The same floats in the same order: the same scans and fits. The
+// words are written and read as floats only until then.
+CloudView ForwardView::align_subsample(const CloudView& cloud) {
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kAlignPoints);
+  const CloudView strided(cloud.channel(Axis::kX), cloud.channel(Axis::kY), cloud.channel(Axis::kZ),
+                          (cloud.size() + stride - 1) / stride, cloud.stride() * stride);
+  const std::size_t n = strided.size();
+  if (n == 0 || 3u * n > image_words_.size() * (sizeof(std::uint64_t) / sizeof(float))) return strided;
+  auto* const yzx = reinterpret_cast<float*>(image_words_.data());
+  for (std::size_t k = 0; k < n; ++k) {
+    yzx[3u * k] = strided.y(k);
+    yzx[3u * k + 1u] = strided.z(k);
+    yzx[3u * k + 2u] = strided.x(k);
+  }
+  mask_ = BitImage();  // (the last analysis's masks: their words hold the copy now)
+  body_ = BitImage();
+  return CloudView(yzx + 2, yzx, yzx + 1, n, 3);
+}
+
 // Pattern search over (yaw, pitch) on a subsample: a wall turned by a few degrees spreads over
 // several levels and its largest level strip grows steadily as the turn shrinks, so the
 // largest plane's area rises towards the square view. Then the wall's points give its normal
@@ -907,23 +934,58 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   coarse.project_from_origin = true;
   coarse.label_points = false;
   coarse.min_points = std::max<std::uint32_t>(1, coarse.min_points / 4);
-  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kAlignPoints);
   // Every stride-th point, turned by each candidate rotation in turn.
-  Points sub{CloudView(cloud.channel(Axis::kX), cloud.channel(Axis::kY), cloud.channel(Axis::kZ),
-                       (cloud.size() + stride - 1) / stride, cloud.stride() * stride),
-             Eigen::Matrix3f::Identity(), true};
+  Points sub{align_subsample(cloud), Eigen::Matrix3f::Identity(), true};
   auto turned_by = [&](float yaw_deg, float pitch_deg) -> const Points& {
     sub.r = alignment_rotation(yaw_deg, pitch_deg);
     return sub;
   };
   float yaw = 0, pitch = 0;
   std::uint32_t scans = 0;
+  // A scan is a function of its angles: the areas of the angles scanned so far, and the largest
+  // plane of the last best ones (the search's best, a refit's scan), are looked up instead of
+  // scanned again (the search steps back to where it came from, and the first refit starts where
+  // the search ended). Angles match bit for bit (+0 and -0 turn the points differently).
+  struct Seen {
+    float yaw = 0, pitch = 0, area = 0;
+  };
+  Seen seen[kAlignMaxSeen];
+  std::uint32_t n_seen = 0;
+  auto same = [](float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  Seen best_at;  // the angles of best_wall, when best_known (its area unused)
+  bool best_known = false, fresh = false;
+  std::optional<PlaneStats> best_wall, wall;
+  auto is_best = [&](float y, float p) { return best_known && same(best_at.yaw, y) && same(best_at.pitch, p); };
+  // The area at (y, p) scanned now (fresh, its largest plane in `wall`), or looked up.
+  auto scan_at = [&](float y, float p) {
+    const float a = wall_area_at(turned_by(y, p), coarse, wall);
+    ++scans;
+    fresh = true;
+    if (n_seen < kAlignMaxSeen) seen[n_seen++] = Seen{y, p, a};
+    return a;
+  };
+  auto area_at = [&](float y, float p) {
+    for (std::uint32_t k = 0; k < n_seen; ++k) {
+      if (same(seen[k].yaw, y) && same(seen[k].pitch, p)) {
+        fresh = false;
+        return seen[k].area;
+      }
+    }
+    return scan_at(y, p);
+  };
+  // (y, p), just scanned or looked up, are the best angles now: their plane, when known.
+  auto keep_best = [&](float y, float p) {
+    if (!fresh && is_best(y, p)) return;
+    best_at = Seen{y, p, 0};
+    best_known = fresh && wall.has_value();
+    if (best_known) best_wall = wall;
+  };
   // Pattern search from (yaw, pitch), first steps of `step`, for the largest plane: each
   // candidate from the last one that improved, or with `steepest` all four from the same centre.
   const float stop = std::max(params.align_resolution_deg, kAlignSearchStop_deg);
   auto search = [&](float step, bool steepest) {
-    float best = wall_area_at(turned_by(yaw, pitch), coarse);
-    ++scans;
+    float best = area_at(yaw, pitch);
+    keep_best(yaw, pitch);
     while (step >= stop) {
       bool moved = false;
       const float cand[4][2] = {{step, 0}, {-step, 0}, {0, step}, {0, -step}};
@@ -931,12 +993,12 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
       for (const auto& d : cand) {
         const float y = (steepest ? yaw0 : yaw) + d[0], p = (steepest ? pitch0 : pitch) + d[1];
         if (std::fabs(y) > params.max_yaw_deg || std::fabs(p) > params.max_pitch_deg) continue;
-        const float a = wall_area_at(turned_by(y, p), coarse);
-        ++scans;
+        const float a = area_at(y, p);
         if (a > best * 1.0005f) {
           best = a;
           yaw = y;
           pitch = p;
+          keep_best(y, p);
           moved = true;
         }
       }
@@ -952,12 +1014,13 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   auto refit = [&](bool search_tilt) {
     float first_move_deg = 0;
     for (int it = 0; it < kAlignMaxRefits; ++it) {
+      if (!is_best(yaw, pitch)) {
+        (void)scan_at(yaw, pitch);
+        keep_best(yaw, pitch);
+      }
       const Points& turned = turned_by(yaw, pitch);
-      const Status s = scan(turned, coarse);
-      ++scans;
       Eigen::Vector3f n_rot;
-      if ((s != Status::kOk && s != Status::kResourceExhausted) ||
-          !fit_wall_normal(turned, coarse, n_rot, sigma_m, search_tilt && it == 0)) {
+      if (!best_known || !fit_wall_normal(turned, *best_wall, coarse, n_rot, sigma_m, search_tilt && it == 0)) {
         break;
       }
       const Eigen::Matrix3f& r = turned.r;
@@ -1030,7 +1093,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad, aspect));
   out.tilt_per_pan_step = aspect;
   // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
-  scanner_.keep_largest_level(Span<std::uint64_t>(mask_words_));
+  scanner_.keep_largest_level(mask_words_);
   Status s = scan(cloud, sp);
   // The coarse pass sizes the pixels from its planes' images, but a level without a plane (floor,
   // ceiling and a side wall cut at a slant) can need a larger image; its points would go
@@ -1079,7 +1142,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
                                   wall->level_m - 1.5f * lvls_);
   out.wall_corners = wc.sides;
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
-  LEVELSCAN_TRY(scanner_.render_plane(wall->id, Span<std::uint64_t>(mask_words_), mask_));
+  LEVELSCAN_TRY(scanner_.render_plane(wall->id, mask_words_, mask_));
   scanner_.keep_largest_level({});  // mask_words_ are the wall's mask from here on
   wall_fitted_ = false;
   if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
@@ -1481,7 +1544,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     if (p.id == wall.id) continue;
     if (p.mean_m.x() < wall.mean_m.x() - lvls_ || p.mean_m.x() > wall.mean_m.x() + lim.max_recess_m) continue;
     BitImage img;
-    if (scanner_.render_plane(p.id, Span<std::uint64_t>(other_words_), img) != Status::kOk) continue;
+    if (scanner_.render_plane(p.id, other_words_, img) != Status::kOk) continue;
     // Its own corners (jambs, lintel, the recess's floor) are looked for in the recess in front
     // of it; the floor line is the wall's where the recess shows none.
     // The reveal's points lie strictly between the two planes; the margins keep the planes' own

@@ -10,6 +10,7 @@
 /// level merge into the wall's image as a thin strip beyond the corner; the wall is clipped at
 /// the corner line, found from that surface's points just in front of the wall.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "levelscan/core/bit_image.hpp"
@@ -18,6 +19,7 @@
 #include "levelscan/core/level_scanner.hpp"
 #include "levelscan/core/results.hpp"
 #include "levelscan/core/scan_params.hpp"
+#include "levelscan/core/span.hpp"
 #include "levelscan/core/status.hpp"
 
 namespace levelscan {
@@ -72,7 +74,7 @@ struct ForwardResult {
   /// Then Rx(roll) about the wall's normal: the full rotation is Rx(roll) Rz(yaw) Ry(pitch)
   /// (forward_rotation). Zero when self_align is off or the roll was too small to correct.
   float roll_deg = 0;
-  std::uint32_t align_scans = 0;   ///< coarse scans the search ran
+  std::uint32_t align_scans = 0;   ///< coarse scans the search ran (angles seen before are not rescanned)
   std::uint32_t notches = 0;       ///< door-sized notches examined
   std::uint32_t shadowed = 0;      ///< of which rejected as shadows
 };
@@ -136,15 +138,16 @@ class ForwardView {
   Status analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out);
   Status align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
                Points& aligned);
-  float wall_area_at(const Points& sub, const ScanParams& coarse);
+  CloudView align_subsample(const CloudView& cloud);
+  float wall_area_at(const Points& sub, const ScanParams& coarse, std::optional<PlaneStats>& wall);
   struct WallFit {
     Eigen::Vector3d coef = Eigen::Vector3d::Zero();  // x = coef . (1, y, z)
     double sigma_m = 0;                               // robust sigma of the residuals
   };
   bool fit_wall_plane(const Points& pts, const PlaneStats& wall, const BitImage& img, float qd_m,
                       float lvls_m, WallFit& fit, bool search_tilt = false);
-  bool fit_wall_normal(const Points& sub, const ScanParams& coarse, Eigen::Vector3f& normal,
-                       double& sigma_m, bool search_tilt = false);
+  bool fit_wall_normal(const Points& sub, const PlaneStats& wall, const ScanParams& coarse,
+                       Eigen::Vector3f& normal, double& sigma_m, bool search_tilt = false);
   bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg);
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
@@ -185,7 +188,10 @@ class ForwardView {
   /// split_leaf_by_depth keeps its points' pixels and residuals in runs and parent;
   /// fit_wall_plane stages its points' turned coordinates in runs (read back within the call).
   LevelScanner::LabelScratch lent_;
-  std::vector<std::uint64_t> mask_words_, body_words_, other_words_, occluder_words_;
+  /// The image words below, in one block: between analyses (and so during the self-alignment,
+  /// which renders no image) the block holds the alignment's subsample as floats (align).
+  std::vector<std::uint64_t> image_words_;
+  Span<std::uint64_t> mask_words_, body_words_, other_words_, occluder_words_;
   std::vector<std::uint32_t> column_bottom_, heights_;
   /// split_leaf_by_depth's profiles: residual sums and point counts per column, then per row.
   std::vector<double> profile_sum_;
