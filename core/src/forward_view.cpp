@@ -24,9 +24,13 @@ constexpr float kMinQd_m = 0.0025f, kMaxQd_m = 0.05f;
 constexpr float kQdPerSpacing = 0.33f;
 /// A run of wall pixels this thin at the bottom of a column is a strip of the floor, not wall.
 constexpr float kFloorStripMax_m = 0.15f;
-/// The alignment search scans a subsample of about this many points; it stops stepping at
-/// kAlignSearchStop_deg and leaves the rest to a plane fit on the wall's points.
-constexpr std::size_t kAlignPoints = 30000;
+/// The alignment search scans a subsample of about this many points (half of the 30000 it had
+/// found as well in the generated-scene sweeps; 10000 lost walls); it stops stepping at
+/// align_resolution_deg, at least kAlignSearchStop_deg, and leaves the rest to a plane fit on
+/// the wall's points.
+constexpr std::size_t kAlignPoints = 15000;
+/// The wall's fit in the analysis (redraw_wall_mask) from a subsample of about this many points.
+constexpr std::size_t kWallFitPoints = 30000;
 constexpr float kAlignSearchStop_deg = 0.5f;
 /// Angles whose scan areas the alignment remembers (more than it scans but for odd limits).
 constexpr std::uint32_t kAlignMaxSeen = 64;
@@ -820,8 +824,8 @@ bool ForwardView::fit_roll(const Points& sub, const ScanParams& coarse, bool agr
 // scanner draws a level (pixel, sample cell, close, open, small holes filled), then the parts
 // that overlap the wall plane's own image are kept. `mask_` holds that image on entry.
 Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp) {
-  // The fit from every stride-th point, as the alignment's; the mask from all.
-  const std::size_t stride = std::max<std::size_t>(1, pts.size() / kAlignPoints);
+  // The fit from every stride-th point; the mask from all.
+  const std::size_t stride = std::max<std::size_t>(1, pts.size() / kWallFitPoints);
   const CloudView& c = pts.cloud;
   const Points sub{CloudView(c.channel(Axis::kX), c.channel(Axis::kY), c.channel(Axis::kZ),
                              (c.size() + stride - 1) / stride, c.stride() * stride),

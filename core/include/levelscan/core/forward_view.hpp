@@ -49,7 +49,9 @@ struct ForwardParams {
   /// kMinRollCorrection_deg are left alone. Part of the self-alignment: off with it, and when
   /// the yaw and pitch limits are both 0.
   float max_roll_deg = 8.0f;
-  float align_resolution_deg = 0.5f;  ///< the search's last step; a plane fit does the rest
+  /// The search's last step (at least 0.5); the plane fits do the rest (from 1 deg as well as
+  /// from 0.5 in the generated-scene sweeps, for four coarse scans fewer).
+  float align_resolution_deg = 1.0f;
   DoorLimits door;
 };
 
