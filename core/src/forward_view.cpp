@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <optional>
 
 #include <Eigen/Geometry>
@@ -904,14 +905,15 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
 // ForwardView::scan gives the scanner the channels as (y, z, x), which is then one interleaved
 // x y z array to it, read by its vector passes, where the caller's strided channels cost a cache
 // line a point in every scan. The same floats in the same order: the same scans and fits. The
-// words are written and read as floats only until then.
+// words' storage is reused (floats made in it by placement new, not punned): every later user
+// of the words writes them before it reads.
 CloudView ForwardView::align_subsample(const CloudView& cloud) {
   const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kAlignPoints);
   const CloudView strided(cloud.channel(Axis::kX), cloud.channel(Axis::kY), cloud.channel(Axis::kZ),
                           (cloud.size() + stride - 1) / stride, cloud.stride() * stride);
   const std::size_t n = strided.size();
   if (n == 0 || 3u * n > image_words_.size() * (sizeof(std::uint64_t) / sizeof(float))) return strided;
-  auto* const yzx = reinterpret_cast<float*>(image_words_.data());
+  float* const yzx = ::new (static_cast<void*>(image_words_.data())) float[3u * n];
   for (std::size_t k = 0; k < n; ++k) {
     yzx[3u * k] = strided.y(k);
     yzx[3u * k + 1u] = strided.z(k);
