@@ -795,6 +795,9 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
     // store instead of three.
     r |= Lanes4{static_cast<std::int32_t>(t), 0, 0, 0} | index;
     std::memcpy(reinterpret_cast<unsigned char*>(pts) + pos, &r, sizeof r);
+    // The next line of this bucket lane: each lane of each bucket is a stream of its own, too
+    // many for the hardware prefetcher, and without it every fourth store waits for its line.
+    __builtin_prefetch(reinterpret_cast<unsigned char*>(pts) + pos + 64, 1, 3);
   };
   auto store = [=](std::uint32_t i, std::uint32_t lane, std::uint32_t t, Floats4 x) {
     store_indexed(Lanes4{0, 0, 0, static_cast<std::int32_t>(i)}, lane, t, x);
