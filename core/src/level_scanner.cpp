@@ -654,7 +654,49 @@ void LevelScanner::count_ticks() {
   const std::uint32_t shift = bucket_shift_;
   BucketSlot* const slots = bucket_slots_.data();
   const std::uint32_t* const ticks = scratch_.data();
-  for_each_quartered(label_count_, [=](std::uint32_t i, std::uint32_t lane) { ++slots[ticks[i] >> shift].lane[lane]; });
+  const std::uint32_t n = label_count_;
+  if (nbuckets_ > pts_.size()) {
+    for_each_quartered(n, [=](std::uint32_t i, std::uint32_t lane) { ++slots[ticks[i] >> shift].lane[lane]; });
+    return;
+  }
+  // Consecutive points of a quarter mostly fall in one bucket, so each lane's count would wait for
+  // its last store every step: every second point of a quarter counts in a second set of lanes,
+  // kept in the sorted points' words (16 bytes a bucket, free until the scatter), then added.
+  auto* const more = reinterpret_cast<unsigned char*>(pts_.data());
+  std::memset(more, 0, std::size_t{nbuckets_} * sizeof(SortedPoint));
+  auto count_more = [more](std::uint32_t b, std::uint32_t lane) {
+    unsigned char* const at = more + std::size_t{b} * sizeof(SortedPoint) + lane * sizeof(std::uint32_t);
+    std::uint32_t c;
+    std::memcpy(&c, at, sizeof c);
+    ++c;
+    std::memcpy(at, &c, sizeof c);
+  };
+  const std::uint32_t q = n / 4;
+  const std::uint32_t* const t0 = ticks;
+  const std::uint32_t *const t1 = ticks + q, *const t2 = ticks + 2 * q, *const t3 = ticks + 3 * q;
+  std::uint32_t k = 0;
+  for (; k + 1 < q; k += 2) {
+    ++slots[t0[k] >> shift].lane[0];
+    count_more(t0[k + 1] >> shift, 0);
+    ++slots[t1[k] >> shift].lane[1];
+    count_more(t1[k + 1] >> shift, 1);
+    ++slots[t2[k] >> shift].lane[2];
+    count_more(t2[k + 1] >> shift, 2);
+    ++slots[t3[k] >> shift].lane[3];
+    count_more(t3[k + 1] >> shift, 3);
+  }
+  for (; k < q; ++k) {
+    ++slots[t0[k] >> shift].lane[0];
+    ++slots[t1[k] >> shift].lane[1];
+    ++slots[t2[k] >> shift].lane[2];
+    ++slots[t3[k] >> shift].lane[3];
+  }
+  for (std::uint32_t i = 4 * q; i < n; ++i) ++slots[ticks[i] >> shift].lane[3];
+  for (std::uint32_t b = 0; b < nbuckets_; ++b) {
+    std::uint32_t c[4];
+    std::memcpy(c, more + std::size_t{b} * sizeof(SortedPoint), sizeof c);
+    for (std::uint32_t j = 0; j < 4; ++j) slots[b].lane[j] += c[j];
+  }
 }
 
 // Bucket counts and starts from the four lane counts; each lane's count becomes the position its
