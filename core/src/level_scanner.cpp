@@ -1940,21 +1940,24 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   };
   // Each segment in chunks of at most `limit` points, the partial sums flushed after each: the
   // loop then tests no count against the limit.
+  // The window backwards: plot_tick_points has just read it forwards, so its last points are the
+  // ones still in the cache (and label_points, forwards again, finds its first ones there).
   auto segment = [&](std::uint32_t b, std::uint32_t e, auto checked) {
     while (b < e) {
-      const std::uint32_t chunk_end = e - b > limit ? b + limit : e;
-      unsigned char* out = kPointLabels ? point_labels + (b - range.begin) : nullptr;
-      for (const SortedPoint *q = pts + b, *qe = pts + chunk_end; q != qe; ++q) {
+      const std::uint32_t chunk_begin = e - b > limit ? e - limit : b;
+      unsigned char* out = kPointLabels ? point_labels + (e - range.begin) : nullptr;
+      for (const SortedPoint *q = pts + e, *qb = pts + chunk_begin; q != qb;) {
+        --q;
+        if (kPointLabels) --out;
         one(q, out, checked);
-        if (kPointLabels) ++out;
       }
       if (holds_points()) flush();
-      b = chunk_end;
+      e = chunk_begin;
     }
   };
-  segment(range.begin, range.inner_begin, std::true_type{});
-  segment(range.inner_begin, range.inner_end, std::false_type{});
   segment(range.inner_end, range.end, std::true_type{});
+  segment(range.inner_begin, range.inner_end, std::false_type{});
+  segment(range.begin, range.inner_begin, std::true_type{});
   for (std::uint32_t c = 0; c < labelling_.components; ++c) {
     Accum& a = accums[c];
     if (a.plane == -2) continue;
