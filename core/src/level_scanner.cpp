@@ -254,47 +254,135 @@ void ticks_in_place(std::uint32_t* cache, std::uint32_t n, double lo, double inv
   }
 }
 
-/// measure_extent's first n points of an interleaved cloud seen through R, a point a vector: its
-/// (k, u, v) in lanes 0-2, each lane summing its row of R times (x, y, z) in RotatedPoints::dot's
-/// order, and every minimum and maximum taken point after point as the scalar loop does (the same
-/// operand order, so the same +-0 ties), so that the results are the same bits.
+/// Running extremes of measure_rotated_interleaved: per lane (k, u, v, -) the least and largest
+/// value, the largest magnitude and minus the count of non-finite points.
+struct RotatedExtremes {
+  Floats4 lo, hi, far;
+  Lanes4 bad;
+};
+
+/// One point of measure_rotated_interleaved: its (k, u, v) in lanes 0-2, each lane summing its
+/// row of R (cx, cy, cz hold the rows' x, y and z factors) times (x, y, z) in RotatedPoints::dot's
+/// order; its k goes to k_cache[i].
+template <bool kReach>
+inline void rotated_extremes_add(const float* xyz, Floats4 cx, Floats4 cy, Floats4 cz, std::uint32_t i,
+                                 RotatedExtremes& e, std::uint32_t* k_cache) {
+  Floats4 a;
+  std::memcpy(&a, xyz + 3 * static_cast<std::size_t>(i), sizeof a);
+  const Floats4 q = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx + __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
+                    __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
+  const Floats4 d = q - q;  // NOLINT(misc-redundant-expression): 0 when finite, NaN for NaN/Inf
+  // (k - k) + (u - u) + (v - v) in every lane: 0 for a finite point, NaN otherwise
+  const Floats4 zero = __builtin_shufflevector(d, d, 0, 0, 0, 0) + __builtin_shufflevector(d, d, 1, 1, 1, 1) +
+                       __builtin_shufflevector(d, d, 2, 2, 2, 2);
+  e.bad -= zero != zero;  // NOLINT(misc-redundant-expression): -1 where NaN
+  const Floats4 c = q - zero;
+  e.lo = c < e.lo ? c : e.lo;  // std::min(kmin, c): the earlier of equal values stays
+  e.hi = e.hi < c ? c : e.hi;  // std::max(kmax, c)
+  std::memcpy(k_cache + i, &c, sizeof(float));
+  if (kReach) {
+    Lanes4 bits;
+    std::memcpy(&bits, &c, sizeof bits);
+    bits &= Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+    Floats4 m;
+    std::memcpy(&m, &bits, sizeof m);
+    e.far = e.far < m ? m : e.far;  // lanes 1 and 2: the largest |u| and |v| (NaN never wins)
+  }
+}
+
+/// measure_extent's first n points of an interleaved cloud seen through R, a point a vector: every
+/// minimum and maximum taken point after point as the scalar loop does (the same operand order, so
+/// the same +-0 ties), so that the results are the same bits.
 template <bool kReach>
 void measure_rotated_interleaved(const RotatedPoints& p, std::uint32_t n, std::uint32_t& rejected,
                                  float& kmin, float& kmax, float& reach, std::uint32_t* k_cache) {
   const Floats4 cx = {p.rk[0], p.ru[0], p.rv[0], 0}, cy = {p.rk[1], p.ru[1], p.rv[1], 0},
                 cz = {p.rk[2], p.ru[2], p.rv[2], 0};
-  Floats4 lo = {kmin, kmin, kmin, kmin}, hi = {kmax, kmax, kmax, kmax};
-  Floats4 far = {reach, reach, reach, reach};
+  RotatedExtremes e = {Floats4{kmin, kmin, kmin, kmin}, Floats4{kmax, kmax, kmax, kmax},
+                       Floats4{reach, reach, reach, reach}, Lanes4{0, 0, 0, 0}};
+  for (std::uint32_t i = 0; i < n; ++i) rotated_extremes_add<kReach>(p.xc, cx, cy, cz, i, e, k_cache);
+  rejected += static_cast<std::uint32_t>(e.bad[0]);
+  kmin = e.lo[0];
+  kmax = e.hi[0];
+  if (kReach) reach = std::max({reach, e.far[1], e.far[2]});
+}
+
+/// The same four points a step: three vectors of x y z are turned into the points' x, y and z, and
+/// lane j of every value is point 4 s + j, each coordinate summed as RotatedPoints::dot does. Lane
+/// j's extremes are those of points j, j + 4, ..., merged at the end, which gives the same bits
+/// unless an extreme of k is zero (which of +0 and -0 came first is lost): then it returns false
+/// and leaves its outputs alone (k_cache is right either way). Starts from kmin = +inf,
+/// kmax = -inf and reach = 0.
+template <bool kReach>
+bool measure_rotated_quads(const RotatedPoints& p, std::uint32_t n, std::uint32_t& rejected, float& kmin,
+                           float& kmax, float& reach, std::uint32_t* k_cache) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  auto splat = [](float a) { return Floats4{a, a, a, a}; };
+  const Floats4 kx = splat(p.rk[0]), ky = splat(p.rk[1]), kz = splat(p.rk[2]);
+  const Floats4 ux = splat(p.ru[0]), uy = splat(p.ru[1]), uz = splat(p.ru[2]);
+  const Floats4 vx = splat(p.rv[0]), vy = splat(p.rv[1]), vz = splat(p.rv[2]);
   const Lanes4 magnitude = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+  Floats4 lo = splat(kInf), hi = splat(-kInf), far = splat(0.0f);
   Lanes4 bad = {0, 0, 0, 0};
-  for (std::uint32_t i = 0; i < n; ++i) {
-    Floats4 a;
-    std::memcpy(&a, p.xc + 3 * static_cast<std::size_t>(i), sizeof a);
-    const Floats4 q = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx +
-                      __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
-                      __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
-    const Floats4 d = q - q;  // NOLINT(misc-redundant-expression): 0 when finite, NaN for NaN/Inf
-    // (k - k) + (u - u) + (v - v) in every lane: 0 for a finite point, NaN otherwise
-    const Floats4 zero = __builtin_shufflevector(d, d, 0, 0, 0, 0) + __builtin_shufflevector(d, d, 1, 1, 1, 1) +
-                         __builtin_shufflevector(d, d, 2, 2, 2, 2);
+  const std::uint32_t blocks = n / 4;
+  for (std::uint32_t j = 0; j < blocks; ++j) {
+    const float* const block = p.xc + 12 * static_cast<std::size_t>(j);
+    Floats4 a0, a1, a2;  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+    std::memcpy(&a0, block, sizeof a0);
+    std::memcpy(&a1, block + 4, sizeof a1);
+    std::memcpy(&a2, block + 8, sizeof a2);
+    const Floats4 x01 = __builtin_shufflevector(a0, a1, 0, 3, 6, 6);
+    const Floats4 y01 = __builtin_shufflevector(a0, a1, 1, 4, 7, 7);
+    const Floats4 z01 = __builtin_shufflevector(a0, a1, 2, 5, 5, 5);
+    const Floats4 x = __builtin_shufflevector(x01, a2, 0, 1, 2, 5);
+    const Floats4 y = __builtin_shufflevector(y01, a2, 0, 1, 2, 6);
+    const Floats4 z = __builtin_shufflevector(z01, a2, 0, 1, 4, 7);
+    const Floats4 k = kx * x + ky * y + kz * z;
+    const Floats4 u = ux * x + uy * y + uz * z;
+    const Floats4 v = vx * x + vy * y + vz * z;
+    // NOLINTNEXTLINE(misc-redundant-expression): 0 for a finite point, NaN otherwise
+    const Floats4 zero = (k - k) + (u - u) + (v - v);
     bad -= zero != zero;  // NOLINT(misc-redundant-expression): -1 where NaN
-    const Floats4 c = q - zero;
-    lo = c < lo ? c : lo;  // std::min(kmin, c): the earlier of equal values stays
-    hi = hi < c ? c : hi;  // std::max(kmax, c)
-    std::memcpy(k_cache + i, &c, sizeof(float));
+    const Floats4 ck = k - zero;
+    lo = ck < lo ? ck : lo;
+    hi = hi < ck ? ck : hi;
+    std::memcpy(k_cache + 4 * static_cast<std::size_t>(j), &ck, sizeof ck);
     if (kReach) {
-      Lanes4 bits;
-      std::memcpy(&bits, &c, sizeof bits);
-      bits &= magnitude;
-      Floats4 m;
-      std::memcpy(&m, &bits, sizeof m);
-      far = far < m ? m : far;  // lanes 1 and 2: the largest |u| and |v| (NaN never wins)
+      auto magnitude_of = [&](Floats4 c) {
+        Lanes4 bits;
+        std::memcpy(&bits, &c, sizeof bits);
+        bits &= magnitude;
+        Floats4 m;
+        std::memcpy(&m, &bits, sizeof m);
+        return m;
+      };
+      const Floats4 mu = magnitude_of(u - zero), mv = magnitude_of(v - zero);
+      far = far < mu ? mu : far;  // NaN never wins
+      far = far < mv ? mv : far;
     }
   }
-  rejected += static_cast<std::uint32_t>(bad[0]);
-  kmin = lo[0];
-  kmax = hi[0];
-  if (kReach) reach = std::max({reach, far[1], far[2]});
+  const float* const rest = p.xc + 12 * static_cast<std::size_t>(blocks);
+  RotatedExtremes e = {splat(kInf), splat(-kInf), splat(0.0f), Lanes4{0, 0, 0, 0}};
+  const Floats4 cx = {p.rk[0], p.ru[0], p.rv[0], 0}, cy = {p.rk[1], p.ru[1], p.rv[1], 0},
+                cz = {p.rk[2], p.ru[2], p.rv[2], 0};
+  for (std::uint32_t i = 0; i < n - 4 * blocks; ++i) {
+    rotated_extremes_add<kReach>(rest, cx, cy, cz, i, e, k_cache + 4 * static_cast<std::size_t>(blocks));
+  }
+  float lo_k = e.lo[0], hi_k = e.hi[0];
+  std::uint32_t bad_count = static_cast<std::uint32_t>(e.bad[0]);
+  float far_uv = std::max(e.far[1], e.far[2]);
+  for (int l = 0; l < 4; ++l) {
+    lo_k = std::min(lo_k, lo[l]);
+    hi_k = std::max(hi_k, hi[l]);
+    bad_count += static_cast<std::uint32_t>(bad[l]);
+    far_uv = std::max(far_uv, far[l]);
+  }
+  if (lo_k == 0.0f || hi_k == 0.0f) return false;
+  rejected += bad_count;
+  kmin = lo_k;
+  kmax = hi_k;
+  if (kReach) reach = far_uv;
+  return true;
 }
 
 /// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
@@ -306,7 +394,9 @@ void measure_extent(const Points& points, std::uint32_t n, std::uint32_t& reject
     // (x is null for an empty view: no arithmetic on it then)
     if (first == 0 && n > 1 && points.xc != nullptr && points.st == 3 && points.yc == points.xc + 1 &&
         points.zc == points.xc + 2) {
-      measure_rotated_interleaved<kReach>(points, n - 1, rejected, kmin, kmax, reach, k_cache);
+      if (!measure_rotated_quads<kReach>(points, n - 1, rejected, kmin, kmax, reach, k_cache)) {
+        measure_rotated_interleaved<kReach>(points, n - 1, rejected, kmin, kmax, reach, k_cache);
+      }
       first = n - 1;  // the last point would be loaded past the array's end
     }
   }
