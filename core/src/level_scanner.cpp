@@ -124,7 +124,44 @@ struct RotatedPoints {
     u = dot(ru, x, y, z);
     v = dot(rv, x, y, z);
   }
+  /// True when the channels are one interleaved array `base` whose point i holds x, y and z at
+  /// base[st i + px], [st i + py] and [st i + pz], (px, py, pz) being (0, 1, 2) or (1, 2, 0): the
+  /// forward view gives its cloud as (y, z, x), and its alignment every s-th point, st = 3 s. (Each
+  /// order is code of its own in three passes; the others take the scalar path.)
+  bool layout(const float*& base, int& px, int& py, int& pz) const {
+    if (xc == nullptr || st < 3) return false;  // (x is null for an empty view)
+    const auto x = reinterpret_cast<std::uintptr_t>(xc), y = reinterpret_cast<std::uintptr_t>(yc),
+               z = reinterpret_cast<std::uintptr_t>(zc);
+    const std::uintptr_t b = std::min({x, y, z});
+    auto offset = [b](std::uintptr_t c) {
+      const std::uintptr_t d = c - b;
+      return d % sizeof(float) == 0 && d / sizeof(float) <= 2 ? static_cast<int>(d / sizeof(float)) : -1;
+    };
+    px = offset(x);
+    py = offset(y);
+    pz = offset(z);
+    const bool xyz = px == 0 && py == 1 && pz == 2, yzx = px == 1 && py == 2 && pz == 0;
+    if (!xyz && !yzx) return false;
+    base = std::min({xc, yc, zc});
+    return true;
+  }
 };
+
+/// Calls f(X, Y, Z) with std::integral_constant<int, px> etc. for a layout RotatedPoints::layout
+/// accepts: (0, 1, 2) or (1, 2, 0).
+template <class F>
+void with_permutation(int px, int py, int pz, F&& f) {
+  using I0 = std::integral_constant<int, 0>;
+  using I1 = std::integral_constant<int, 1>;
+  using I2 = std::integral_constant<int, 2>;
+  if (px == 0) {
+    f(I0{}, I1{}, I2{});
+  } else {
+    f(I1{}, I2{}, I0{});
+  }
+  (void)py;
+  (void)pz;
+}
 
 /// A computed k kept in the scratch words for the count pass (see RotatedPoints).
 inline void store_k(std::uint32_t* cache, std::uint32_t i, float k) { std::memcpy(cache + i, &k, sizeof k); }
@@ -307,36 +344,49 @@ void measure_rotated_interleaved(const RotatedPoints& p, std::uint32_t n, std::u
   if (kReach) reach = std::max({reach, e.far[1], e.far[2]});
 }
 
-/// The same four points a step: three vectors of x y z are turned into the points' x, y and z, and
-/// lane j of every value is point 4 s + j, each coordinate summed as RotatedPoints::dot does. Lane
-/// j's extremes are those of points j, j + 4, ..., merged at the end, which gives the same bits
+/// measure_extent's first 4 `blocks` points of a cloud laid out as RotatedPoints::layout finds,
+/// four points a step: three loads (st = 3; else four, and a transpose) give the four points'
+/// components 0, 1 and 2, of which (PX, PY, PZ) are their x, y and z, and each coordinate is
+/// summed as RotatedPoints::dot does. With st > 3 the last point's load would read a float past
+/// it, so the caller leaves it out.
+/// Lane j's extremes are those of points j, j + 4, ..., merged at the end, which gives the same bits
 /// unless an extreme of k is zero (which of +0 and -0 came first is lost): then it returns false
-/// and leaves its outputs alone (k_cache is right either way). Starts from kmin = +inf,
-/// kmax = -inf and reach = 0.
-template <bool kReach>
-bool measure_rotated_quads(const RotatedPoints& p, std::uint32_t n, std::uint32_t& rejected, float& kmin,
-                           float& kmax, float& reach, std::uint32_t* k_cache) {
-  constexpr float kInf = std::numeric_limits<float>::infinity();
+/// and leaves its outputs alone (k_cache is right either way).
+template <bool kReach, int PX, int PY, int PZ>
+bool measure_rotated_quads(const float* base, const RotatedPoints& p, std::uint32_t blocks, std::uint32_t& rejected,
+                           float& kmin, float& kmax, float& reach, std::uint32_t* k_cache) {
   auto splat = [](float a) { return Floats4{a, a, a, a}; };
   const Floats4 kx = splat(p.rk[0]), ky = splat(p.rk[1]), kz = splat(p.rk[2]);
   const Floats4 ux = splat(p.ru[0]), uy = splat(p.ru[1]), uz = splat(p.ru[2]);
   const Floats4 vx = splat(p.rv[0]), vy = splat(p.rv[1]), vz = splat(p.rv[2]);
   const Lanes4 magnitude = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
-  Floats4 lo = splat(kInf), hi = splat(-kInf), far = splat(0.0f);
+  Floats4 lo = splat(kmin), hi = splat(kmax), far = splat(reach);
   Lanes4 bad = {0, 0, 0, 0};
-  const std::uint32_t blocks = n / 4;
   for (std::uint32_t j = 0; j < blocks; ++j) {
-    const float* const block = p.xc + 12 * static_cast<std::size_t>(j);
-    Floats4 a0, a1, a2;  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
-    std::memcpy(&a0, block, sizeof a0);
-    std::memcpy(&a1, block + 4, sizeof a1);
-    std::memcpy(&a2, block + 8, sizeof a2);
-    const Floats4 x01 = __builtin_shufflevector(a0, a1, 0, 3, 6, 6);
-    const Floats4 y01 = __builtin_shufflevector(a0, a1, 1, 4, 7, 7);
-    const Floats4 z01 = __builtin_shufflevector(a0, a1, 2, 5, 5, 5);
-    const Floats4 x = __builtin_shufflevector(x01, a2, 0, 1, 2, 5);
-    const Floats4 y = __builtin_shufflevector(y01, a2, 0, 1, 2, 6);
-    const Floats4 z = __builtin_shufflevector(z01, a2, 0, 1, 4, 7);
+    Floats4 c[3];  // components 0, 1 and 2 of the four points
+    if (p.st == 3) {
+      const float* const block = base + 12 * static_cast<std::size_t>(j);
+      Floats4 a0, a1, a2;  // 00 01 02 10 | 11 12 20 21 | 22 30 31 32 (point, component)
+      std::memcpy(&a0, block, sizeof a0);
+      std::memcpy(&a1, block + 4, sizeof a1);
+      std::memcpy(&a2, block + 8, sizeof a2);
+      c[0] = __builtin_shufflevector(__builtin_shufflevector(a0, a1, 0, 3, 6, 6), a2, 0, 1, 2, 5);
+      c[1] = __builtin_shufflevector(__builtin_shufflevector(a0, a1, 1, 4, 7, 7), a2, 0, 1, 2, 6);
+      c[2] = __builtin_shufflevector(__builtin_shufflevector(a0, a1, 2, 5, 5, 5), a2, 0, 1, 4, 7);
+    } else {
+      const float* const block = base + 4 * p.st * static_cast<std::size_t>(j);
+      Floats4 a0, a1, a2, a3;  // point l's components 0 1 2 (and a float past them) in a_l
+      std::memcpy(&a0, block, sizeof a0);
+      std::memcpy(&a1, block + p.st, sizeof a1);
+      std::memcpy(&a2, block + 2 * p.st, sizeof a2);
+      std::memcpy(&a3, block + 3 * p.st, sizeof a3);
+      const Floats4 t0 = __builtin_shufflevector(a0, a1, 0, 4, 1, 5), t1 = __builtin_shufflevector(a2, a3, 0, 4, 1, 5);
+      const Floats4 t2 = __builtin_shufflevector(a0, a1, 2, 6, 2, 6), t3 = __builtin_shufflevector(a2, a3, 2, 6, 2, 6);
+      c[0] = __builtin_shufflevector(t0, t1, 0, 1, 4, 5);
+      c[1] = __builtin_shufflevector(t0, t1, 2, 3, 6, 7);
+      c[2] = __builtin_shufflevector(t2, t3, 0, 1, 4, 5);
+    }
+    const Floats4 x = c[PX], y = c[PY], z = c[PZ];
     const Floats4 k = kx * x + ky * y + kz * z;
     const Floats4 u = ux * x + uy * y + uz * z;
     const Floats4 v = vx * x + vy * y + vz * z;
@@ -348,9 +398,9 @@ bool measure_rotated_quads(const RotatedPoints& p, std::uint32_t n, std::uint32_
     hi = hi < ck ? ck : hi;
     std::memcpy(k_cache + 4 * static_cast<std::size_t>(j), &ck, sizeof ck);
     if (kReach) {
-      auto magnitude_of = [&](Floats4 c) {
+      auto magnitude_of = [&](Floats4 f) {
         Lanes4 bits;
-        std::memcpy(&bits, &c, sizeof bits);
+        std::memcpy(&bits, &f, sizeof bits);
         bits &= magnitude;
         Floats4 m;
         std::memcpy(&m, &bits, sizeof m);
@@ -361,21 +411,13 @@ bool measure_rotated_quads(const RotatedPoints& p, std::uint32_t n, std::uint32_
       far = far < mv ? mv : far;
     }
   }
-  const float* const rest = p.xc + 12 * static_cast<std::size_t>(blocks);
-  RotatedExtremes e = {splat(kInf), splat(-kInf), splat(0.0f), Lanes4{0, 0, 0, 0}};
-  const Floats4 cx = {p.rk[0], p.ru[0], p.rv[0], 0}, cy = {p.rk[1], p.ru[1], p.rv[1], 0},
-                cz = {p.rk[2], p.ru[2], p.rv[2], 0};
-  for (std::uint32_t i = 0; i < n - 4 * blocks; ++i) {
-    rotated_extremes_add<kReach>(rest, cx, cy, cz, i, e, k_cache + 4 * static_cast<std::size_t>(blocks));
-  }
-  float lo_k = e.lo[0], hi_k = e.hi[0];
-  std::uint32_t bad_count = static_cast<std::uint32_t>(e.bad[0]);
-  float far_uv = std::max(e.far[1], e.far[2]);
+  float lo_k = lo[0], hi_k = hi[0], far_uv = far[0];
+  std::uint32_t bad_count = 0;
   for (int l = 0; l < 4; ++l) {
     lo_k = std::min(lo_k, lo[l]);
     hi_k = std::max(hi_k, hi[l]);
-    bad_count += static_cast<std::uint32_t>(bad[l]);
     far_uv = std::max(far_uv, far[l]);
+    bad_count += static_cast<std::uint32_t>(bad[l]);
   }
   if (lo_k == 0.0f || hi_k == 0.0f) return false;
   rejected += bad_count;
@@ -391,12 +433,21 @@ template <bool kReach, class Points>
 void measure_extent(const Points& points, std::uint32_t n, std::uint32_t& rejected, float& kmin,
                     float& kmax, float& reach, std::uint32_t* k_cache, std::uint32_t first = 0) {
   if constexpr (std::is_same_v<Points, RotatedPoints>) {
+    const float* base = nullptr;
+    int px = 0, py = 0, pz = 0;
+    if (first == 0 && n >= 5 && points.layout(base, px, py, pz)) {
+      const std::uint32_t blocks = points.st == 3 ? n / 4 : (n - 1) / 4;
+      bool done = false;
+      with_permutation(px, py, pz, [&](auto x, auto y, auto z) {
+        done = measure_rotated_quads<kReach, decltype(x)::value, decltype(y)::value, decltype(z)::value>(
+            base, points, blocks, rejected, kmin, kmax, reach, k_cache);
+      });
+      if (done) first = 4 * blocks;  // the rest point by point
+    }
     // (x is null for an empty view: no arithmetic on it then)
     if (first == 0 && n > 1 && points.xc != nullptr && points.st == 3 && points.yc == points.xc + 1 &&
         points.zc == points.xc + 2) {
-      if (!measure_rotated_quads<kReach>(points, n - 1, rejected, kmin, kmax, reach, k_cache)) {
-        measure_rotated_interleaved<kReach>(points, n - 1, rejected, kmin, kmax, reach, k_cache);
-      }
+      measure_rotated_interleaved<kReach>(points, n - 1, rejected, kmin, kmax, reach, k_cache);
       first = n - 1;  // the last point would be loaded past the array's end
     }
   }
@@ -884,6 +935,46 @@ void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
   BucketSlot* const slots = bucket_slots_.data();
   SortedPoint* const pts = pts_.data();
   const std::uint32_t* const scratch = scratch_.data();
+  if constexpr (std::is_same_v<Points, RotatedPoints>) {
+    const float* base = nullptr;
+    int px = 0, py = 0, pz = 0;
+    if (label_count_ > 0 && points.layout(base, px, py, pz)) {
+      // u and v of a point in lanes 1 and 2 at once, as scatter_sub_pixel_ticks does them; the
+      // last point would be loaded past the array's end: uv().
+      const Floats4 cx = {0, points.ru[0], points.rv[0], 0};
+      const Floats4 cy = {0, points.ru[1], points.rv[1], 0};
+      const Floats4 cz = {0, points.ru[2], points.rv[2], 0};
+      const std::uint32_t last = label_count_ - 1;
+      with_permutation(px, py, pz, [&](auto x, auto y, auto z) {
+        using X = decltype(x);
+        using Y = decltype(y);
+        using Z = decltype(z);
+        for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) {
+          const std::uint32_t t = scratch[i];
+          if (!all_valid && t == kInvalid) return;
+          const std::uint32_t pos = slots[t >> shift].lane[lane]++;
+          float u, v;
+          if (i == last) {
+            points.uv(i, u, v);
+          } else {
+            Floats4 a;
+            std::memcpy(&a, base + points.st * static_cast<std::size_t>(i), sizeof a);
+            const Floats4 uv = __builtin_shufflevector(a, a, X::value, X::value, X::value, X::value) * cx +
+                               __builtin_shufflevector(a, a, Y::value, Y::value, Y::value, Y::value) * cy +
+                               __builtin_shufflevector(a, a, Z::value, Z::value, Z::value, Z::value) * cz;
+            u = uv[1];
+            v = uv[2];
+          }
+          SortedPoint& q = pts[pos];
+          q.tick = static_cast<std::int32_t>(t);
+          q.u = u;
+          q.v = v;
+          q.index = i;
+        });
+      });
+      return;
+    }
+  }
   for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) {
     const std::uint32_t t = scratch[i];
     if (!all_valid && t == kInvalid) return;
@@ -988,36 +1079,41 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
     }
   }
   if constexpr (std::is_same_v<Points, RotatedPoints>) {
-    // (x is null for an empty view: no arithmetic on it then)
-    if (n > 0 && points.xc != nullptr && points.st == 3 && points.yc == points.xc + 1 &&
-        points.zc == points.xc + 2) {
-      // Interleaved: u and v of a point in lanes 1 and 2 at once, each lane summing its row of R
-      // times (x, y, z) in the order RotatedPoints::dot does, so the floats are the same; lanes 0
-      // and 3 are 0 * finite = +-0 (the scatter only sees valid points). The last point: put().
-      const float* const xyz = points.xc;
+    const float* base = nullptr;
+    int px = 0, py = 0, pz = 0;
+    if (n > 0 && points.layout(base, px, py, pz)) {
+      // Interleaved (in any order, see layout): u and v of a point in lanes 1 and 2 at once, each
+      // lane summing its row of R times (x, y, z) in the order RotatedPoints::dot does, so the
+      // floats are the same; lanes 0 and 3 are 0 * finite = +-0 (the scatter only sees valid
+      // points). The last point: put().
       const Floats4 cx = {0, points.ru[0], points.rv[0], 0};
       const Floats4 cy = {0, points.ru[1], points.rv[1], 0};
       const Floats4 cz = {0, points.ru[2], points.rv[2], 0};
-      auto each = [&](auto clean) {
+      auto each = [&](auto clean, auto x, auto y, auto z) {
         auto one = [=](std::uint32_t i, std::uint32_t lane) {
           const std::uint32_t t = scratch[i];
           if (!decltype(clean)::value && t == kInvalid) return;
           Floats4 a;
-          std::memcpy(&a, xyz + 3 * static_cast<std::size_t>(i), sizeof a);
-          const Floats4 uv = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx +
-                             __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
-                             __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
+          std::memcpy(&a, base + points.st * static_cast<std::size_t>(i), sizeof a);
+          using X = decltype(x);
+          using Y = decltype(y);
+          using Z = decltype(z);
+          const Floats4 uv = __builtin_shufflevector(a, a, X::value, X::value, X::value, X::value) * cx +
+                             __builtin_shufflevector(a, a, Y::value, Y::value, Y::value, Y::value) * cy +
+                             __builtin_shufflevector(a, a, Z::value, Z::value, Z::value, Z::value) * cz;
           store(i, lane, t, uv * to_px * to_sub);
         };
         for_each_quartered(n, one, [&](std::uint32_t i, std::uint32_t lane) {
           if (scratch[i] != kInvalid) put(i, lane, scratch[i]);
         });
       };
-      if (all_valid) {
-        each(std::true_type{});
-      } else {
-        each(std::false_type{});
-      }
+      with_permutation(px, py, pz, [&](auto x, auto y, auto z) {
+        if (all_valid) {
+          each(std::true_type{}, x, y, z);
+        } else {
+          each(std::false_type{}, x, y, z);
+        }
+      });
       return;
     }
   }
