@@ -124,7 +124,44 @@ struct RotatedPoints {
     u = dot(ru, x, y, z);
     v = dot(rv, x, y, z);
   }
+  /// True when the channels are one interleaved array `base` whose point i holds x, y and z at
+  /// base[st i + px], [st i + py] and [st i + pz], (px, py, pz) being (0, 1, 2) or (1, 2, 0): the
+  /// forward view gives its cloud as (y, z, x), and its alignment every s-th point, st = 3 s. (Each
+  /// order is code of its own in three passes; the others take the scalar path.)
+  bool layout(const float*& base, int& px, int& py, int& pz) const {
+    if (xc == nullptr || st < 3) return false;  // (x is null for an empty view)
+    const auto x = reinterpret_cast<std::uintptr_t>(xc), y = reinterpret_cast<std::uintptr_t>(yc),
+               z = reinterpret_cast<std::uintptr_t>(zc);
+    const std::uintptr_t b = std::min({x, y, z});
+    auto offset = [b](std::uintptr_t c) {
+      const std::uintptr_t d = c - b;
+      return d % sizeof(float) == 0 && d / sizeof(float) <= 2 ? static_cast<int>(d / sizeof(float)) : -1;
+    };
+    px = offset(x);
+    py = offset(y);
+    pz = offset(z);
+    const bool xyz = px == 0 && py == 1 && pz == 2, yzx = px == 1 && py == 2 && pz == 0;
+    if (!xyz && !yzx) return false;
+    base = std::min({xc, yc, zc});
+    return true;
+  }
 };
+
+/// Calls f(X, Y, Z) with std::integral_constant<int, px> etc. for a layout RotatedPoints::layout
+/// accepts: (0, 1, 2) or (1, 2, 0).
+template <class F>
+void with_permutation(int px, int py, int pz, F&& f) {
+  using I0 = std::integral_constant<int, 0>;
+  using I1 = std::integral_constant<int, 1>;
+  using I2 = std::integral_constant<int, 2>;
+  if (px == 0) {
+    f(I0{}, I1{}, I2{});
+  } else {
+    f(I1{}, I2{}, I0{});
+  }
+  (void)py;
+  (void)pz;
+}
 
 /// A computed k kept in the scratch words for the count pass (see RotatedPoints).
 inline void store_k(std::uint32_t* cache, std::uint32_t i, float k) { std::memcpy(cache + i, &k, sizeof k); }
@@ -254,47 +291,140 @@ void ticks_in_place(std::uint32_t* cache, std::uint32_t n, double lo, double inv
   }
 }
 
-/// measure_extent's first n points of an interleaved cloud seen through R, a point a vector: its
-/// (k, u, v) in lanes 0-2, each lane summing its row of R times (x, y, z) in RotatedPoints::dot's
-/// order, and every minimum and maximum taken point after point as the scalar loop does (the same
-/// operand order, so the same +-0 ties), so that the results are the same bits.
+/// Running extremes of measure_rotated_interleaved: per lane (k, u, v, -) the least and largest
+/// value, the largest magnitude and minus the count of non-finite points.
+struct RotatedExtremes {
+  Floats4 lo, hi, far;
+  Lanes4 bad;
+};
+
+/// One point of measure_rotated_interleaved: its (k, u, v) in lanes 0-2, each lane summing its
+/// row of R (cx, cy, cz hold the rows' x, y and z factors) times (x, y, z) in RotatedPoints::dot's
+/// order; its k goes to k_cache[i].
+template <bool kReach>
+inline void rotated_extremes_add(const float* xyz, Floats4 cx, Floats4 cy, Floats4 cz, std::uint32_t i,
+                                 RotatedExtremes& e, std::uint32_t* k_cache) {
+  Floats4 a;
+  std::memcpy(&a, xyz + 3 * static_cast<std::size_t>(i), sizeof a);
+  const Floats4 q = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx + __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
+                    __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
+  const Floats4 d = q - q;  // NOLINT(misc-redundant-expression): 0 when finite, NaN for NaN/Inf
+  // (k - k) + (u - u) + (v - v) in every lane: 0 for a finite point, NaN otherwise
+  const Floats4 zero = __builtin_shufflevector(d, d, 0, 0, 0, 0) + __builtin_shufflevector(d, d, 1, 1, 1, 1) +
+                       __builtin_shufflevector(d, d, 2, 2, 2, 2);
+  e.bad -= zero != zero;  // NOLINT(misc-redundant-expression): -1 where NaN
+  const Floats4 c = q - zero;
+  e.lo = c < e.lo ? c : e.lo;  // std::min(kmin, c): the earlier of equal values stays
+  e.hi = e.hi < c ? c : e.hi;  // std::max(kmax, c)
+  std::memcpy(k_cache + i, &c, sizeof(float));
+  if (kReach) {
+    Lanes4 bits;
+    std::memcpy(&bits, &c, sizeof bits);
+    bits &= Lanes4{0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+    Floats4 m;
+    std::memcpy(&m, &bits, sizeof m);
+    e.far = e.far < m ? m : e.far;  // lanes 1 and 2: the largest |u| and |v| (NaN never wins)
+  }
+}
+
+/// measure_extent's first n points of an interleaved cloud seen through R, a point a vector: every
+/// minimum and maximum taken point after point as the scalar loop does (the same operand order, so
+/// the same +-0 ties), so that the results are the same bits.
 template <bool kReach>
 void measure_rotated_interleaved(const RotatedPoints& p, std::uint32_t n, std::uint32_t& rejected,
                                  float& kmin, float& kmax, float& reach, std::uint32_t* k_cache) {
   const Floats4 cx = {p.rk[0], p.ru[0], p.rv[0], 0}, cy = {p.rk[1], p.ru[1], p.rv[1], 0},
                 cz = {p.rk[2], p.ru[2], p.rv[2], 0};
-  Floats4 lo = {kmin, kmin, kmin, kmin}, hi = {kmax, kmax, kmax, kmax};
-  Floats4 far = {reach, reach, reach, reach};
+  RotatedExtremes e = {Floats4{kmin, kmin, kmin, kmin}, Floats4{kmax, kmax, kmax, kmax},
+                       Floats4{reach, reach, reach, reach}, Lanes4{0, 0, 0, 0}};
+  for (std::uint32_t i = 0; i < n; ++i) rotated_extremes_add<kReach>(p.xc, cx, cy, cz, i, e, k_cache);
+  rejected += static_cast<std::uint32_t>(e.bad[0]);
+  kmin = e.lo[0];
+  kmax = e.hi[0];
+  if (kReach) reach = std::max({reach, e.far[1], e.far[2]});
+}
+
+/// measure_extent's first 4 `blocks` points of a cloud laid out as RotatedPoints::layout finds,
+/// four points a step: three loads (st = 3; else four, and a transpose) give the four points'
+/// components 0, 1 and 2, of which (PX, PY, PZ) are their x, y and z, and each coordinate is
+/// summed as RotatedPoints::dot does. With st > 3 the last point's load would read a float past
+/// it, so the caller leaves it out.
+/// Lane j's extremes are those of points j, j + 4, ..., merged at the end, which gives the same bits
+/// unless an extreme of k is zero (which of +0 and -0 came first is lost): then it returns false
+/// and leaves its outputs alone (k_cache is right either way).
+template <bool kReach, int PX, int PY, int PZ>
+bool measure_rotated_quads(const float* base, const RotatedPoints& p, std::uint32_t blocks, std::uint32_t& rejected,
+                           float& kmin, float& kmax, float& reach, std::uint32_t* k_cache) {
+  auto splat = [](float a) { return Floats4{a, a, a, a}; };
+  const Floats4 kx = splat(p.rk[0]), ky = splat(p.rk[1]), kz = splat(p.rk[2]);
+  const Floats4 ux = splat(p.ru[0]), uy = splat(p.ru[1]), uz = splat(p.ru[2]);
+  const Floats4 vx = splat(p.rv[0]), vy = splat(p.rv[1]), vz = splat(p.rv[2]);
   const Lanes4 magnitude = {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF};
+  Floats4 lo = splat(kmin), hi = splat(kmax), far = splat(reach);
   Lanes4 bad = {0, 0, 0, 0};
-  for (std::uint32_t i = 0; i < n; ++i) {
-    Floats4 a;
-    std::memcpy(&a, p.xc + 3 * static_cast<std::size_t>(i), sizeof a);
-    const Floats4 q = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx +
-                      __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
-                      __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
-    const Floats4 d = q - q;  // NOLINT(misc-redundant-expression): 0 when finite, NaN for NaN/Inf
-    // (k - k) + (u - u) + (v - v) in every lane: 0 for a finite point, NaN otherwise
-    const Floats4 zero = __builtin_shufflevector(d, d, 0, 0, 0, 0) + __builtin_shufflevector(d, d, 1, 1, 1, 1) +
-                         __builtin_shufflevector(d, d, 2, 2, 2, 2);
+  for (std::uint32_t j = 0; j < blocks; ++j) {
+    Floats4 c[3];  // components 0, 1 and 2 of the four points
+    if (p.st == 3) {
+      const float* const block = base + 12 * static_cast<std::size_t>(j);
+      Floats4 a0, a1, a2;  // 00 01 02 10 | 11 12 20 21 | 22 30 31 32 (point, component)
+      std::memcpy(&a0, block, sizeof a0);
+      std::memcpy(&a1, block + 4, sizeof a1);
+      std::memcpy(&a2, block + 8, sizeof a2);
+      c[0] = __builtin_shufflevector(__builtin_shufflevector(a0, a1, 0, 3, 6, 6), a2, 0, 1, 2, 5);
+      c[1] = __builtin_shufflevector(__builtin_shufflevector(a0, a1, 1, 4, 7, 7), a2, 0, 1, 2, 6);
+      c[2] = __builtin_shufflevector(__builtin_shufflevector(a0, a1, 2, 5, 5, 5), a2, 0, 1, 4, 7);
+    } else {
+      const float* const block = base + 4 * p.st * static_cast<std::size_t>(j);
+      Floats4 a0, a1, a2, a3;  // point l's components 0 1 2 (and a float past them) in a_l
+      std::memcpy(&a0, block, sizeof a0);
+      std::memcpy(&a1, block + p.st, sizeof a1);
+      std::memcpy(&a2, block + 2 * p.st, sizeof a2);
+      std::memcpy(&a3, block + 3 * p.st, sizeof a3);
+      const Floats4 t0 = __builtin_shufflevector(a0, a1, 0, 4, 1, 5), t1 = __builtin_shufflevector(a2, a3, 0, 4, 1, 5);
+      const Floats4 t2 = __builtin_shufflevector(a0, a1, 2, 6, 2, 6), t3 = __builtin_shufflevector(a2, a3, 2, 6, 2, 6);
+      c[0] = __builtin_shufflevector(t0, t1, 0, 1, 4, 5);
+      c[1] = __builtin_shufflevector(t0, t1, 2, 3, 6, 7);
+      c[2] = __builtin_shufflevector(t2, t3, 0, 1, 4, 5);
+    }
+    const Floats4 x = c[PX], y = c[PY], z = c[PZ];
+    const Floats4 k = kx * x + ky * y + kz * z;
+    const Floats4 u = ux * x + uy * y + uz * z;
+    const Floats4 v = vx * x + vy * y + vz * z;
+    // NOLINTNEXTLINE(misc-redundant-expression): 0 for a finite point, NaN otherwise
+    const Floats4 zero = (k - k) + (u - u) + (v - v);
     bad -= zero != zero;  // NOLINT(misc-redundant-expression): -1 where NaN
-    const Floats4 c = q - zero;
-    lo = c < lo ? c : lo;  // std::min(kmin, c): the earlier of equal values stays
-    hi = hi < c ? c : hi;  // std::max(kmax, c)
-    std::memcpy(k_cache + i, &c, sizeof(float));
+    const Floats4 ck = k - zero;
+    lo = ck < lo ? ck : lo;
+    hi = hi < ck ? ck : hi;
+    std::memcpy(k_cache + 4 * static_cast<std::size_t>(j), &ck, sizeof ck);
     if (kReach) {
-      Lanes4 bits;
-      std::memcpy(&bits, &c, sizeof bits);
-      bits &= magnitude;
-      Floats4 m;
-      std::memcpy(&m, &bits, sizeof m);
-      far = far < m ? m : far;  // lanes 1 and 2: the largest |u| and |v| (NaN never wins)
+      auto magnitude_of = [&](Floats4 f) {
+        Lanes4 bits;
+        std::memcpy(&bits, &f, sizeof bits);
+        bits &= magnitude;
+        Floats4 m;
+        std::memcpy(&m, &bits, sizeof m);
+        return m;
+      };
+      const Floats4 mu = magnitude_of(u - zero), mv = magnitude_of(v - zero);
+      far = far < mu ? mu : far;  // NaN never wins
+      far = far < mv ? mv : far;
     }
   }
-  rejected += static_cast<std::uint32_t>(bad[0]);
-  kmin = lo[0];
-  kmax = hi[0];
-  if (kReach) reach = std::max({reach, far[1], far[2]});
+  float lo_k = lo[0], hi_k = hi[0], far_uv = far[0];
+  std::uint32_t bad_count = 0;
+  for (int l = 0; l < 4; ++l) {
+    lo_k = std::min(lo_k, lo[l]);
+    hi_k = std::max(hi_k, hi[l]);
+    far_uv = std::max(far_uv, far[l]);
+    bad_count += static_cast<std::uint32_t>(bad[l]);
+  }
+  if (lo_k == 0.0f || hi_k == 0.0f) return false;
+  rejected += bad_count;
+  kmin = lo_k;
+  kmax = hi_k;
+  if (kReach) reach = far_uv;
+  return true;
 }
 
 /// Pass 1 without a given range, branch-free: the non-finite points, the least and largest k of
@@ -303,6 +433,17 @@ template <bool kReach, class Points>
 void measure_extent(const Points& points, std::uint32_t n, std::uint32_t& rejected, float& kmin,
                     float& kmax, float& reach, std::uint32_t* k_cache, std::uint32_t first = 0) {
   if constexpr (std::is_same_v<Points, RotatedPoints>) {
+    const float* base = nullptr;
+    int px = 0, py = 0, pz = 0;
+    if (first == 0 && n >= 5 && points.layout(base, px, py, pz)) {
+      const std::uint32_t blocks = points.st == 3 ? n / 4 : (n - 1) / 4;
+      bool done = false;
+      with_permutation(px, py, pz, [&](auto x, auto y, auto z) {
+        done = measure_rotated_quads<kReach, decltype(x)::value, decltype(y)::value, decltype(z)::value>(
+            base, points, blocks, rejected, kmin, kmax, reach, k_cache);
+      });
+      if (done) first = 4 * blocks;  // the rest point by point
+    }
     // (x is null for an empty view: no arithmetic on it then)
     if (first == 0 && n > 1 && points.xc != nullptr && points.st == 3 && points.yc == points.xc + 1 &&
         points.zc == points.xc + 2) {
@@ -654,7 +795,49 @@ void LevelScanner::count_ticks() {
   const std::uint32_t shift = bucket_shift_;
   BucketSlot* const slots = bucket_slots_.data();
   const std::uint32_t* const ticks = scratch_.data();
-  for_each_quartered(label_count_, [=](std::uint32_t i, std::uint32_t lane) { ++slots[ticks[i] >> shift].lane[lane]; });
+  const std::uint32_t n = label_count_;
+  if (nbuckets_ > pts_.size()) {
+    for_each_quartered(n, [=](std::uint32_t i, std::uint32_t lane) { ++slots[ticks[i] >> shift].lane[lane]; });
+    return;
+  }
+  // Consecutive points of a quarter mostly fall in one bucket, so each lane's count would wait for
+  // its last store every step: every second point of a quarter counts in a second set of lanes,
+  // kept in the sorted points' words (16 bytes a bucket, free until the scatter), then added.
+  auto* const more = reinterpret_cast<unsigned char*>(pts_.data());
+  std::memset(more, 0, std::size_t{nbuckets_} * sizeof(SortedPoint));
+  auto count_more = [more](std::uint32_t b, std::uint32_t lane) {
+    unsigned char* const at = more + std::size_t{b} * sizeof(SortedPoint) + lane * sizeof(std::uint32_t);
+    std::uint32_t c;
+    std::memcpy(&c, at, sizeof c);
+    ++c;
+    std::memcpy(at, &c, sizeof c);
+  };
+  const std::uint32_t q = n / 4;
+  const std::uint32_t* const t0 = ticks;
+  const std::uint32_t *const t1 = ticks + q, *const t2 = ticks + 2 * q, *const t3 = ticks + 3 * q;
+  std::uint32_t k = 0;
+  for (; k + 1 < q; k += 2) {
+    ++slots[t0[k] >> shift].lane[0];
+    count_more(t0[k + 1] >> shift, 0);
+    ++slots[t1[k] >> shift].lane[1];
+    count_more(t1[k + 1] >> shift, 1);
+    ++slots[t2[k] >> shift].lane[2];
+    count_more(t2[k + 1] >> shift, 2);
+    ++slots[t3[k] >> shift].lane[3];
+    count_more(t3[k + 1] >> shift, 3);
+  }
+  for (; k < q; ++k) {
+    ++slots[t0[k] >> shift].lane[0];
+    ++slots[t1[k] >> shift].lane[1];
+    ++slots[t2[k] >> shift].lane[2];
+    ++slots[t3[k] >> shift].lane[3];
+  }
+  for (std::uint32_t i = 4 * q; i < n; ++i) ++slots[ticks[i] >> shift].lane[3];
+  for (std::uint32_t b = 0; b < nbuckets_; ++b) {
+    std::uint32_t c[4];
+    std::memcpy(c, more + std::size_t{b} * sizeof(SortedPoint), sizeof c);
+    for (std::uint32_t j = 0; j < 4; ++j) slots[b].lane[j] += c[j];
+  }
 }
 
 // Bucket counts and starts from the four lane counts; each lane's count becomes the position its
@@ -752,6 +935,46 @@ void LevelScanner::scatter_into_buckets(const Points& points, bool all_valid) {
   BucketSlot* const slots = bucket_slots_.data();
   SortedPoint* const pts = pts_.data();
   const std::uint32_t* const scratch = scratch_.data();
+  if constexpr (std::is_same_v<Points, RotatedPoints>) {
+    const float* base = nullptr;
+    int px = 0, py = 0, pz = 0;
+    if (label_count_ > 0 && points.layout(base, px, py, pz)) {
+      // u and v of a point in lanes 1 and 2 at once, as scatter_sub_pixel_ticks does them; the
+      // last point would be loaded past the array's end: uv().
+      const Floats4 cx = {0, points.ru[0], points.rv[0], 0};
+      const Floats4 cy = {0, points.ru[1], points.rv[1], 0};
+      const Floats4 cz = {0, points.ru[2], points.rv[2], 0};
+      const std::uint32_t last = label_count_ - 1;
+      with_permutation(px, py, pz, [&](auto x, auto y, auto z) {
+        using X = decltype(x);
+        using Y = decltype(y);
+        using Z = decltype(z);
+        for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) {
+          const std::uint32_t t = scratch[i];
+          if (!all_valid && t == kInvalid) return;
+          const std::uint32_t pos = slots[t >> shift].lane[lane]++;
+          float u, v;
+          if (i == last) {
+            points.uv(i, u, v);
+          } else {
+            Floats4 a;
+            std::memcpy(&a, base + points.st * static_cast<std::size_t>(i), sizeof a);
+            const Floats4 uv = __builtin_shufflevector(a, a, X::value, X::value, X::value, X::value) * cx +
+                               __builtin_shufflevector(a, a, Y::value, Y::value, Y::value, Y::value) * cy +
+                               __builtin_shufflevector(a, a, Z::value, Z::value, Z::value, Z::value) * cz;
+            u = uv[1];
+            v = uv[2];
+          }
+          SortedPoint& q = pts[pos];
+          q.tick = static_cast<std::int32_t>(t);
+          q.u = u;
+          q.v = v;
+          q.index = i;
+        });
+      });
+      return;
+    }
+  }
   for_each_quartered(label_count_, [&](std::uint32_t i, std::uint32_t lane) {
     const std::uint32_t t = scratch[i];
     if (!all_valid && t == kInvalid) return;
@@ -795,6 +1018,9 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
     // store instead of three.
     r |= Lanes4{static_cast<std::int32_t>(t), 0, 0, 0} | index;
     std::memcpy(reinterpret_cast<unsigned char*>(pts) + pos, &r, sizeof r);
+    // The next line of this bucket lane: each lane of each bucket is a stream of its own, too
+    // many for the hardware prefetcher, and without it every fourth store waits for its line.
+    __builtin_prefetch(reinterpret_cast<unsigned char*>(pts) + pos + 64, 1, 3);
   };
   auto store = [=](std::uint32_t i, std::uint32_t lane, std::uint32_t t, Floats4 x) {
     store_indexed(Lanes4{0, 0, 0, static_cast<std::int32_t>(i)}, lane, t, x);
@@ -853,36 +1079,41 @@ void LevelScanner::scatter_sub_pixel_ticks(const Points& points, bool all_valid)
     }
   }
   if constexpr (std::is_same_v<Points, RotatedPoints>) {
-    // (x is null for an empty view: no arithmetic on it then)
-    if (n > 0 && points.xc != nullptr && points.st == 3 && points.yc == points.xc + 1 &&
-        points.zc == points.xc + 2) {
-      // Interleaved: u and v of a point in lanes 1 and 2 at once, each lane summing its row of R
-      // times (x, y, z) in the order RotatedPoints::dot does, so the floats are the same; lanes 0
-      // and 3 are 0 * finite = +-0 (the scatter only sees valid points). The last point: put().
-      const float* const xyz = points.xc;
+    const float* base = nullptr;
+    int px = 0, py = 0, pz = 0;
+    if (n > 0 && points.layout(base, px, py, pz)) {
+      // Interleaved (in any order, see layout): u and v of a point in lanes 1 and 2 at once, each
+      // lane summing its row of R times (x, y, z) in the order RotatedPoints::dot does, so the
+      // floats are the same; lanes 0 and 3 are 0 * finite = +-0 (the scatter only sees valid
+      // points). The last point: put().
       const Floats4 cx = {0, points.ru[0], points.rv[0], 0};
       const Floats4 cy = {0, points.ru[1], points.rv[1], 0};
       const Floats4 cz = {0, points.ru[2], points.rv[2], 0};
-      auto each = [&](auto clean) {
+      auto each = [&](auto clean, auto x, auto y, auto z) {
         auto one = [=](std::uint32_t i, std::uint32_t lane) {
           const std::uint32_t t = scratch[i];
           if (!decltype(clean)::value && t == kInvalid) return;
           Floats4 a;
-          std::memcpy(&a, xyz + 3 * static_cast<std::size_t>(i), sizeof a);
-          const Floats4 uv = __builtin_shufflevector(a, a, 0, 0, 0, 0) * cx +
-                             __builtin_shufflevector(a, a, 1, 1, 1, 1) * cy +
-                             __builtin_shufflevector(a, a, 2, 2, 2, 2) * cz;
+          std::memcpy(&a, base + points.st * static_cast<std::size_t>(i), sizeof a);
+          using X = decltype(x);
+          using Y = decltype(y);
+          using Z = decltype(z);
+          const Floats4 uv = __builtin_shufflevector(a, a, X::value, X::value, X::value, X::value) * cx +
+                             __builtin_shufflevector(a, a, Y::value, Y::value, Y::value, Y::value) * cy +
+                             __builtin_shufflevector(a, a, Z::value, Z::value, Z::value, Z::value) * cz;
           store(i, lane, t, uv * to_px * to_sub);
         };
         for_each_quartered(n, one, [&](std::uint32_t i, std::uint32_t lane) {
           if (scratch[i] != kInvalid) put(i, lane, scratch[i]);
         });
       };
-      if (all_valid) {
-        each(std::true_type{});
-      } else {
-        each(std::false_type{});
-      }
+      with_permutation(px, py, pz, [&](auto x, auto y, auto z) {
+        if (all_valid) {
+          each(std::true_type{}, x, y, z);
+        } else {
+          each(std::false_type{}, x, y, z);
+        }
+      });
       return;
     }
   }
@@ -1895,21 +2126,24 @@ void LevelScanner::accumulate_ticks_by_image(const LevelWindow& w, const LevelFr
   };
   // Each segment in chunks of at most `limit` points, the partial sums flushed after each: the
   // loop then tests no count against the limit.
+  // The window backwards: plot_tick_points has just read it forwards, so its last points are the
+  // ones still in the cache (and label_points, forwards again, finds its first ones there).
   auto segment = [&](std::uint32_t b, std::uint32_t e, auto checked) {
     while (b < e) {
-      const std::uint32_t chunk_end = e - b > limit ? b + limit : e;
-      unsigned char* out = kPointLabels ? point_labels + (b - range.begin) : nullptr;
-      for (const SortedPoint *q = pts + b, *qe = pts + chunk_end; q != qe; ++q) {
+      const std::uint32_t chunk_begin = e - b > limit ? e - limit : b;
+      unsigned char* out = kPointLabels ? point_labels + (e - range.begin) : nullptr;
+      for (const SortedPoint *q = pts + e, *qb = pts + chunk_begin; q != qb;) {
+        --q;
+        if (kPointLabels) --out;
         one(q, out, checked);
-        if (kPointLabels) ++out;
       }
       if (holds_points()) flush();
-      b = chunk_end;
+      e = chunk_begin;
     }
   };
-  segment(range.begin, range.inner_begin, std::true_type{});
-  segment(range.inner_begin, range.inner_end, std::false_type{});
   segment(range.inner_end, range.end, std::true_type{});
+  segment(range.inner_begin, range.inner_end, std::false_type{});
+  segment(range.begin, range.inner_begin, std::true_type{});
   for (std::uint32_t c = 0; c < labelling_.components; ++c) {
     Accum& a = accums[c];
     if (a.plane == -2) continue;
