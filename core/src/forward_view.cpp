@@ -278,40 +278,41 @@ double grid_step_rad(const std::uint64_t* bits, std::uint32_t nbins, double bin_
   return steps >= 1 ? span / steps * bin_rad : 0;
 }
 
+/// A point of a staged copy (grid_aspect's sample, fit_wall_plane's points): three floats.
+struct StagedPoint {
+  float x, y, z;
+};
+
+/// grid_aspect's sample of a cloud of n points: about kGridSamplePoints of them, chosen by a hash
+/// of their coordinates as the scanner measured them (any order of the same points makes the
+/// same choice, and a sample cannot alias with the grid as a stride could).
+class GridSample {
+ public:
+  explicit GridSample(std::size_t n)
+      : keep_(n <= kGridSamplePoints ? ~std::uint64_t{0} : (std::uint64_t{kGridSamplePoints} << 32) / n) {}
+  bool has(float rx, float ry, float rz) const {
+    std::uint32_t bx, by, bz;
+    std::memcpy(&bx, &rx, 4);
+    std::memcpy(&by, &ry, 4);
+    std::memcpy(&bz, &rz, 4);
+    const std::uint64_t h = (((bx * 0x9E3779B97F4A7C15ull) ^ by) * 0xC2B2AE3D27D4EB4Full ^ bz) * 0x165667B19E3779F9ull;
+    return (h >> 32) <= keep_;
+  }
+
+ private:
+  std::uint64_t keep_;
+};
+
 // The ratio of the scanner's tilt step to its pan step, 1 for a square grid or none found: the
 // rows and columns of the pan/tilt grid, read from the angles of the points near the wall as the
 // scanner measured them (a turned cloud's own coordinates; range noise moves a point along its
 // ray, not off its row). step_rad: the mean step (the square root of their product).
-template <class Pts>
-float grid_aspect(const Pts& cloud, const PlaneStats& wall, const BitImage& img, const PixelGrid& grid,
-                  float near_m, float far_m, double step_rad, Span<std::uint64_t> pan_words,
-                  Span<std::uint64_t> tilt_words) {
-  // The angles' extents first (from their tangents, which grow with them), then their bins, of
-  // about kGridSamplePoints points chosen by a hash of their coordinates (any order of the same
-  // points makes the same choice, and a sample cannot alias with the grid as a stride could).
+// each(f) calls f(x, y, z) for the sampled points near the wall, in the scanner's frame, x > 0.
+template <class Each>
+float grid_aspect(Each&& each, double step_rad, Span<std::uint64_t> pan_words, Span<std::uint64_t> tilt_words) {
+  // The angles' extents first (from their tangents, which grow with them), then their bins.
   double tan_pan[2] = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   double tan_tilt[2] = {tan_pan[0], tan_pan[1]};
-  const std::uint64_t keep = cloud.size() <= kGridSamplePoints
-                                 ? ~std::uint64_t{0}
-                                 : (std::uint64_t{kGridSamplePoints} << 32) / cloud.size();
-  const CloudView& raw = cloud.cloud;
-  auto each = [&](auto&& f) {
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      std::uint32_t bx, by, bz;
-      const float rx = raw.x(i), ry = raw.y(i), rz = raw.z(i);
-      std::memcpy(&bx, &rx, 4);
-      std::memcpy(&by, &ry, 4);
-      std::memcpy(&bz, &rz, 4);
-      const std::uint64_t h = (((bx * 0x9E3779B97F4A7C15ull) ^ by) * 0xC2B2AE3D27D4EB4Full ^ bz) * 0x165667B19E3779F9ull;
-      if ((h >> 32) > keep) continue;
-      const float xf = cloud.x(i);
-      if (!(xf >= near_m && xf <= far_m)) continue;
-      const std::optional<Pixel> px = pixel_along_ray(xf, cloud.y(i), cloud.z(i), grid, wall.level_m);
-      if (!px || !img.get(px->x, px->y)) continue;
-      if (!(rx > 0)) continue;
-      f(rx, ry, rz);
-    }
-  };
   each([&](float xf, float yf, float zf) {
     const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
     const double tp = y / x, tt = z / std::sqrt(x * x + y * y);
@@ -455,17 +456,53 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   if (scanner_.render_plane(wall->id, mask_words_, img) != Status::kOk) return Status::kOk;
   const PixelGrid grid = grid_of(*wall, kCoarseQd_m, img);
   const float near_m = wall->mean_m.x() - 2.0f * out.lvlS_m, far_m = wall->mean_m.x() + 2.0f * out.lvlS_m;
+  // The points near the wall whose rays meet its image.
+  auto near_wall = [&](std::size_t i, float& xf, float& yf, float& zf) {
+    xf = cloud.x(i);
+    if (!(xf >= near_m && xf <= far_m)) return false;
+    yf = cloud.y(i);
+    zf = cloud.z(i);
+    const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall->level_m);
+    return px && img.get(px->x, px->y);
+  };
+  // One pass for the sum and grid_aspect's sample: the sampled points (in the scanner's frame)
+  // are staged in the lent labelling runs' bytes (idle until the next scan, see lent_), in input
+  // order; when more than fit, grid_aspect reads the cloud again.
+  const GridSample sample(cloud.size());
+  const CloudView& raw = cloud.cloud;
+  auto* const staged = reinterpret_cast<unsigned char*>(lent_.runs.data());  // memcpy only
+  const std::size_t room = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
+  std::size_t n_staged = 0;
   double jsum = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float xf = cloud.x(i);
-    if (!(xf >= near_m && xf <= far_m)) continue;
-    const float yf = cloud.y(i), zf = cloud.z(i);
-    const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall->level_m);
-    if (!px || !img.get(px->x, px->y)) continue;
+    float xf = 0, yf = 0, zf = 0;
+    if (!near_wall(i, xf, yf, zf)) continue;
     const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
     const double rho2 = x * x + y * y;
     jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
+    const StagedPoint r{raw.x(i), raw.y(i), raw.z(i)};
+    if (!(r.x > 0) || !sample.has(r.x, r.y, r.z)) continue;
+    if (n_staged < room) std::memcpy(staged + n_staged * sizeof(StagedPoint), &r, sizeof(StagedPoint));
+    ++n_staged;
   }
+  auto each_staged = [&](auto&& f) {
+    for (std::size_t k = 0; k < n_staged; ++k) {
+      const unsigned char* const q = staged + k * sizeof(StagedPoint);
+      float x = 0, y = 0, z = 0;
+      std::memcpy(&x, q + offsetof(StagedPoint, x), sizeof(float));
+      std::memcpy(&y, q + offsetof(StagedPoint, y), sizeof(float));
+      std::memcpy(&z, q + offsetof(StagedPoint, z), sizeof(float));
+      f(x, y, z);
+    }
+  };
+  auto each_read = [&](auto&& f) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      float xf = 0, yf = 0, zf = 0;
+      const float rx = raw.x(i), ry = raw.y(i), rz = raw.z(i);
+      if (!(rx > 0) || !sample.has(rx, ry, rz) || !near_wall(i, xf, yf, zf)) continue;
+      f(rx, ry, rz);
+    }
+  };
   if (jsum <= 0) return Status::kOk;
   // The coarse raster overshoots the sampled surface by (qD - s)/2 along its boundary, s the
   // spacing this estimate gives: a few rounds of both.
@@ -478,7 +515,8 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   }
   step_rad = static_cast<float>(step);
   // (the bins' bits in the scratch words of the body and the other image, idle until the mask)
-  tilt_aspect = grid_aspect(cloud, *wall, img, grid, near_m, far_m, step, body_words_, other_words_);
+  tilt_aspect = n_staged <= room ? grid_aspect(each_staged, step, body_words_, other_words_)
+                                 : grid_aspect(each_read, step, body_words_, other_words_);
   const float spacing = step_rad * wall->mean_m.x();  // straight ahead
   float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
   out.qD_m = qd;
@@ -578,10 +616,6 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse, std
 
 
 namespace {
-/// A point of fit_wall_plane's staged copy: its coordinates as Points gives them.
-struct StagedPoint {
-  float x, y, z;
-};
 /// The normal equations of least squares x = c . (1, y, z), summed entry by entry: the same sums,
 /// in the same order, as adding (1, y, z)(1, y, z)^T and (1, y, z) x per point.
 struct NormalSums {
