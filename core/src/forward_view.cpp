@@ -1837,13 +1837,16 @@ float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::
   const Span<const std::uint32_t> rows(lent_.row_first_run.data(), mask_.height() + 1u);
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float lo = wall.level_m - lvls_, hi = wall.level_m + lvls_;
+  // The part's box first: the run search only for the pixels that can be the part's.
+  const ComponentShape& box = lent_.shapes[c];
   double sum = 0;
   std::uint32_t n = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float x = cloud.x(i);
     if (!(x >= lo && x <= hi)) continue;
     const std::optional<Pixel> px = pixel_along_ray(x, cloud.y(i), cloud.z(i), grid, wall.level_m);
-    if (!px || component_at(runs, rows, px->x, px->y) != static_cast<std::int32_t>(c)) continue;
+    if (!px || px->x < box.min_x || px->x > box.max_x || px->y < box.min_y || px->y > box.max_y) continue;
+    if (component_at(runs, rows, px->x, px->y) != static_cast<std::int32_t>(c)) continue;
     sum += static_cast<double>(x);
     ++n;
   }
