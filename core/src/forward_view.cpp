@@ -25,6 +25,10 @@ constexpr float kMinQd_m = 0.0025f, kMaxQd_m = 0.05f;
 constexpr float kQdPerSpacing = 0.33f;
 /// A run of wall pixels this thin at the bottom of a column is a strip of the floor, not wall.
 constexpr float kFloorStripMax_m = 0.15f;
+/// A part of the wall's redrawn mask that overlaps none of the wall plane's pixels is still wall
+/// when it is at least this share of the plane's height and this wide: a piece a box's shadow cut off.
+constexpr float kWallPieceHeightShare = 0.9f;
+constexpr float kMinWallPieceWidth_m = 0.2f;
 /// The alignment search scans a subsample of about this many points (half of the 30000 it had
 /// found as well in the generated-scene sweeps; 10000 lost walls); it stops stepping at
 /// align_resolution_deg, at least kAlignSearchStop_deg, and leaves the rest to a plane fit on
@@ -925,6 +929,15 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   for (std::uint32_t k = 0; k < labelled_runs_; ++k) {
     const Run& run = lent_.runs[k];
     if (span_any(mask_, run.begin, run.end - 1u, run.row)) overlaps[run.label] = 1;
+  }
+  // A box's shadow from floor to ceiling cuts the wall in two; the piece beside the plane's own
+  // image is wall all the same (the scan covers it): parts about as tall as the plane and wider
+  // than a corner's strip of side wall are kept too. (A leaf has wall above it, never that tall.)
+  const auto tall_px = static_cast<std::uint32_t>(kWallPieceHeightShare * static_cast<float>(wall.px_max_v - wall.px_min_v + 1));
+  const float wide_px = kMinWallPieceWidth_m / qd_;
+  for (std::uint32_t part = 0; part < n; ++part) {
+    const ComponentShape& sh = lent_.shapes[part];
+    if (sh.max_y - sh.min_y + 1u >= tall_px && static_cast<float>(sh.max_x - sh.min_x + 1u) >= wide_px) overlaps[part] = 1;
   }
   mask_.clear();
   for (std::uint32_t k = 0; k < labelled_runs_; ++k) {

@@ -196,6 +196,26 @@ TEST(ForwardSweep, AWallShadowedBelowTheRoomBehindItsDoorwayIsStillTheWall) {
   EXPECT_LE(std::fabs(c.door_err()), 0.03);   // x86-64: 1.5%
 }
 
+TEST(ForwardSweep, AWallCutInTwoByAShadowFromFloorToCeilingIsWhole) {
+  // Wide rooms (5-8 m walls), 20186 and 20346: a box near the scanner shadows the wall from the
+  // floor to the ceiling, and the piece beside it, a plane of its own at the wall's level, touched
+  // none of the wall plane's pixels; the wall's mask dropped it (wall -39% and -16%).
+  sim::RandomSceneOptions opt;
+  opt.wall_width_min_m = 5.0;
+  opt.wall_width_max_m = 8.0;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {20186u, 20346u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, opt);
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed), 100 * c.wall_err(),
+                100 * c.door_err());
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << seed;  // x86-64: +0.37%, +0.67%
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;
+  }
+}
+
 TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   // Up to 10 degrees of yaw and 5 of pitch: unaligned, the wall smears over several levels.
   sim::RandomSceneOptions opt;
