@@ -287,6 +287,15 @@ struct StagedPoint {
   float x, y, z;
 };
 
+/// Point k of a staged copy, float by float (a whole-struct copy went through the stack, and the
+/// loads waited on it).
+inline void read_staged(const unsigned char* staged, std::size_t k, float& x, float& y, float& z) {
+  const unsigned char* const q = staged + k * sizeof(StagedPoint);
+  std::memcpy(&x, q + offsetof(StagedPoint, x), sizeof(float));
+  std::memcpy(&y, q + offsetof(StagedPoint, y), sizeof(float));
+  std::memcpy(&z, q + offsetof(StagedPoint, z), sizeof(float));
+}
+
 /// grid_aspect's sample of a cloud of n points: about kGridSamplePoints of them, chosen by a hash
 /// of their coordinates as the scanner measured them (any order of the same points makes the
 /// same choice, and a sample cannot alias with the grid as a stride could).
@@ -491,11 +500,8 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   }
   auto each_staged = [&](auto&& f) {
     for (std::size_t k = 0; k < n_staged; ++k) {
-      const unsigned char* const q = staged + k * sizeof(StagedPoint);
       float x = 0, y = 0, z = 0;
-      std::memcpy(&x, q + offsetof(StagedPoint, x), sizeof(float));
-      std::memcpy(&y, q + offsetof(StagedPoint, y), sizeof(float));
-      std::memcpy(&z, q + offsetof(StagedPoint, z), sizeof(float));
+      read_staged(staged, k, x, y, z);
       f(x, y, z);
     }
   };
@@ -682,12 +688,8 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   auto for_near = [&](auto&& f) {
     if (staging) {
       for (std::size_t k = 0; k < n_staged; ++k) {
-        // Float by float: a whole-struct copy went through the stack, its loads waiting on it.
-        const unsigned char* const q = staged + k * sizeof(StagedPoint);
         float xf = 0, yf = 0, zf = 0;
-        std::memcpy(&xf, q + offsetof(StagedPoint, x), sizeof(float));
-        std::memcpy(&yf, q + offsetof(StagedPoint, y), sizeof(float));
-        std::memcpy(&zf, q + offsetof(StagedPoint, z), sizeof(float));
+        read_staged(staged, k, xf, yf, zf);
         const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
         const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
         if (!(std::fabs(r) <= window)) continue;
