@@ -920,7 +920,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   open_image(img, tmp, sp.open_px);
   if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes
     LEVELSCAN_TRY(fill_enclosed_holes(img, tmp, static_cast<double>(sp.fill_holes_max_m2) / qd2(), lent_.runs,
-                                      lent_.parent, lent_.row_first_run, lent_.shapes));
+                                      lent_.parent, lent_.row_first_run, lent_.hole_shapes));
   }
   // Keep the parts that overlap the plane's own image (flags in the labelling's union-find
   // scratch, free once it has labelled: a part has at least one run).

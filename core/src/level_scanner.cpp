@@ -534,7 +534,7 @@ LevelScanner::LevelScanner(const Capacities& caps) : caps_(caps), caps_ok_(caps.
   runs_.resize(max_runs);
   parent_.resize(max_runs);
   row_first_run_.resize(caps_.max_image_side + 1u);
-  shapes_.resize(caps_.max_components_per_level);
+  shapes_.resize(std::max(caps_.max_components_per_level, kMinHoleComponents));
   accums_.resize(caps_.max_components_per_level);
   mode_bins_.resize(static_cast<std::size_t>(kModeBinsPerImageSide) * caps_.max_image_side);
   planes_.resize(caps_.max_planes);
@@ -654,7 +654,7 @@ Status LevelScanner::scan(const CloudView& cloud, const ScanParams& params,
 
 LevelScanner::LabelScratch LevelScanner::label_scratch() {
   return LabelScratch{Span<Run>(runs_), Span<std::uint32_t>(parent_),
-                      Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_),
+                      Span<std::uint32_t>(row_first_run_), level_shapes(), Span<ComponentShape>(shapes_),
                       Span<std::uint64_t>(image_scratch_)};
 }
 
@@ -1593,7 +1593,7 @@ Status LevelScanner::scan_level(const LevelWindow& w, std::uint32_t level_index)
   const BitImage img(image_.data(), f.width, f.height);
   const Status ls = label_components(img, Span<Run>(runs_), Span<std::uint32_t>(parent_),
                                      Span<std::uint32_t>(row_first_run_),
-                                     Span<ComponentShape>(shapes_), labelling_);
+                                     level_shapes(), labelling_);
   if (ls != Status::kOk) {
     summary_.points_unscanned += npts;
     return ls;
@@ -2417,7 +2417,7 @@ Status LevelScanner::render_plane(std::uint16_t id, Span<std::uint64_t> words, B
   LEVELSCAN_TRY(render_level(id, words, out));
   const PlaneStats& ps = planes_[id];
   LEVELSCAN_TRY(label_components(out, Span<Run>(runs_), Span<std::uint32_t>(parent_),
-                                 Span<std::uint32_t>(row_first_run_), Span<ComponentShape>(shapes_),
+                                 Span<std::uint32_t>(row_first_run_), level_shapes(),
                                  labelling_));
   // The plane's component is the one whose box and pixel count match.
   std::int64_t comp = -1;

@@ -350,32 +350,46 @@ TEST(LevelScanner, LevelsFitRefusesOtherLevelsAndTickModeScans) {
 }
 
 TEST(LevelScanner, HolesOverflowingTheLabellingAreCounted) {
-  // A wall with 100 sampling holes: filling them labels the background, 101 components, more
-  // than the workspace holds. The level cannot be imaged; its points must be counted as
-  // unscanned and the scan reported exhausted (they were lost silently before).
-  Capacities c;
-  c.max_components_per_level = 16;
-  LevelScanner s(c);
-  std::vector<float> xyz;
-  for (int j = 0; j < 100; ++j) {
-    for (int i = 0; i < 100; ++i) {
-      if (i % 10 == 5 && j % 10 == 5) continue;  // a one-pixel hole every 10 cm
-      xyz.insert(xyz.end(), {1.0f, (static_cast<float>(i) + 0.5f) * 0.01f,
-                             (static_cast<float>(j) + 0.5f) * 0.01f});
+  // A wall with a one-pixel sampling hole every `pitch` cm: filling them labels the background,
+  // one component per hole and the outside. More than the workspace holds, and the level cannot
+  // be imaged: its points must be counted as unscanned and the scan reported exhausted (they were
+  // lost silently before). The holes have room for at least kMinHoleComponents, whatever the
+  // level's own component capacity (a noisy wall at fine pixels has more than 4,096 holes).
+  auto wall = [](int side, int pitch) {
+    std::vector<float> xyz;
+    for (int j = 0; j < side; ++j) {
+      for (int i = 0; i < side; ++i) {
+        if (i % pitch == pitch / 2 && j % pitch == pitch / 2) continue;
+        xyz.insert(xyz.end(), {1.0f, (static_cast<float>(i) + 0.5f) * 0.01f, (static_cast<float>(j) + 0.5f) * 0.01f});
+      }
     }
-  }
+    return xyz;
+  };
   ScanParams p = fine_params();
   p.close_px = 0;
   p.open_px = 0;
   p.fill_holes_max_m2 = 0.001f;
-  EXPECT_EQ(run(s, xyz, p), Status::kResourceExhausted);
-  EXPECT_EQ(s.summary().points_unscanned, 9900u);
-  EXPECT_EQ(s.planes().size(), 0u);
+  Capacities c;
+  c.max_components_per_level = 16;
+  // 100 holes in a level of at most 16 components: the holes still fit, and are filled.
+  const std::vector<float> few = wall(100, 10);
+  LevelScanner small(c);
+  ASSERT_EQ(run(small, few, p), Status::kOk);
+  ASSERT_EQ(small.planes().size(), 1u);
+  EXPECT_EQ(small.planes()[0].pixels, 10000u);
+  // 130 x 130 = 16,900 holes: more than kMinHoleComponents.
+  static_assert(130u * 130u + 1u > kMinHoleComponents, "the holes overflow");
+  const std::vector<float> many = wall(390, 3);
+  EXPECT_EQ(run(small, many, p), Status::kResourceExhausted);
+  EXPECT_EQ(small.summary().points_unscanned, 390u * 390u - 130u * 130u);
+  EXPECT_EQ(small.planes().size(), 0u);
   // With room for the holes the same wall is one plane with its holes filled.
-  LevelScanner roomy;
-  ASSERT_EQ(run(roomy, xyz, p), Status::kOk);
+  Capacities roomy_caps;
+  roomy_caps.max_components_per_level = 1u << 15;
+  LevelScanner roomy(roomy_caps);
+  ASSERT_EQ(run(roomy, many, p), Status::kOk);
   ASSERT_EQ(roomy.planes().size(), 1u);
-  EXPECT_EQ(roomy.planes()[0].pixels, 10000u);
+  EXPECT_EQ(roomy.planes()[0].pixels, 390u * 390u);
 }
 
 TEST(LevelScanner, PlaneCapacityDropsAreCounted) {

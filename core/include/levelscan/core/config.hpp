@@ -16,6 +16,11 @@ inline constexpr std::uint32_t kDefaultMaxLevels = 4096u;
 /// filled) per level. Noisy fine forward passes (qD ~4 mm, ~8 mm range noise) need more than 2048;
 /// each costs ~236 bytes in a LevelScanner.
 inline constexpr std::uint32_t kDefaultMaxComponentsPerLevel = 4096u;
+/// Holes (background components) the small-hole fill labels in one level image, at least. A
+/// noisy wall at fine pixels has more than 4,096 (the bundled office_door_flush at qD 3.2 mm:
+/// 10 mm range noise, 1% dropouts), and a level whose holes overflow goes unscanned (counted),
+/// which made the forward view scan again with coarser pixels. 28 bytes each.
+inline constexpr std::uint32_t kMinHoleComponents = 16384u;
 
 /// Hard upper bounds: they keep every index in its integer type and every exact sum in range.
 inline constexpr std::uint32_t kMaxPointsLimit = 1u << 22;        // 4M: labels fit int32, sums fit int64

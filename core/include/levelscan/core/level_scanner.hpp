@@ -76,8 +76,9 @@ class LevelScanner {
   struct LabelScratch {
     Span<Run> runs;
     Span<std::uint32_t> parent, row_first_run;
-    Span<ComponentShape> shapes;
-    Span<std::uint64_t> image_words;  ///< BitImage words (the morphology scratch image)
+    Span<ComponentShape> shapes;       ///< max_components_per_level of them
+    Span<ComponentShape> hole_shapes;  ///< those and more, for a hole fill's background labelling
+    Span<std::uint64_t> image_words;   ///< BitImage words (the morphology scratch image)
   };
   LabelScratch label_scratch();
 
@@ -226,7 +227,9 @@ class LevelScanner {
   std::vector<std::uint64_t> image_, image_scratch_;
   std::vector<Run> runs_;
   std::vector<std::uint32_t> parent_, row_first_run_;
+  /// A level's components (the first max_components_per_level: level_shapes()) or its holes.
   std::vector<ComponentShape> shapes_;
+  Span<ComponentShape> level_shapes() { return Span<ComponentShape>(shapes_.data(), caps_.max_components_per_level); }
   std::vector<Accum> accums_;
   std::vector<std::uint32_t> mode_bins_;
   Labelling labelling_;
