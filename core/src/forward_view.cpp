@@ -962,11 +962,11 @@ CloudView ForwardView::align_subsample(const CloudView& cloud) {
                           (cloud.size() + stride - 1) / stride, cloud.stride() * stride);
   const std::size_t n = strided.size();
   if (n == 0 || 3u * n > image_words_.size() * (sizeof(std::uint64_t) / sizeof(float))) return strided;
-  float* const yzx = ::new (static_cast<void*>(image_words_.data())) float[3u * n];
+  auto* const yzx = static_cast<float*>(static_cast<void*>(image_words_.data()));
   for (std::size_t k = 0; k < n; ++k) {
-    yzx[3u * k] = strided.y(k);
-    yzx[3u * k + 1u] = strided.z(k);
-    yzx[3u * k + 2u] = strided.x(k);
+    ::new (static_cast<void*>(yzx + 3u * k)) float(strided.y(k));
+    ::new (static_cast<void*>(yzx + 3u * k + 1u)) float(strided.z(k));
+    ::new (static_cast<void*>(yzx + 3u * k + 2u)) float(strided.x(k));
   }
   mask_ = BitImage();  // (the last analysis's masks: their words hold the copy now)
   body_ = BitImage();
@@ -1006,7 +1006,12 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   };
   Seen seen[kAlignMaxSeen];
   std::uint32_t n_seen = 0;
-  auto same = [](float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  auto same = [](float a, float b) {
+    std::uint32_t ba = 0, bb = 0;
+    std::memcpy(&ba, &a, sizeof a);
+    std::memcpy(&bb, &b, sizeof b);
+    return ba == bb;
+  };
   Seen best_at;  // the angles of best_wall, when best_known (its area unused)
   bool best_known = false, fresh = false;
   std::optional<PlaneStats> best_wall, wall;

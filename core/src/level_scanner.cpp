@@ -804,7 +804,7 @@ void LevelScanner::count_ticks() {
   // its last store every step: every second point of a quarter counts in a second set of lanes,
   // kept in the sorted points' words (16 bytes a bucket, free until the scatter), then added.
   auto* const more = reinterpret_cast<unsigned char*>(pts_.data());
-  std::memset(more, 0, std::size_t{nbuckets_} * sizeof(SortedPoint));
+  std::fill(more, more + std::size_t{nbuckets_} * sizeof(SortedPoint), static_cast<unsigned char>(0));
   auto count_more = [more](std::uint32_t b, std::uint32_t lane) {
     unsigned char* const at = more + std::size_t{b} * sizeof(SortedPoint) + lane * sizeof(std::uint32_t);
     std::uint32_t c;
@@ -814,7 +814,7 @@ void LevelScanner::count_ticks() {
   };
   const std::uint32_t q = n / 4;
   const std::uint32_t* const t0 = ticks;
-  const std::uint32_t *const t1 = ticks + q, *const t2 = ticks + 2 * q, *const t3 = ticks + 3 * q;
+  const std::uint32_t *const t1 = ticks + q, *const t2 = ticks + std::size_t{2} * q, *const t3 = ticks + std::size_t{3} * q;
   std::uint32_t k = 0;
   for (; k + 1 < q; k += 2) {
     ++slots[t0[k] >> shift].lane[0];
