@@ -1012,10 +1012,11 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
     std::memcpy(&bb, &b, sizeof b);
     return ba == bb;
   };
-  Seen best_at;  // the angles of best_wall, when best_known (its area unused)
-  bool best_known = false, fresh = false;
+  // The largest plane of the best angles (best_yaw, best_pitch), when their scan is known.
+  float best_yaw = 0, best_pitch = 0;
   std::optional<PlaneStats> best_wall, wall;
-  auto is_best = [&](float y, float p) { return best_known && same(best_at.yaw, y) && same(best_at.pitch, p); };
+  bool fresh = false;  // the last area came from a scan (its plane in `wall`), not the table
+  auto is_best = [&](float y, float p) { return best_wall && same(best_yaw, y) && same(best_pitch, p); };
   // The area at (y, p) scanned now (fresh, its largest plane in `wall`), or looked up.
   auto scan_at = [&](float y, float p) {
     const float a = wall_area_at(turned_by(y, p), coarse, wall);
@@ -1036,9 +1037,9 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   // (y, p), just scanned or looked up, are the best angles now: their plane, when known.
   auto keep_best = [&](float y, float p) {
     if (!fresh && is_best(y, p)) return;
-    best_at = Seen{y, p, 0};
-    best_known = fresh && wall.has_value();
-    if (best_known) best_wall = wall;
+    best_yaw = y;
+    best_pitch = p;
+    best_wall = fresh ? wall : std::nullopt;
   };
   // Pattern search from (yaw, pitch), first steps of `step`, for the largest plane: each
   // candidate from the last one that improved, or with `steepest` all four from the same centre.
@@ -1080,7 +1081,7 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
       }
       const Points& turned = turned_by(yaw, pitch);
       Eigen::Vector3f n_rot;
-      if (!best_known || !fit_wall_normal(turned, *best_wall, coarse, n_rot, sigma_m, search_tilt && it == 0)) {
+      if (!best_wall || !fit_wall_normal(turned, *best_wall, coarse, n_rot, sigma_m, search_tilt && it == 0)) {
         break;
       }
       const Eigen::Matrix3f& r = turned.r;
