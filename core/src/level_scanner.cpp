@@ -1764,8 +1764,41 @@ void LevelScanner::add_partial(Accum& a, PartialSums part) {
   a.max_uv[1] = std::max(a.max_uv[1], part.max_v);
 }
 
+// Per word of the level image (frame f) the first run of its row that reaches into it, in the
+// union-find words (idle once the level is labelled; an image has fewer words than a labelling
+// has runs but for the tiniest capacities, which keep the search). The runs are in raster order
+// and maximal, so a set pixel's run is the word's first or one of the few after it.
+LevelScanner::RunIndex LevelScanner::index_runs(const LevelFrame& f) {
+  const std::size_t stride = BitImage::words_for(f.width, 1);
+  if (BitImage::words_for(f.width, f.height) > parent_.size()) return RunIndex{};
+  std::uint32_t* const first = parent_.data();
+  const Run* const runs = runs_.data();
+  std::uint32_t row = kNoRow, next = 0;  // next: the first word of `row` no run has reached yet
+  for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
+    const Run& run = runs[r];
+    if (run.row != row) {
+      row = run.row;
+      next = 0;
+    }
+    std::uint32_t* const words = first + std::size_t{run.row} * stride;
+    const std::uint32_t last = (run.end - 1u) >> 6;
+    for (std::uint32_t j = std::max(next, std::uint32_t{run.begin} >> 6); j <= last; ++j) words[j] = r;
+    next = last + 1;
+  }
+  return RunIndex{image_.data(), first, runs, stride};
+}
+
 // The run of the level image holding pixel (x, y); false when the pixel is unset.
-bool LevelScanner::find_run(std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const {
+inline bool LevelScanner::find_run(const RunIndex& index, std::uint32_t x, std::uint32_t y, std::uint32_t height,
+                            Run& run) const {
+  if (index.first != nullptr) {
+    const std::size_t word = y * index.stride + (x >> 6);
+    if (((index.words[word] >> (x & 63u)) & 1u) == 0) return false;
+    auto i = index.first[word];
+    while (index.runs[i].end <= x) ++i;  // within the row: it holds the set pixel x
+    run = index.runs[i];
+    return true;
+  }
   const Span<const Run> runs(runs_.data(), labelling_.runs);
   const Span<const std::uint32_t> rows(row_first_run_.data(), height + 1u);
   const std::int32_t r = run_at(runs, rows, x, y);
@@ -1786,6 +1819,7 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   Accum* const accums = accums_.data();
   const SortedPoint* const pts = pts_.data();
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  const RunIndex index = index_runs(f);
   // Points of a bucket come in input order, which for a scanner is scan order: most points fall
   // in the pixel run of the point before, so the last run found is tried first.
   Run run{};
@@ -1799,7 +1833,7 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
     const std::uint32_t pix = component[p];
     const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
     if (y != run.row || x < run.begin || x >= run.end) {
-      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+      if (!find_run(index, x, y, f.height, run)) {  // unset pixel (morphology removed it)
         run.row = kNoRow;
         component[p] = kInvalid;
         continue;
@@ -1891,6 +1925,7 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
   std::uint32_t* const component = scratch_.data();
   Accum* const accums = accums_.data();
   const SortedPoint* const pts = pts_.data();
+  const RunIndex index = index_runs(f);
   // Points of a bucket come in input order, which for a scanner is scan order: most points fall
   // in the pixel run of the point before, so the last run found is tried first.
   Run run{};
@@ -1914,7 +1949,7 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
     const std::uint32_t sv = static_cast<std::uint32_t>(q.sv) - sv0;
     const std::uint32_t x = su >> 16, y = sv >> 16;
     if (y != run.row || x < run.begin || x >= run.end) {
-      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+      if (!find_run(index, x, y, f.height, run)) {  // unset pixel (morphology removed it)
         run.row = kNoRow;
         component[p] = kInvalid;
         continue;

@@ -166,7 +166,16 @@ class LevelScanner {
   static void add_partial(Accum& a, PartialSums part);
   struct PartialTicks;  // the same in tick mode
   static void add_partial_ticks(Accum& a, std::int32_t base, PartialTicks part);
-  bool find_run(std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const;
+  /// The level image's words, and per word the first run of its row reaching into it (null when
+  /// they do not fit the idle union-find words: find_run then searches the row).
+  struct RunIndex {
+    const std::uint64_t* words = nullptr;
+    const std::uint32_t* first = nullptr;
+    const Run* runs = nullptr;
+    std::size_t stride = 0;
+  };
+  RunIndex index_runs(const LevelFrame& f);
+  bool find_run(const RunIndex& index, std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const;
   std::uint32_t partial_sum_limit(const LevelWindow& w, const LevelFrame& f) const;
   static std::uint32_t partial_tick_limit(const LevelFrame& f);
   void label_points(const LevelWindow& w, const LevelFrame& f);
