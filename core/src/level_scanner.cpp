@@ -593,9 +593,11 @@ inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1
 }
 
 // Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n <=
-// kCellChunk, on planes at depth k[i] (cell_half_sides). Pixel j's centre is at (j + 0.5) qD:
-// inside [c - h, c + h] for j in [ceil(..), floor(..)].
-inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k, std::uint32_t n) {
+// kCellChunk, on planes at depth k[i] (cell_half_sides), and each point's own pixel (own[i] =
+// y << 16 | x) where its footprint leaves it out. Pixel j's centre is at (j + 0.5) qD: inside
+// [c - h, c + h] for j in [ceil(..), floor(..)].
+inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k,
+                        const std::uint32_t* own, std::uint32_t n) {
   float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
   cell_half_sides(u, v, k, s.half_u, s.half_v, n, hus, hvs);
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -610,11 +612,17 @@ inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, con
     const std::int64_t x1 = floor_i64(e[1][i]) - s.gu;
     const std::int64_t y0 = ceil_i64(e[2][i]) - s.gv;
     const std::int64_t y1 = floor_i64(e[3][i]) - s.gv;
-    if (x1 < x0 || y1 < y0) continue;
+    const std::uint32_t ox = own[i] & 0xFFFFu, oy = own[i] >> 16;
+    auto set_own = [&] { s.words[oy * s.stride + (ox >> 6)] |= std::uint64_t{1} << (ox & 63u); };
+    if (x1 < x0 || y1 < y0) {
+      set_own();
+      continue;
+    }
     const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
     const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
     const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
     const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
+    if (ox < xa || ox > xb || oy < ya || oy > yb) set_own();  // (mostly its footprint holds it)
     for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
   }
 }
@@ -1526,8 +1534,21 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const auto gu_f = static_cast<float>(gu32), gv_f = static_cast<float>(gv32);
   const auto gu_top = static_cast<float>(exact_grid ? gu + wmax : 0), gv_top = static_cast<float>(exact_grid ? gv + hmax : 0);
   std::uint32_t count = 0;
+  // Dense windows without footprints plot a byte a pixel (as plot_tick_points does) after the
+  // factors, rows padded to whole image words, then pack the bytes into the image: a plain store a
+  // point instead of a read-modify-write of a word that the point before mostly wrote too.
+  const std::size_t factor_bytes = tabled ? (std::size_t{range.span} + 1u) * sizeof(float) : 0u;
+  const std::size_t pixel_offset = (factor_bytes + 63u) / 64u * 64u;
+  const std::size_t byte_stride = stride * 64u, bytes = byte_stride * f.height;
+  const bool dense = !footprint && pixel_offset + bytes <= image_scratch_.size() * sizeof(std::uint64_t) &&
+                     range.end - range.begin >= bytes / 16u;
+  unsigned char* const pixel_bytes = factors + pixel_offset;
   // With footprints the points go by chunks: each point's pixel, then the chunk's cells.
+  // (One loop, the modes tested a point: copies of it for each would leave the unit too large
+  // for GCC to inline the sweep's scatter lambdas.)
+  if (dense) std::memset(pixel_bytes, 0, bytes);
   float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
+  std::uint32_t co[kCellChunk];
   std::uint32_t n = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
@@ -1551,19 +1572,29 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
       x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
       y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
     }
-    words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
     pixel[p] = (y << 16) | x;
     ++count;
-    if (!footprint) continue;
+    if (!footprint) {
+      if (dense) {
+        pixel_bytes[y * byte_stride + x] = 0xFF;
+      } else {
+        words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
+      }
+      continue;
+    }
+    co[n] = pixel[p];  // set with its footprint
     cu[n] = pu;
     cv[n] = pv;
     ck[n] = static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m);
     if (++n == kCellChunk) {
-      splat_chunk(sf, cu, cv, ck, n);
+      splat_chunk(sf, cu, cv, ck, co, n);
       n = 0;
     }
   }
-  splat_chunk(sf, cu, cv, ck, n);
+  splat_chunk(sf, cu, cv, ck, co, n);
+  if (dense) {
+    for (std::size_t i = 0, m = stride * f.height; i < m; ++i) words[i] = pack_byte_pixels(pixel_bytes + 64 * i);
+  }
   return count;
 }
 
