@@ -1852,7 +1852,8 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   const RunIndex index = index_runs(f);
   // Points of a bucket come in input order, which for a scanner is scan order: most points fall
-  // in the pixel run of the point before, so the last run found is tried first.
+  // in the pixel run of the point before, so without the index the last run found is tried
+  // first (with it, a lookup costs less than the test's mispredictions).
   Run run{};
   run.row = kNoRow;
   Accum* run_accum = nullptr;  // null when the run's component is not a candidate
@@ -1863,7 +1864,7 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
     if (!range.contains(q.tick)) continue;
     const std::uint32_t pix = component[p];
     const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
-    if (y != run.row || x < run.begin || x >= run.end) {
+    if (index.first != nullptr || y != run.row || x < run.begin || x >= run.end) {
       if (!find_run(index, x, y, f.height, run)) {  // unset pixel (morphology removed it)
         run.row = kNoRow;
         component[p] = kInvalid;

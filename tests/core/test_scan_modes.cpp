@@ -68,6 +68,38 @@ TEST(ScanModes, CloudsFarFromTheOriginTakeTheFloatPathAndMatchTheReference) {
   EXPECT_GT(compared, 20u);
 }
 
+TEST(ScanModes, FloatModeStripesAcrossImageWordsMatchTheReference) {
+  // Float mode (1 km out) over a dense level of vertical stripes 1 to 130 pixels wide, one empty
+  // column apart: several runs share an image word, others span two or three, and each row holds
+  // all of them. The accumulation finds each point's run through a per-word index of the runs,
+  // and a window this dense is plotted a byte a pixel; both must give the reference's planes.
+  const std::uint32_t widths[] = {1, 2, 3, 1, 63, 64, 65, 2, 130, 1, 5, 7, 1, 1};
+  constexpr double kQd = 0.01;
+  constexpr std::uint32_t kRows = 24;
+  std::vector<float> xyz;
+  std::uint32_t x0 = 3;
+  for (const std::uint32_t w : widths) {
+    for (std::uint32_t x = x0; x < x0 + w; ++x) {
+      for (std::uint32_t y = 0; y < kRows; ++y) {
+        for (const double d : {0.3, 0.7}) {  // two points a pixel, well inside it
+          xyz.push_back(static_cast<float>(1000.0 + (x + d) * kQd));
+          xyz.push_back(static_cast<float>(1000.0 + (y + 1.0 - d) * kQd));
+          xyz.push_back(0.5f + 0.001f * static_cast<float>(y % 3));
+        }
+      }
+    }
+    x0 += w + 1;
+  }
+  ScanParams p;
+  p.axis = Axis::kZ;
+  p.qD_m = static_cast<float>(kQd);
+  p.close_px = 0;
+  p.open_px = 0;
+  p.min_area_m2 = 0.001f;
+  p.min_points = 5;
+  EXPECT_EQ(expect_matches_reference(xyz, p, 1e-4, 0), std::size(widths));
+}
+
 TEST(ScanModes, BoxesHoldThePointsToWithinATick) {
   // Tick mode reports the in-plane box in sub-pixel ticks of qD / 2^16: it may stick out of the
   // points' own box by at most a tick (plus the float rounding of the result), never less.
