@@ -593,9 +593,11 @@ inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1
 }
 
 // Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n <=
-// kCellChunk, on planes at depth k[i] (cell_half_sides). Pixel j's centre is at (j + 0.5) qD:
-// inside [c - h, c + h] for j in [ceil(..), floor(..)].
-inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k, std::uint32_t n) {
+// kCellChunk, on planes at depth k[i] (cell_half_sides), and each point's own pixel (own[i] =
+// y << 16 | x) where its footprint leaves it out. Pixel j's centre is at (j + 0.5) qD: inside
+// [c - h, c + h] for j in [ceil(..), floor(..)].
+inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k,
+                        const std::uint32_t* own, std::uint32_t n) {
   float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
   cell_half_sides(u, v, k, s.half_u, s.half_v, n, hus, hvs);
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -610,11 +612,17 @@ inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, con
     const std::int64_t x1 = floor_i64(e[1][i]) - s.gu;
     const std::int64_t y0 = ceil_i64(e[2][i]) - s.gv;
     const std::int64_t y1 = floor_i64(e[3][i]) - s.gv;
-    if (x1 < x0 || y1 < y0) continue;
+    const std::uint32_t ox = own[i] & 0xFFFFu, oy = own[i] >> 16;
+    auto set_own = [&] { s.words[oy * s.stride + (ox >> 6)] |= std::uint64_t{1} << (ox & 63u); };
+    if (x1 < x0 || y1 < y0) {
+      set_own();
+      continue;
+    }
     const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
     const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
     const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
     const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
+    if (ox < xa || ox > xb || oy < ya || oy > yb) set_own();  // (mostly its footprint holds it)
     for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
   }
 }
@@ -1526,8 +1534,21 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const auto gu_f = static_cast<float>(gu32), gv_f = static_cast<float>(gv32);
   const auto gu_top = static_cast<float>(exact_grid ? gu + wmax : 0), gv_top = static_cast<float>(exact_grid ? gv + hmax : 0);
   std::uint32_t count = 0;
+  // Dense windows without footprints plot a byte a pixel (as plot_tick_points does) after the
+  // factors, rows padded to whole image words, then pack the bytes into the image: a plain store a
+  // point instead of a read-modify-write of a word that the point before mostly wrote too.
+  const std::size_t factor_bytes = tabled ? (std::size_t{range.span} + 1u) * sizeof(float) : 0u;
+  const std::size_t pixel_offset = (factor_bytes + 63u) / 64u * 64u;
+  const std::size_t byte_stride = stride * 64u, bytes = byte_stride * f.height;
+  const bool dense = !footprint && pixel_offset + bytes <= image_scratch_.size() * sizeof(std::uint64_t) &&
+                     range.end - range.begin >= bytes / 16u;
+  unsigned char* const pixel_bytes = factors + pixel_offset;
   // With footprints the points go by chunks: each point's pixel, then the chunk's cells.
+  // (One loop, the modes tested a point: copies of it for each would leave the unit too large
+  // for GCC to inline the sweep's scatter lambdas.)
+  if (dense) std::memset(pixel_bytes, 0, bytes);
   float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
+  std::uint32_t co[kCellChunk];
   std::uint32_t n = 0;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
@@ -1551,19 +1572,29 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
       x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
       y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
     }
-    words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
     pixel[p] = (y << 16) | x;
     ++count;
-    if (!footprint) continue;
+    if (!footprint) {
+      if (dense) {
+        pixel_bytes[y * byte_stride + x] = 0xFF;
+      } else {
+        words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
+      }
+      continue;
+    }
+    co[n] = pixel[p];  // set with its footprint
     cu[n] = pu;
     cv[n] = pv;
     ck[n] = static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m);
     if (++n == kCellChunk) {
-      splat_chunk(sf, cu, cv, ck, n);
+      splat_chunk(sf, cu, cv, ck, co, n);
       n = 0;
     }
   }
-  splat_chunk(sf, cu, cv, ck, n);
+  splat_chunk(sf, cu, cv, ck, co, n);
+  if (dense) {
+    for (std::size_t i = 0, m = stride * f.height; i < m; ++i) words[i] = pack_byte_pixels(pixel_bytes + 64 * i);
+  }
   return count;
 }
 
@@ -1764,8 +1795,41 @@ void LevelScanner::add_partial(Accum& a, PartialSums part) {
   a.max_uv[1] = std::max(a.max_uv[1], part.max_v);
 }
 
+// Per word of the level image (frame f) the first run of its row that reaches into it, in the
+// union-find words (idle once the level is labelled; an image has fewer words than a labelling
+// has runs but for the tiniest capacities, which keep the search). The runs are in raster order
+// and maximal, so a set pixel's run is the word's first or one of the few after it.
+LevelScanner::RunIndex LevelScanner::index_runs(const LevelFrame& f) {
+  const std::size_t stride = BitImage::words_for(f.width, 1);
+  if (BitImage::words_for(f.width, f.height) > parent_.size()) return RunIndex{};
+  std::uint32_t* const first = parent_.data();
+  const Run* const runs = runs_.data();
+  std::uint32_t row = kNoRow, next = 0;  // next: the first word of `row` no run has reached yet
+  for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
+    const Run& run = runs[r];
+    if (run.row != row) {
+      row = run.row;
+      next = 0;
+    }
+    std::uint32_t* const words = first + std::size_t{run.row} * stride;
+    const std::uint32_t last = (run.end - 1u) >> 6;
+    for (std::uint32_t j = std::max(next, std::uint32_t{run.begin} >> 6); j <= last; ++j) words[j] = r;
+    next = last + 1;
+  }
+  return RunIndex{image_.data(), first, runs, stride};
+}
+
 // The run of the level image holding pixel (x, y); false when the pixel is unset.
-bool LevelScanner::find_run(std::uint32_t x, std::uint32_t y, std::uint32_t height, Run& run) const {
+inline bool LevelScanner::find_run(const RunIndex& index, std::uint32_t x, std::uint32_t y, std::uint32_t height,
+                            Run& run) const {
+  if (index.first != nullptr) {
+    const std::size_t word = y * index.stride + (x >> 6);
+    if (((index.words[word] >> (x & 63u)) & 1u) == 0) return false;
+    auto i = index.first[word];
+    while (index.runs[i].end <= x) ++i;  // within the row: it holds the set pixel x
+    run = index.runs[i];
+    return true;
+  }
   const Span<const Run> runs(runs_.data(), labelling_.runs);
   const Span<const std::uint32_t> rows(row_first_run_.data(), height + 1u);
   const std::int32_t r = run_at(runs, rows, x, y);
@@ -1786,8 +1850,10 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   Accum* const accums = accums_.data();
   const SortedPoint* const pts = pts_.data();
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  const RunIndex index = index_runs(f);
   // Points of a bucket come in input order, which for a scanner is scan order: most points fall
-  // in the pixel run of the point before, so the last run found is tried first.
+  // in the pixel run of the point before, so without the index the last run found is tried
+  // first (with it, a lookup costs less than the test's mispredictions).
   Run run{};
   run.row = kNoRow;
   Accum* run_accum = nullptr;  // null when the run's component is not a candidate
@@ -1798,8 +1864,8 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
     if (!range.contains(q.tick)) continue;
     const std::uint32_t pix = component[p];
     const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
-    if (y != run.row || x < run.begin || x >= run.end) {
-      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+    if (index.first != nullptr || y != run.row || x < run.begin || x >= run.end) {
+      if (!find_run(index, x, y, f.height, run)) {  // unset pixel (morphology removed it)
         run.row = kNoRow;
         component[p] = kInvalid;
         continue;
@@ -1891,6 +1957,7 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
   std::uint32_t* const component = scratch_.data();
   Accum* const accums = accums_.data();
   const SortedPoint* const pts = pts_.data();
+  const RunIndex index = index_runs(f);
   // Points of a bucket come in input order, which for a scanner is scan order: most points fall
   // in the pixel run of the point before, so the last run found is tried first.
   Run run{};
@@ -1914,7 +1981,7 @@ void LevelScanner::accumulate_ticks(const LevelWindow& w, const LevelFrame& f) {
     const std::uint32_t sv = static_cast<std::uint32_t>(q.sv) - sv0;
     const std::uint32_t x = su >> 16, y = sv >> 16;
     if (y != run.row || x < run.begin || x >= run.end) {
-      if (!find_run(x, y, f.height, run)) {  // unset pixel (morphology removed it)
+      if (!find_run(index, x, y, f.height, run)) {  // unset pixel (morphology removed it)
         run.row = kNoRow;
         component[p] = kInvalid;
         continue;
