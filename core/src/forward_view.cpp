@@ -59,6 +59,11 @@ constexpr double kAlignMaxWallSigma = 0.8;
 /// whose fits replace it when their sigma is below kAlignTiltSearchGain times its own.
 constexpr double kAlignTiltSearchSigma = 0.4;
 constexpr double kAlignTiltSearchGain = 0.8;
+/// The fits from the square view are kept without a search (see align) when their plane's area
+/// is at least this share of the square view's largest (the largest plane's area wobbles by a
+/// few percent between angles a tenth of a degree apart; a fit gone to a smaller surface loses
+/// more).
+constexpr float kAlignFastAreaShare = 0.95f;
 /// The wall's plane fit: least-squares passes, each within this many robust sigmas.
 constexpr int kFitPasses = 5;
 constexpr double kFitCut = 1.5;
@@ -1072,8 +1077,11 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   const float kDeg = 3.14159265358979f / 180.0f;
   double sigma_m = 0;  // the last fit's robust sigma
   // With search_tilt the first fit searches the densest layer over tilts (see fit_wall_plane).
-  auto refit = [&](bool search_tilt) {
+  // With once_if_still a first fit that moves the angles by under kAlignRefitMove_deg ends it.
+  bool settled = false;  // the last refit's fits stopped moving (not cut short)
+  auto refit = [&](bool search_tilt, bool once_if_still = false) {
     float first_move_deg = 0;
+    settled = false;
     for (int it = 0; it < kAlignMaxRefits; ++it) {
       if (!is_best(yaw, pitch)) {
         (void)scan_at(yaw, pitch);
@@ -1094,26 +1102,19 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
       yaw = y;
       pitch = p;
       if (it == 0) first_move_deg = move_deg;
-      if (it >= 1 && move_deg < kAlignRefitMove_deg) break;
+      if ((it >= 1 || once_if_still) && move_deg < kAlignRefitMove_deg) {
+        settled = true;
+        break;
+      }
     }
     return first_move_deg;
   };
-  search(std::min(std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f, kAlignFirstStep_deg), false);
-  // A first fit that moves the angles by degrees means the search ended on a local optimum far
-  // from the wall's normal, and from there the fits can also settle degrees short of it (seen
-  // with a recessed leaf beside the wall's band); a last fit whose points lie about it as
-  // thickly as a level window's band is still no wall seen square. Either way: search again from
-  // there, then fit again.
-  const float first_move_deg = refit(false);
-  const double max_sigma_m = kAlignMaxWallSigma * static_cast<double>(coarse.lvlS_m);
-  if (first_move_deg > kAlignFarOff_deg || sigma_m > max_sigma_m) {
-    search(kAlignRetryStep_deg, true);
-    (void)refit(false);
-  }
+  const double lvls_m = static_cast<double>(coarse.lvlS_m);
   // Still looser than a wall seen square: the fits may have settled on a band (a recessed leaf's
   // layer next to the wall's kept both the search and the fits a degree or two off). The densest
   // layer over tilts finds the wall; its fits are kept when they are tighter.
-  if (sigma_m > kAlignTiltSearchSigma * static_cast<double>(coarse.lvlS_m)) {
+  auto fit_over_tilts = [&]() {
+    if (!(sigma_m > kAlignTiltSearchSigma * lvls_m)) return;
     const float yaw0 = yaw, pitch0 = pitch;
     const double sigma0_m = sigma_m;
     (void)refit(true);
@@ -1122,6 +1123,47 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
       pitch = pitch0;
       sigma_m = sigma0_m;
     }
+  };
+  // The search from the square view, then the fits from where it ended.
+  auto search_and_fit = [&]() {
+    search(std::min(std::max(params.max_yaw_deg, params.max_pitch_deg) / 3.0f, kAlignFirstStep_deg), false);
+    // A first fit that moves the angles by degrees means the search ended on a local optimum far
+    // from the wall's normal, and from there the fits can also settle degrees short of it (seen
+    // with a recessed leaf beside the wall's band); a last fit whose points lie about it as
+    // thickly as a level window's band is still no wall seen square. Either way: search again from
+    // there, then fit again.
+    const float first_move_deg = refit(false);
+    const double max_sigma_m = kAlignMaxWallSigma * lvls_m;
+    if (first_move_deg > kAlignFarOff_deg || sigma_m > max_sigma_m) {
+      search(kAlignRetryStep_deg, true);
+      (void)refit(false);
+    }
+    fit_over_tilts();
+  };
+  // Fit first: from the square view's largest plane the fits turn a scanner within the limits
+  // onto the wall's normal in a few scans, where the search takes a dozen or more (13 only to
+  // confirm a square scanner). Kept when they settled within the limits, on a plane at least
+  // about as large as the square view's largest (the search's own measure), no looser than the
+  // search's fits may be (kAlignMaxWallSigma); a fit that barely moves the square view is the
+  // wall seen square already, without a second one. Otherwise the search runs from the square
+  // view exactly as without this try (the areas scanned here are looked up, and the square
+  // view's plane is the best one's again).
+  const float area0 = area_at(yaw, pitch);
+  keep_best(yaw, pitch);
+  const std::optional<PlaneStats> wall0 = best_wall;
+  (void)refit(false, true);
+  const bool fits_kept = settled && best_wall && best_wall->area_m2 >= kAlignFastAreaShare * area0 &&
+                         std::fabs(yaw) <= params.max_yaw_deg && std::fabs(pitch) <= params.max_pitch_deg &&
+                         sigma_m <= kAlignMaxWallSigma * lvls_m;
+  if (fits_kept) {
+    fit_over_tilts();
+  } else {
+    yaw = 0;
+    pitch = 0;
+    best_yaw = 0;
+    best_pitch = 0;
+    best_wall = wall0;
+    search_and_fit();
   }
   // Roll about the wall's normal: twice from the largest horizontal surface (the second fit sees
   // it almost level), then from all large ones, which must agree once levelled (else none). A

@@ -300,13 +300,40 @@ TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
   });
   std::printf("wall normal within 0.3 deg: %d of %d\n", normal_ok, n);
   // Every one. 3202's search ends 6 degrees off in yaw (a local optimum), and the fits that refine
-  // it take four to reach the wall's normal (two stopped 3 degrees short).
+  // it take four to reach the wall's normal (two stopped 3 degrees short); the fits from the
+  // square view now reach it without the search.
   EXPECT_EQ(normal_ok, n);
   SweepResult r = sweep(3200, 40, opt);
   EXPECT_EQ(r.false_doors, 0);
   EXPECT_LE(r.kind_errors, 1);
   EXPECT_GE(r.wall.within(0.005), 0.9);
   EXPECT_GE(r.door.within(0.015), 0.9);
+}
+
+TEST(ForwardSweep, FitsFromTheSquareViewSpareTheSearch) {
+  // A scanner square to the wall: the fits from the square view's largest plane settle at once
+  // (two scans along X, one along Z for the roll), where the search alone ran 13.
+  int square_few = 0, n_square = 0;
+  for_each_scene(1, 20, square_view(), [&](const sim::RandomScene&, const sim::SceneTruth&, const ForwardResult& r) {
+    square_few += r.align_scans <= 3 && std::fabs(r.yaw_deg) < 0.2f && std::fabs(r.pitch_deg) < 0.2f ? 1 : 0;
+    ++n_square;
+  });
+  EXPECT_EQ(square_few, n_square);  // x86-64: 2 scans in 19, 3 in 1
+  // Up to 15 degrees of yaw and 8 of pitch: the fits turn the view onto the wall in a few scans
+  // too (the search took 20 or more), and the scenes where they do not settle tightly fall back
+  // to it (StronglyTurnedScannersAreStillAligned checks the normals of the same scenes).
+  sim::RandomSceneOptions opt;
+  opt.max_yaw_deg = 15;
+  opt.max_pitch_deg = 8;
+  opt.max_roll_deg = 3;
+  int turned_few = 0, n_turned = 0;
+  for_each_scene(3200, 20, opt, [&](const sim::RandomScene&, const sim::SceneTruth&, const ForwardResult& r) {
+    turned_few += r.align_scans <= 10 ? 1 : 0;
+    ++n_turned;
+  });
+  std::printf("square views in 3 scans: %d of %d, turned ones in 10: %d of %d\n", square_few, n_square, turned_few,
+              n_turned);
+  EXPECT_GE(turned_few, n_turned * 3 / 4);  // x86-64: 18 in 5-9 scans, 2 searched (20, 31)
 }
 
 TEST(ForwardSweep, AWallFitHeldOnABandFindsTheWallByItsDensestLayer) {
