@@ -1165,16 +1165,18 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
     best_wall = wall0;
     search_and_fit();
   }
-  // Roll about the wall's normal: twice from the largest horizontal surface (the second fit sees
-  // it almost level), then from all large ones, which must agree once levelled (else none). A
-  // first estimate too small to correct ends it there (the square scanner's usual case). A
-  // roll beyond the limit is a fit gone wrong (a sloping surface, no floor in view): none then.
+  // Roll about the wall's normal: from the largest horizontal surface, then from all large ones,
+  // which must agree once levelled by it (else none). A second fit from the largest alone before
+  // those changed the roll by under 0.01 deg in 150 generated scenes with rolls up to 8 deg: a
+  // scan for nothing. A first estimate too small to correct ends it there (the square scanner's
+  // usual case). A roll beyond the limit is a fit gone wrong (a sloping surface, no floor in
+  // view): none then.
   float roll = 0;
-  for (int it = 0; it < 3 && params.max_roll_deg > 0; ++it) {
+  for (int it = 0; it < 2 && params.max_roll_deg > 0; ++it) {
     sub.r = roll_rotation(roll) * alignment_rotation(yaw, pitch);
     float d = 0;
     ++scans;
-    if (!fit_roll(sub, coarse, it == 2, d) || (it == 0 && std::fabs(d) < 0.5f * kMinRollCorrection_deg)) {
+    if (!fit_roll(sub, coarse, it == 1, d) || (it == 0 && std::fabs(d) < 0.5f * kMinRollCorrection_deg)) {
       roll = 0;
       break;
     }

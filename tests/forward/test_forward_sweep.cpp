@@ -333,7 +333,7 @@ TEST(ForwardSweep, FitsFromTheSquareViewSpareTheSearch) {
   });
   std::printf("square views in 3 scans: %d of %d, turned ones in 10: %d of %d\n", square_few, n_square, turned_few,
               n_turned);
-  EXPECT_GE(turned_few, n_turned * 3 / 4);  // x86-64: 18 in 5-9 scans, 2 searched (20, 31)
+  EXPECT_GE(turned_few, n_turned * 3 / 4);  // x86-64: 18 in 4-8 scans, 2 searched (19, 30)
 }
 
 TEST(ForwardSweep, AWallFitHeldOnABandFindsTheWallByItsDensestLayer) {
