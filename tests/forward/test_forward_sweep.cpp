@@ -263,6 +263,18 @@ TEST(ForwardSweep, UnevenScanGridsKeepTheAccuracy) {
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
+TEST(ForwardSweep, JitteredScanGridsKeepTheAccuracy) {
+  // Encoder jitter: each ray up to 0.3 of a step off its grid position, both axes. The sample
+  // cells then overlap on one side and leave cracks on the other, which the close fills.
+  sim::RandomSceneOptions opt;
+  opt.angle_jitter = 0.3;
+  SweepResult r = sweep(5000, 40, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 1);              // x86-64: 0
+  EXPECT_GE(r.wall.within(0.005), 0.92);    // x86-64: 100% (the exact grid: 95%)
+  EXPECT_GE(r.door.within(0.015), 0.89);    // x86-64: 97% (the exact grid: 93%)
+}
+
 TEST(ForwardSweep, UnalignedViewsNeedTheAlignment) {
   // The same turned scenes without self-alignment lose much of the wall: the test above is
   // not vacuous.

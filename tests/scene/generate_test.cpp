@@ -332,6 +332,37 @@ TEST(Generate, RowsAndColumnsTakeTheirOwnSteps) {
   }
 }
 
+TEST(Generate, AngleJitterMovesEachRayWithinItsCell) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  ScannerSpec scanner = limited_scanner();
+  const Scan exact = run(scene, scanner, 1);
+  scanner.angle_jitter = 0.25;
+  const Scan a = run(scene, scanner, 1);
+  const Scan b = run(scene, scanner, 1);
+  EXPECT_EQ(a.xyz, b.xyz);  // keyed draws: the same seed, the same scan
+  ASSERT_EQ(a.truth.points, exact.truth.points);
+  EXPECT_EQ(a.truth.wall_visible_area_m2, exact.truth.wall_visible_area_m2);  // the truth is the geometry's
+  double pan_moved = 0.0, tilt_moved = 0.0;
+  for (std::size_t i = 0; i < a.truth.points; ++i) {
+    const Eigen::Vector3d p = point(a, i), q = point(exact, i);
+    const double dpan = (std::atan2(p.y(), p.x()) - std::atan2(q.y(), q.x())) * 180.0 / kPi;
+    const double dtilt = (std::atan2(p.z(), std::hypot(p.x(), p.y())) - std::atan2(q.z(), std::hypot(q.x(), q.y()))) * 180.0 / kPi;
+    ASSERT_LE(std::fabs(dpan), 0.25 * a.truth.pan_step_deg + 1e-6) << i;
+    ASSERT_LE(std::fabs(dtilt), 0.25 * a.truth.tilt_step_deg + 1e-6) << i;
+    pan_moved = std::max(pan_moved, std::fabs(dpan));
+    tilt_moved = std::max(tilt_moved, std::fabs(dtilt));
+  }
+  EXPECT_GT(pan_moved, 0.2 * a.truth.pan_step_deg);  // the draws span the range
+  EXPECT_GT(tilt_moved, 0.2 * a.truth.tilt_step_deg);
+  std::vector<float> xyz;
+  SceneTruth truth;
+  for (const double bad : {-0.1, 0.51, std::nan("")}) {
+    scanner.angle_jitter = bad;
+    EXPECT_EQ(generate(scene, scanner, 1, xyz, truth), Status::kInvalidArgument) << bad;
+  }
+}
+
 TEST(Generate, MaxRangeDropsFarHits) {
   SceneSpec scene;
   ScannerSpec scanner;

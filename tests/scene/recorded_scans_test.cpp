@@ -140,6 +140,8 @@ TEST(SceneTool, RejectsBadInputWithNonZeroExit) {
   EXPECT_NE(run_tool("--tilt-per-pan-step 0 --out " + out), 0);
   EXPECT_NE(run_tool("--tilt-per-pan-step nan --out " + out), 0);
   EXPECT_NE(run_tool("--tilt-per-pan-step 1e9 --out " + out), 0);
+  EXPECT_NE(run_tool("--angle-jitter 0.6 --out " + out), 0);
+  EXPECT_NE(run_tool("--angle-jitter -1 --out " + out), 0);
   EXPECT_NE(run_tool("--seed 1"), 0) << "--out is required";
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/no/such/dir/x.pcd"), 0);
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/x.unknown"), 0);

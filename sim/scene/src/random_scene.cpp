@@ -144,6 +144,7 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   sn.dropout_probability = o.dropout_probability.value_or(dropout);
   sn.spacing_m = o.spacing_m.value_or(spacing);
   sn.step_deg = 0.0;
+  sn.angle_jitter = o.angle_jitter;
   sn = fit_fov_to_wall(sc, sn, o.fov_margin_deg);
   place_occluders(rng, o, r);
   if (o.max_tilt_per_pan_step > 1.0) {

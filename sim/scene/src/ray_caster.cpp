@@ -11,6 +11,7 @@ namespace levelscan::sim {
 namespace {
 constexpr std::uint64_t kStreamDropout = 0;
 constexpr std::uint64_t kStreamNoise = 2;  // uses 2 and 3
+constexpr std::uint64_t kStreamJitterPan = 4, kStreamJitterTilt = 5;
 }  // namespace
 
 Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_t seed,
@@ -40,6 +41,7 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
 
   const bool noisy = scanner.range_noise_m > 0.0;
   const bool drops = scanner.dropout_probability > 0.0;
+  const bool jitters = scanner.angle_jitter > 0.0;
   std::size_t points = 0;
   std::size_t dropouts = 0;
   std::size_t misses = 0;
@@ -54,7 +56,15 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
         ++dropouts;
         continue;
       }
-      const Eigen::Vector3d ds(ct * cos_pan[col], ct * sin_pan[col], st);
+      Eigen::Vector3d ds(ct * cos_pan[col], ct * sin_pan[col], st);
+      if (jitters) {
+        auto draw = [&](std::uint64_t stream) {
+          return scanner.angle_jitter * (2.0 * detail::unit_from_bits(detail::keyed_bits(seed, index, stream)) - 1.0);
+        };
+        const double pan = pan0 + (static_cast<double>(col) + draw(kStreamJitterPan)) * grid.pan_step_rad;
+        const double jt = tilt + draw(kStreamJitterTilt) * grid.tilt_step_rad;
+        ds = Eigen::Vector3d(std::cos(jt) * std::cos(pan), std::cos(jt) * std::sin(pan), std::sin(jt));
+      }
       const Eigen::Vector3d dw = r * ds;
       std::size_t hit = 0;
       const double t = detail::first_hit(surfaces, s, dw, 0.0, scanner.max_range_m, &hit);

@@ -208,7 +208,7 @@ Status validate(const SceneSpec& scene, const ScannerSpec& scanner) {
   if (!finite(s.position_m) || !finite(s.yaw_deg) || !finite(s.pitch_deg) || !finite(s.roll_deg) ||
       !finite(s.pan_min_deg) || !finite(s.pan_max_deg) || !finite(s.tilt_min_deg) ||
       !finite(s.tilt_max_deg) || !finite(s.step_deg) || !finite(s.spacing_m) ||
-      !finite(s.range_noise_m) || !finite(s.dropout_probability) || !finite(s.max_range_m) ||
+      !finite(s.range_noise_m) || !finite(s.dropout_probability) || !finite(s.max_range_m) || !finite(s.angle_jitter) ||
       !finite(s.tilt_per_pan_step)) {
     return Status::kInvalidArgument;
   }
@@ -236,6 +236,7 @@ Status validate(const SceneSpec& scene, const ScannerSpec& scanner) {
     return Status::kInvalidArgument;
   }
   if (!(s.tilt_per_pan_step >= 0.01 && s.tilt_per_pan_step <= 100.0)) return Status::kInvalidArgument;
+  if (!(s.angle_jitter >= 0.0 && s.angle_jitter <= 0.5)) return Status::kInvalidArgument;
   if (s.range_noise_m < 0.0 || s.range_noise_m > 1.0 || s.dropout_probability < 0.0 ||
       s.dropout_probability > 1.0 || !(s.max_range_m > 0.0)) {
     return Status::kInvalidArgument;

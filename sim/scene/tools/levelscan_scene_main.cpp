@@ -76,6 +76,8 @@ json truth_json(const RandomScene& r, const SceneTruth& t, std::uint64_t seed,
                   {"range_noise_m", sn.range_noise_m},
                   {"dropout_probability", sn.dropout_probability},
                   {"max_range_m", sn.max_range_m}};
+  // (only when set: the bundled scans' truth files predate it)
+  if (sn.angle_jitter > 0.0) j["scanner"]["angle_jitter"] = sn.angle_jitter;
   json boxes = json::array();
   for (const auto& b : sc.occluders) boxes.push_back({{"min_m", vec(b.min_m)}, {"max_m", vec(b.max_m)}});
   j["scene"] = {{"room_height_m", sc.room_height_m},
@@ -106,6 +108,7 @@ int run(int argc, char** argv) {
   std::string door = "random";
   std::optional<double> spacing_mm;
   double tilt_per_pan_step = 1.0;
+  double angle_jitter = 0.0;
   std::optional<double> noise_mm;
   std::optional<double> yaw_deg;
   std::optional<double> pitch_deg;
@@ -124,6 +127,9 @@ int run(int argc, char** argv) {
   app.add_option("--spacing-mm", spacing_mm, "point spacing across the wall straight ahead, mm");
   app.add_option("--tilt-per-pan-step", tilt_per_pan_step,
                  "row spacing over column spacing of the scan grid (0.01..100)")
+      ->capture_default_str();
+  app.add_option("--angle-jitter", angle_jitter,
+                 "encoder jitter: each ray moves by up to this share of a step (0..0.5)")
       ->capture_default_str();
   app.add_option("--noise-mm", noise_mm, "range noise sigma along the ray, mm");
   app.add_option("--yaw-deg", yaw_deg, "scanner yaw misalignment (positive turns left), degrees");
@@ -172,6 +178,7 @@ int run(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   RandomScene r = levelscan::sim::draw_scene(seed, opt);
   r.scanner.tilt_per_pan_step = tilt_per_pan_step;
+  r.scanner.angle_jitter = angle_jitter;
   std::vector<float> xyz;
   std::vector<SurfaceKind> labels;
   SceneTruth truth;

@@ -108,6 +108,9 @@ struct ScannerSpec {
   double range_noise_m = 0.0;
   /// Probability that a ray returns nothing.
   double dropout_probability = 0.0;
+  /// Encoder jitter: each ray's pan and tilt move by a uniform draw within +-this share of their
+  /// steps (0 = an exact grid; 0.5 = each ray anywhere in its cell).
+  double angle_jitter = 0.0;
   /// Hits farther than this (before noise) return nothing.
   double max_range_m = 30.0;
 };
@@ -239,6 +242,8 @@ struct RandomSceneOptions {
   double max_tilt_per_pan_step = 1.0;
   /// Field of view: the wall's outline in the sensor frame plus this margin on every side.
   double fov_margin_deg = 5.0;
+  /// ScannerSpec::angle_jitter of every scene (not drawn).
+  double angle_jitter = 0.0;
   /// Fixed values instead of draws (the draws are still made, so a seed's other choices stay put).
   std::optional<double> wall_distance_m;
   std::optional<double> yaw_deg;
