@@ -140,6 +140,54 @@ TEST(ForwardSweep, NoisyWallsCutByTheirLevelWindowAreWhole) {
   }
 }
 
+TEST(ForwardSweep, CornerLinesOfANoisyNearWallAreWhereTheSurfacesMeet) {
+  // 10 mm range noise 1.6-2.2 m from a blank wall, square: the wall's box edges lie beyond the
+  // floor, ceiling and side walls, and a window about them cut the surfaces' noise on one side
+  // (extents 5-16 mm long, walls +0.49% to +0.71% in these six, when the corner lines were that
+  // window's mean).
+  sim::RandomSceneOptions opt = square_view();
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kNone;
+  opt.occluders_max = 0;
+  opt.noise_m = 0.01;
+  opt.wall_distance_min_m = 1.6;
+  opt.wall_distance_max_m = 2.2;
+  opt.spacing_min_m = 0.006;
+  opt.spacing_max_m = 0.01;
+  for_each_scene(7100, 6, opt, [&](const sim::RandomScene& rs, const sim::SceneTruth& truth, const ForwardResult& r) {
+    ASSERT_TRUE(r.wall.found);
+    std::printf("  width %+.1f mm, height %+.1f mm, wall %+.2f%%\n", 1e3 * (static_cast<double>(r.wall.width_m) - rs.scene.wall_width_m),
+                1e3 * (static_cast<double>(r.wall.height_m) - rs.scene.room_height_m),
+                100 * (static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1));
+    EXPECT_NEAR(static_cast<double>(r.wall.width_m), rs.scene.wall_width_m, 0.005);    // x86-64: within 2.8 mm
+    EXPECT_NEAR(static_cast<double>(r.wall.height_m), rs.scene.room_height_m, 0.005);  // x86-64: within 2.6 mm
+    EXPECT_NEAR(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2, 1.0, 0.003);  // x86-64: within 0.15%
+  });
+}
+
+TEST(ForwardSweep, ClippedSidesCountTheirPixelsShareUpToTheCornerLine) {
+  // Blank walls at 20-25 mm spacing, no noise: 7-8 mm pixels, clipped at four corner lines. Whole
+  // pixels alone put each side up to half a pixel off (these twelve read -0.19% to +0.01%).
+  sim::RandomSceneOptions opt = square_view();
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kNone;
+  opt.occluders_max = 0;
+  opt.noise_m = 0.0;
+  opt.spacing_min_m = 0.02;
+  opt.spacing_max_m = 0.025;
+  double lo = 1, hi = -1;
+  for_each_scene(7200, 12, opt, [&](const sim::RandomScene&, const sim::SceneTruth& truth, const ForwardResult& r) {
+    ASSERT_TRUE(r.wall.found);
+    const double e = static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1;
+    lo = std::min(lo, e);
+    hi = std::max(hi, e);
+  });
+  std::printf("  walls %+.3f%% .. %+.3f%%\n", 100 * lo, 100 * hi);
+  EXPECT_GE(lo, -0.001);      // x86-64: -0.074%
+  EXPECT_LE(hi, 0.001);       // x86-64: -0.034%
+  EXPECT_LE(hi - lo, 0.0008);  // x86-64: 0.041 points
+}
+
 TEST(ForwardSweep, AShallowRecessDoesNotTurnTheAlignment) {
   // A leaf 5.8 cm behind the wall, no noise: turned by 1.5 degrees the wall and the leaf share a
   // coarse level and make a larger plane than the wall alone, and the search stops there; the

@@ -112,6 +112,7 @@ class ForwardView {
   struct Region {  // a labelled part of a mask, in that mask's pixels
     std::uint32_t pixels = 0, edges = 0;
     std::uint32_t min_x = 0, min_y = 0, max_x = 0, max_y = 0;
+    double corner_share_px = 0;  // the pixels' share up to clipped corner lines (corner_share)
   };
   struct Notch {
     std::uint32_t col0 = 0, col1 = 0;  // inclusive pixel columns
@@ -160,9 +161,16 @@ class ForwardView {
     float line_m[4] = {0, 0, 0, 0};      // z bottom, z top, y left, y right
   };
   Corners find_corners(const Points& cloud, const PlaneStats& p, float spacing_m, float x_near,
-                       float x_far) const;
+                       float x_far, bool recentre) const;
   void clip_to_corners(const BitImage& img, const PlaneStats& frame, const Corners& r,
                        std::uint32_t sides) const;
+  double corner_share_px(const BitImage& img, const PlaneStats& frame, const Corners& r,
+                         std::uint32_t sides) const;
+  double corner_share_px(std::uint32_t label, const BitImage& img, const PlaneStats& frame, const Corners& r,
+                         std::uint32_t sides) const;
+  template <class RowPx, class ColumnPx>
+  double corner_share(const BitImage& img, const PlaneStats& frame, const Corners& r, std::uint32_t sides,
+                      RowPx row_px, ColumnPx column_px) const;
   Status label(const BitImage& img, std::uint32_t& count);
   float region_area(const Region& g, float spacing_m) const;
   void find_leaf(const Points& cloud, const ForwardParams& params, const Region& body,
