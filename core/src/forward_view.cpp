@@ -74,6 +74,25 @@ constexpr std::uint32_t kRollSurfaces = 4;
 constexpr float kRollSurfaceShare = 0.25f;
 constexpr double kRollSpread_deg = 0.3;
 constexpr double kRollMaxSigma = 0.4;
+/// Rolled by more than about 4 deg, a floor 4 m wide spans several coarse level windows and
+/// every plane of the Z scan is a strip too narrow (in height) for its fit to find its slope:
+/// none passes kRollMaxSigma. Then the first estimate is the roll, in steps of this within the
+/// limit, about which the layer of one level window's thickness through the largest plane holds
+/// the most points (search_roll): half a step off, a 5 m floor rises by 2.2 cm, so the fits from
+/// there see it within one or two windows. Searched rolls under kRollSearchMin_deg are no rolled
+/// floor split into strips (strips' fits work up to 3-4 deg): the fits failed for want of a
+/// horizontal surface, and none is corrected, as without the search.
+constexpr double kRollSearchStep_deg = 0.5;
+constexpr float kRollSearchMin_deg = 2.0f;
+/// The layer's offset about the largest plane's mean is searched within +-this (its mean is off
+/// the surface by its slope times the shift of the walls' points in the window, a few cm) in
+/// bins of a sixth of the layer.
+constexpr double kRollSearchBand_m = 0.15;
+constexpr std::uint32_t kRollSearchBinsPerLayer = 6;
+constexpr std::uint32_t kRollSearchBins = 256;
+/// The fits find a roll within +-0.025 deg (595 generated scenes rolled by 0.15-8 deg): a
+/// scanner rolled by max_roll_deg is found up to this far beyond it, still no fit gone wrong.
+constexpr float kRollLimitMargin_deg = 0.1f;
 /// A grid's rows (or columns) are found in bins of this share of its mean angular step, when at
 /// least kMinGridRows of them lie on the wall; a ratio of the two steps within kSquareGrid of 1
 /// counts as a square grid.
@@ -825,7 +844,11 @@ bool ForwardView::fit_wall_normal(const Points& sub, const PlaneStats& wall, con
 // of at least kRollSurfaceShare of the largest's area: without `agree` the first good fit (a
 // first step, from strips of a rolled floor that need not agree yet); with it, every good fit,
 // which must agree within kRollSpread_deg (false when they do not: a real room's bed and floor).
-bool ForwardView::fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg) {
+// Without `agree` and without a good fit, with search_deg > 0: the roll within +-search_deg
+// from search_roll (`searched` tells), a coarse first step for the fits to refine.
+bool ForwardView::fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float search_deg,
+                           float& roll_deg, bool& searched) {
+  searched = false;
   Eigen::Matrix3f up_of;  // (x, y, z) -> (z, x, y)
   up_of << 0, 0, 1, 1, 0, 0, 0, 1, 0;
   const Points up{sub.cloud, up_of * sub.r, true};
@@ -859,9 +882,53 @@ bool ForwardView::fit_roll(const Points& sub, const ScanParams& coarse, bool agr
     weight += static_cast<double>(p.area_m2);
     if (!agree) break;
   }
+  if (!(weight > 0) && !agree && search_deg > 0 && n > 0) {
+    searched = true;
+    roll_deg = search_roll(up, planes[ids[0]], zs.lvlS_m, search_deg);
+    return std::isfinite(roll_deg);
+  }
   if (!(weight > 0) || hi - lo > kRollSpread_deg) return false;
   roll_deg = static_cast<float>(sum / weight);
   return std::isfinite(roll_deg);
+}
+
+// The roll within +-max_deg (steps of kRollSearchStep_deg) about which a layer lvlS thick through
+// `pivot` holds the most points of `up` (permuted as in fit_roll): the rolled floor, ceiling or
+// box top that `pivot` is a strip of lies in that layer whole, a side or the front wall crosses
+// every layer. The layer's offset is the densest one within +-kRollSearchBand_m of the pivot's
+// mean height (its mean lies off the surface, see kRollSearchBand_m).
+float ForwardView::search_roll(const Points& up, const PlaneStats& pivot, float lvls_m,
+                               float max_deg) const {
+  const double kDeg = 3.14159265358979 / 180.0;
+  const double h0 = static_cast<double>(pivot.mean_m.x());  // height and Y, in the frame of `up`
+  const double y0 = static_cast<double>(pivot.mean_m.z());
+  const double bin_m = static_cast<double>(lvls_m) / kRollSearchBinsPerLayer;
+  const auto bins =
+      std::min(kRollSearchBins, static_cast<std::uint32_t>(2.0 * kRollSearchBand_m / bin_m) + 1u);
+  const auto steps = static_cast<int>(static_cast<double>(max_deg) / kRollSearchStep_deg);
+  std::uint32_t hist[kRollSearchBins];
+  std::uint32_t best_count = 0;
+  double best_deg = 0;
+  for (int i = -steps; i <= steps; ++i) {
+    const double roll = i * kRollSearchStep_deg;
+    const double c = -std::tan(roll * kDeg);  // the height rises by c along Y
+    std::fill(hist, hist + bins, 0u);
+    for (std::size_t k = 0; k < up.size(); ++k) {
+      const double r = static_cast<double>(up.x(k)) - h0 - c * (static_cast<double>(up.z(k)) - y0);
+      const double b = (r + kRollSearchBand_m) / bin_m;
+      if (b >= 0 && b < bins) ++hist[static_cast<std::uint32_t>(b)];
+    }
+    std::uint32_t run = 0;  // the bins k - kRollSearchBinsPerLayer + 1 .. k
+    for (std::uint32_t k = 0; k < bins; ++k) {
+      run += hist[k];
+      if (k >= kRollSearchBinsPerLayer) run -= hist[k - kRollSearchBinsPerLayer];
+      if (run > best_count) {
+        best_count = run;
+        best_deg = roll;
+      }
+    }
+  }
+  return static_cast<float>(best_deg);
 }
 
 // The wall's mask again, from the points within lvlS of its fitted plane rather than those of
@@ -1169,20 +1236,30 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   // which must agree once levelled by it (else none). A second fit from the largest alone before
   // those changed the roll by under 0.01 deg in 150 generated scenes with rolls up to 8 deg: a
   // scan for nothing. A first estimate too small to correct ends it there (the square scanner's
-  // usual case). A roll beyond the limit is a fit gone wrong (a sloping surface, no floor in
-  // view): none then.
+  // usual case). A first estimate from the search (a floor rolled into strips, see
+  // kRollSearchStep_deg) is coarse: one more first fit from there before the agreeing ones. A
+  // roll beyond the limit (kRollLimitMargin_deg) is a fit gone wrong (a sloping surface, no
+  // floor in view): none then.
   float roll = 0;
-  for (int it = 0; it < 2 && params.max_roll_deg > 0; ++it) {
+  int fits = 2;
+  for (int it = 0; it < fits && params.max_roll_deg > 0; ++it) {
     sub.r = roll_rotation(roll) * alignment_rotation(yaw, pitch);
     float d = 0;
+    bool searched = false;
     ++scans;
-    if (!fit_roll(sub, coarse, it == 1, d) || (it == 0 && std::fabs(d) < 0.5f * kMinRollCorrection_deg)) {
+    const bool agree = it + 1 == fits;
+    if (!fit_roll(sub, coarse, agree, it == 0 ? params.max_roll_deg : 0.0f, d, searched) ||
+        (it == 0 && std::fabs(d) < (searched ? kRollSearchMin_deg : 0.5f * kMinRollCorrection_deg))) {
       roll = 0;
       break;
     }
+    if (searched) fits = 3;
     roll += d;
   }
-  if (!(std::fabs(roll) <= params.max_roll_deg) || std::fabs(roll) < kMinRollCorrection_deg) roll = 0;
+  if (!(std::fabs(roll) <= params.max_roll_deg + kRollLimitMargin_deg) ||
+      std::fabs(roll) < kMinRollCorrection_deg) {
+    roll = 0;
+  }
   out.yaw_deg = yaw;
   out.pitch_deg = pitch;
   out.roll_deg = roll;

@@ -410,6 +410,36 @@ TEST(ForwardSweep, RolledScannersAreLevelledByTheirHorizontalSurfaces) {
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
+TEST(ForwardSweep, LargeRollsAreLevelledToo) {
+  // Rolled by 5-8 degrees, a 4 m floor spans several coarse level windows and the Z scan's
+  // planes are strips of it too thin for a fit (30005, 30008, 30025, 30027 here were left
+  // unrolled, their walls 1.4-2.4% off and two doorways missed): the roll is searched first.
+  // Then scanners rolled by the limit itself, whose fits land either side of it.
+  sim::RandomSceneOptions opt = rolled_view();
+  opt.max_roll_deg = 8;
+  int roll_ok = 0, n = 0;
+  auto count = [&](const sim::RandomScene& rs, const sim::SceneTruth&, const ForwardResult& r) {
+    const double truth = rs.scanner.roll_deg;
+    const double want = std::fabs(truth) < static_cast<double>(kMinRollCorrection_deg) ? 0.0 : truth;
+    const bool ok = std::fabs(static_cast<double>(r.roll_deg) - want) < 0.1;
+    if (!ok) std::printf("  roll %.3f found %.3f\n", truth, static_cast<double>(r.roll_deg));
+    roll_ok += ok ? 1 : 0;
+    ++n;
+  };
+  for_each_scene(30000, 30, opt, count);
+  SweepResult r = sweep(30000, 30, opt);
+  opt.roll_deg = 8.0;
+  for_each_scene(30100, 5, opt, count);
+  opt.roll_deg = -8.0;
+  for_each_scene(30105, 5, opt, count);
+  std::printf("roll within 0.1 deg: %d of %d\n", roll_ok, n);
+  EXPECT_GE(roll_ok, n - 1);  // x86-64: all
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 1);  // x86-64: none
+  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: 100%
+  EXPECT_GE(r.door.within(0.015), 0.9);
+}
+
 TEST(ForwardSweep, RolledViewsNeedTheRollCorrection) {
   // The same rolled scenes without the roll correction: walls off by 1-3%, doorways missed.
   const sim::RandomSceneOptions opt = rolled_view();

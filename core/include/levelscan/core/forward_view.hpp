@@ -150,7 +150,9 @@ class ForwardView {
                       float lvls_m, WallFit& fit, bool search_tilt = false);
   bool fit_wall_normal(const Points& sub, const PlaneStats& wall, const ScanParams& coarse,
                        Eigen::Vector3f& normal, double& sigma_m, bool search_tilt = false);
-  bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float& roll_deg);
+  bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float search_deg,
+                float& roll_deg, bool& searched);
+  float search_roll(const Points& up, const PlaneStats& pivot, float lvls_m, float max_deg) const;
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad, float& tilt_aspect);
