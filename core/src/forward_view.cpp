@@ -672,7 +672,8 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   // (idle between the scanner's scans, see lent_), as the floats Points gives. Only the points
   // whose rays meet `img` are staged, in input order; more points than fit are read directly.
   auto* const staged = reinterpret_cast<unsigned char*>(lent_.runs.data());  // memcpy only
-  const bool staging = pts.size() <= lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
+  const std::size_t stage_capacity = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
+  const bool staging = pts.size() <= stage_capacity;
   std::size_t n_staged = 0;
   if (staging) {
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -685,11 +686,15 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   // calls f(y, z, x, r), in input order.
   // Scalar doubles, not Eigen vectors: per point those went through the stack, and the loads
   // waited on the stores. The residual is (1, y, z) . coef summed as Eigen's dot sums it.
+  // With staging, for_near walks the n_walk points at `walk`: the staged ones, or during the
+  // tilt search those of them that its planes can come near, in the same order.
+  const unsigned char* walk = staged;
+  std::size_t n_walk = n_staged;
   auto for_near = [&](auto&& f) {
     if (staging) {
-      for (std::size_t k = 0; k < n_staged; ++k) {
+      for (std::size_t k = 0; k < n_walk; ++k) {
         float xf = 0, yf = 0, zf = 0;
-        read_staged(staged, k, xf, yf, zf);
+        read_staged(walk, k, xf, yf, zf);
         const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
         const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
         if (!(std::fabs(r) <= window)) continue;
@@ -743,16 +748,41 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   const std::uint32_t fitted_count = densest_layer(offset, [](double, double, double) {});
   coef.x() += offset;
   if (flat_count >= fitted_count) coef = flat;
+  // Copies the staged points that a plane of a tilt search grid about `centre` (slopes
+  // +-kTiltSearchSteps steps, pivoting on (ym, zm)) can have within `window`, in order, behind
+  // them, and walks those: such a plane lies at most the grid's largest slope times |y - ym| +
+  // |z - zm| from `centre` at a point (and 1 um for the rounding); the others would only fail
+  // for_near's window test. From all staged points each time: the fine grid's centre carries the
+  // coarse layer's offset, so its points need not lie within the coarse grid's reach.
+  unsigned char* const reach_copy = staged + n_staged * sizeof(StagedPoint);
+  auto walk_tilt_reach = [&](const Eigen::Vector3d& centre, double step, double ym, double zm) {
+    const double slope = kTiltSearchSteps * step;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < n_staged; ++k) {
+      float xf = 0, yf = 0, zf = 0;
+      read_staged(staged, k, xf, yf, zf);
+      const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
+      const double r = x - ((centre.x() + y * centre.y()) + z * centre.z());
+      const double reach = window + slope * (std::fabs(y - ym) + std::fabs(z - zm)) + 1e-6;
+      if (!(std::fabs(r) <= reach)) continue;
+      const StagedPoint p{xf, yf, zf};
+      std::memcpy(reach_copy + n++ * sizeof(StagedPoint), &p, sizeof(StagedPoint));
+    }
+    walk = reach_copy;
+    n_walk = n;
+  };
   if (search_tilt) {
     // The plane whose 11 mm layer is densest over a grid of tilts about this one, pivoting on the
     // wall plane's mean (coarse steps, then fine ones about the best): the passes below settle
     // on a band of a wall turned a degree or two from the first plane (their cut keeps the band,
     // and the band's least squares hardly turn), which a tilt search sees as a thinner layer.
     const double ym = static_cast<double>(wall.mean_m.y()), zm = static_cast<double>(wall.mean_m.z());
+    const bool reach = staging && 2 * n_staged <= stage_capacity;
     std::uint32_t best = 0;
     Eigen::Vector3d best_coef = coef;
     for (const double step : {kTiltSearchCoarse, kTiltSearchFine}) {
       const Eigen::Vector3d centre = best_coef;
+      if (reach) walk_tilt_reach(centre, step, ym, zm);
       for (int i = -kTiltSearchSteps; i <= kTiltSearchSteps; ++i) {
         for (int j = -kTiltSearchSteps; j <= kTiltSearchSteps; ++j) {
           const double dy = i * step, dz = j * step;
@@ -767,6 +797,8 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
       }
     }
     coef = best_coef;
+    walk = staged;
+    n_walk = n_staged;
   }
   // Then least squares within kFitCut robust sigmas (1.4826 times the median absolute residual)
   // about the last plane: a tight cut, because a plane pulled part way towards a leaf 2 cm behind
