@@ -89,6 +89,18 @@ sim::RandomSceneOptions square_view() {
   return opt;
 }
 
+/// A square view of a blank wall, nothing in front of it, at this range noise and spacing.
+sim::RandomSceneOptions blank_square_view(double noise_m, double spacing_min_m, double spacing_max_m) {
+  sim::RandomSceneOptions opt = square_view();
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kNone;
+  opt.occluders_max = 0;
+  opt.noise_m = noise_m;
+  opt.spacing_min_m = spacing_min_m;
+  opt.spacing_max_m = spacing_max_m;
+  return opt;
+}
+
 TEST(ForwardSweep, AllDoorKindsAtEveryDensity) {
   SweepResult r = sweep(1, 120, square_view());
   EXPECT_EQ(r.false_doors, 0);
@@ -145,15 +157,9 @@ TEST(ForwardSweep, CornerLinesOfANoisyNearWallAreWhereTheSurfacesMeet) {
   // floor, ceiling and side walls, and a window about them cut the surfaces' noise on one side
   // (extents 5-16 mm long, walls +0.49% to +0.71% in these six, when the corner lines were that
   // window's mean).
-  sim::RandomSceneOptions opt = square_view();
-  opt.random_door = false;
-  opt.door = sim::DoorKind::kNone;
-  opt.occluders_max = 0;
-  opt.noise_m = 0.01;
+  sim::RandomSceneOptions opt = blank_square_view(0.01, 0.006, 0.01);
   opt.wall_distance_min_m = 1.6;
   opt.wall_distance_max_m = 2.2;
-  opt.spacing_min_m = 0.006;
-  opt.spacing_max_m = 0.01;
   for_each_scene(7100, 6, opt, [&](const sim::RandomScene& rs, const sim::SceneTruth& truth, const ForwardResult& r) {
     ASSERT_TRUE(r.wall.found);
     std::printf("  width %+.1f mm, height %+.1f mm, wall %+.2f%%\n", 1e3 * (static_cast<double>(r.wall.width_m) - rs.scene.wall_width_m),
@@ -161,20 +167,14 @@ TEST(ForwardSweep, CornerLinesOfANoisyNearWallAreWhereTheSurfacesMeet) {
                 100 * (static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2 - 1));
     EXPECT_NEAR(static_cast<double>(r.wall.width_m), rs.scene.wall_width_m, 0.005);    // x86-64: within 2.8 mm
     EXPECT_NEAR(static_cast<double>(r.wall.height_m), rs.scene.room_height_m, 0.005);  // x86-64: within 2.6 mm
-    EXPECT_NEAR(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2, 1.0, 0.003);  // x86-64: within 0.15%
+    EXPECT_NEAR(static_cast<double>(r.wall.area_m2) / truth.wall_visible_area_m2, 1.0, 0.003);  // x86-64: within 0.04%
   });
 }
 
 TEST(ForwardSweep, ClippedSidesCountTheirPixelsShareUpToTheCornerLine) {
   // Blank walls at 20-25 mm spacing, no noise: 7-8 mm pixels, clipped at four corner lines. Whole
   // pixels alone put each side up to half a pixel off (these twelve read -0.19% to +0.01%).
-  sim::RandomSceneOptions opt = square_view();
-  opt.random_door = false;
-  opt.door = sim::DoorKind::kNone;
-  opt.occluders_max = 0;
-  opt.noise_m = 0.0;
-  opt.spacing_min_m = 0.02;
-  opt.spacing_max_m = 0.025;
+  const sim::RandomSceneOptions opt = blank_square_view(0.0, 0.02, 0.025);
   double lo = 1, hi = -1;
   for_each_scene(7200, 12, opt, [&](const sim::RandomScene&, const sim::SceneTruth& truth, const ForwardResult& r) {
     ASSERT_TRUE(r.wall.found);
