@@ -145,9 +145,13 @@ void BitImage::clear() const {
 
 std::uint32_t BitImage::count() const {
   std::uint32_t c = 0;
-  for (std::uint32_t y = 0; y < height_; ++y) {
-    for (std::uint32_t i = 0; i < stride_; ++i) c += static_cast<std::uint32_t>(__builtin_popcountll(row(y)[i]));
-  }
+  for (std::uint32_t y = 0; y < height_; ++y) c += count_row(y);
+  return c;
+}
+
+std::uint32_t BitImage::count_row(std::uint32_t y) const {
+  std::uint32_t c = 0;
+  for (std::uint32_t i = 0; i < stride_; ++i) c += static_cast<std::uint32_t>(__builtin_popcountll(row(y)[i]));
   return c;
 }
 

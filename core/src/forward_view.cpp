@@ -1664,7 +1664,7 @@ ForwardView::Corners ForwardView::find_corners(const Points& cloud, const PlaneS
         ++count[k];
         sum[k] += static_cast<double>(v);
       }
-      if (!(std::fabs(d) < reach)) continue;
+      if (!recentre || !(std::fabs(d) < reach)) continue;  // (the bins only serve the recentring)
       const auto b = std::min(static_cast<std::uint32_t>((d + reach) / bin_m), kCornerBins - 1u);
       ++bin_count[k][b];
       bin_sum[k][b] += static_cast<double>(v);
@@ -1763,11 +1763,7 @@ double ForwardView::corner_share(const BitImage& img, const PlaneStats& frame, c
 // ... of the set pixels of `img`.
 double ForwardView::corner_share_px(const BitImage& img, const PlaneStats& frame, const Corners& r,
                                     std::uint32_t sides) const {
-  auto row_px = [&](std::uint32_t y) {
-    std::uint32_t n = 0;
-    for (std::uint32_t i = 0; i < img.stride(); ++i) n += static_cast<std::uint32_t>(__builtin_popcountll(img.row(y)[i]));
-    return static_cast<double>(n);
-  };
+  auto row_px = [&](std::uint32_t y) { return static_cast<double>(img.count_row(y)); };
   auto column_px = [&](std::uint32_t x) {
     std::uint32_t n = 0;
     for (std::uint32_t y = 0; y < img.height(); ++y) n += img.get(x, y) ? 1u : 0u;

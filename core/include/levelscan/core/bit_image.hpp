@@ -47,6 +47,7 @@ class BitImage {
     return rem == 0 ? ~std::uint64_t{0} : (std::uint64_t{1} << rem) - 1u;
   }
   std::uint32_t count() const;
+  std::uint32_t count_row(std::uint32_t y) const;  ///< set pixels in row y
 
  private:
   std::uint64_t* words_ = nullptr;
