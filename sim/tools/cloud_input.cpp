@@ -29,6 +29,8 @@ bool load_cloud(const std::string& path, sim::Units units, const Progress& progr
   out.units = units;
   out.cloud = std::move(r.cloud);
   out.stats = r.stats;
+  out.viewpoint = r.viewpoint;
+  out.in_sensor_frame = false;
   if (out.cloud.size() == 0) {
     error = path + ": no points" +
             (r.stats.nan_skipped > 0
@@ -38,6 +40,18 @@ bool load_cloud(const std::string& path, sim::Units units, const Progress& progr
   }
   progress.note("%zu points (%llu NaN/Inf skipped) in %.1f ms", out.cloud.size(),
                 static_cast<unsigned long long>(r.stats.nan_skipped), out.load_ms);
+  return true;
+}
+
+bool move_to_sensor_frame(LoadedCloud& in, const Progress& progress, std::string& error) {
+  if (!in.viewpoint.given() || in.in_sensor_frame) return true;
+  if (!sim::to_sensor_frame(in.viewpoint, in.cloud)) {
+    error = in.path + ": VIEWPOINT moves points beyond float range";
+    return false;
+  }
+  in.in_sensor_frame = true;
+  const double* o = in.viewpoint.origin_m;
+  progress.note("moved the points into the sensor's frame (VIEWPOINT origin %g;%g;%g m)", o[0], o[1], o[2]);
   return true;
 }
 

@@ -16,6 +16,8 @@ struct LoadedCloud {
   sim::Units units = sim::Units::kMetres;
   sim::PointCloud cloud;
   sim::ReadStats stats;
+  sim::Viewpoint viewpoint;      ///< the file's sensor pose (PCD VIEWPOINT), identity otherwise
+  bool in_sensor_frame = false;  ///< the points were moved by it (move_to_sensor_frame)
   double load_ms = 0;
 };
 
@@ -27,6 +29,12 @@ bool parse_units_option(const std::string& text, sim::Units& out, std::string& e
 /// ("FILE: line N: ..." / "FILE: byte N: ...") in `error`; also false for a file with no points.
 bool load_cloud(const std::string& path, sim::Units units, const Progress& progress,
                 LoadedCloud& out, std::string& error);
+
+/// The forward view and a rangefinder's stream take the points in the scanner's frame (at the
+/// origin, looking along +X): a file that gives the sensor's pose elsewhere has them moved into
+/// it. Nothing to do (true) for a file without one; false with "FILE: ..." in `error` when a moved
+/// point would not fit a float.
+bool move_to_sensor_frame(LoadedCloud& in, const Progress& progress, std::string& error);
 
 /// Bounding box of a cloud (all points finite).
 struct CloudBox {

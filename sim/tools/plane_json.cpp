@@ -20,7 +20,7 @@ json json_vec3(const Eigen::Vector3f& v) {
 }
 
 json input_json(const LoadedCloud& in, std::uint64_t core_rejected) {
-  return {
+  json j = {
       {"path", in.path},
       {"units", sim::to_string(in.units)},
       {"points", in.cloud.size()},
@@ -28,6 +28,13 @@ json input_json(const LoadedCloud& in, std::uint64_t core_rejected) {
       {"records_read", in.stats.points_read},
       {"nan_skipped", in.stats.nan_skipped},
   };
+  if (in.viewpoint.given()) {  // (absent for the usual sensor-frame file, as before)
+    const sim::Viewpoint& v = in.viewpoint;
+    j["viewpoint"] = {{"origin_m", {v.origin_m[0], v.origin_m[1], v.origin_m[2]}},
+                      {"q_wxyz", {v.q_wxyz[0], v.q_wxyz[1], v.q_wxyz[2], v.q_wxyz[3]}},
+                      {"applied", in.in_sensor_frame}};
+  }
+  return j;
 }
 
 namespace {

@@ -31,6 +31,7 @@ struct RecordCliOptions {
   double t0_s = 0;
   std::uint32_t decimate = 1;
   std::string units = "m";
+  bool file_frame = false;
   bool progress = false, quiet = false;
 };
 
@@ -86,6 +87,8 @@ void run_record(const RecordCliOptions& o) {
   LoadedCloud in;
   std::string error;
   if (!load_cloud(o.file, units, progress, in, error)) fail(error);
+  // A rangefinder sends its own frame: a PCD's VIEWPOINT says where that was.
+  if (!o.file_frame && !move_to_sensor_frame(in, progress, error)) fail(error);
 
   sim::LogWriter writer;
   if (writer.open(o.out.c_str()) != Status::kOk) fail(o.out + ": cannot create");
@@ -151,6 +154,7 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--units", o->units, "length unit of the file's coordinates")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->default_str("m");
+  cmd->add_flag("--file-frame", o->file_frame, "ignore a PCD's VIEWPOINT (sensor pose); send the file's frame");
   cmd->add_flag("--progress", o->progress, "progress notes on stderr (default: when a terminal)");
   cmd->add_flag("--quiet", o->quiet, "no progress notes");
   cmd->callback([o] { run_record(*o); });

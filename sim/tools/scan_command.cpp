@@ -45,6 +45,7 @@ struct ScanOptions {
   bool json = false;
   std::string images_dir;
   bool no_align = false;
+  bool file_frame = false;
   float max_yaw_deg = ForwardParams{}.max_yaw_deg, max_pitch_deg = ForwardParams{}.max_pitch_deg;
   float max_roll_deg = ForwardParams{}.max_roll_deg;
   bool progress = false, quiet = false;
@@ -157,6 +158,12 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
               static_cast<unsigned>(p.min_points));
   std::printf("levels %u, components %u, planes %u; load %.1f ms, scan %.1f ms\n", s.levels,
               s.components, s.planes, in.load_ms, run.scan_ms);
+  if (in.viewpoint.given()) {
+    const sim::Viewpoint& v = in.viewpoint;
+    std::printf("viewpoint: origin (x;y;z) %g;%g;%g m, q (w;x;y;z) %g;%g;%g;%g: %s\n", v.origin_m[0],
+                v.origin_m[1], v.origin_m[2], v.q_wxyz[0], v.q_wxyz[1], v.q_wxyz[2], v.q_wxyz[3],
+                in.in_sensor_frame ? "points moved into the sensor's frame" : "points left in the file's frame");
+  }
   const std::vector<RotationDeg> rotations(run.scanner->planes().size(), run.rotation());
   print_plane_table(stdout, run.scanner->planes(), Span<const RotationDeg>(rotations));
   if (!run.forward) {
@@ -290,6 +297,8 @@ void run_scan(const ScanOptions& o) {
   const ScanParams params = params_from(o);
   ScanRun run;
   run.forward = params.axis == Axis::kX;
+  // The forward view models rays from the origin: a PCD's VIEWPOINT says where they came from.
+  if (run.forward && !o.file_frame && !move_to_sensor_frame(in, progress, error)) fail(error);
   const bool manual = o.qd_opt->count() > 0 || o.close_opt->count() > 0 ||
                       o.open_opt->count() > 0 || o.fill_opt->count() > 0;
   run.auto_tune = run.forward && !manual;
@@ -360,6 +369,8 @@ void add_scan_command(CLI::App& app) {
       "door). Along x the scanner also aligns itself first: it searches yaw and pitch for the\n"
       "rotation that maximises the wall's area (--no-align to skip); R(h;v) in the table is that\n"
       "rotation (h = yaw, v = pitch) and the planes are in the rotated frame.\n"
+      "Along x a PCD whose VIEWPOINT is not the identity has its points moved into that\n"
+      "sensor's frame first (--file-frame keeps the file's frame); along y or z they stay.\n"
       "Output is metres and m2 whatever --units. Exit status 0 on success, non-zero with\n"
       "a one-line message on stderr otherwise.");
   cmd->add_option("FILE", o->file, "point file: PCD, PLY, XYZ or CSV (format sniffed)")->required();
@@ -395,6 +406,7 @@ void add_scan_command(CLI::App& app) {
   cmd->add_option("--max-roll", o->max_roll_deg,
                   "x: self-alignment levels a roll within +-this from the floor and ceiling, deg (0: off)")
       ->default_val(o->max_roll_deg);
+  cmd->add_flag("--file-frame", o->file_frame, "x: ignore a PCD's VIEWPOINT (sensor pose); keep the file's frame");
   cmd->add_flag("--json", o->json, "print one JSON object instead of the table");
   cmd->add_option("--images", o->images_dir, "write plane_NNN.png and overview.png into DIR")
       ->type_name("DIR");

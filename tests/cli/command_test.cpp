@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <png.h>
@@ -319,6 +320,50 @@ TEST(ScanCommand, UnitsScaleToMetres) {
   const json ja = json::parse(a.out), jb = json::parse(b.out);
   EXPECT_EQ(jb["input"]["units"], "mm");
   EXPECT_NEAR(ja["wall"]["area_m2"].get<double>(), jb["wall"]["area_m2"].get<double>(), 0.01);
+}
+
+TEST(ScanCommand, ViewpointMovesAFilesPointsIntoTheSensorFrame) {
+  // lab_recessed as a map would store it: the sensor 12.5 m out, turned 50 degrees about a
+  // slanted axis, with its pose in VIEWPOINT (PCL's convention: p_file = R p_sensor + t).
+  const levelscan::sim::ReadResult m = levelscan::sim::read_points((kData / "lab_recessed.pcd").string());
+  ASSERT_TRUE(m.ok());
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(50.0 * M_PI / 180.0, Eigen::Vector3d(0.2, -0.3, 0.93).normalized()));
+  const Eigen::Vector3d t(12.5, -3.25, 1.2);
+  std::vector<float> world(m.cloud.xyz.size());
+  for (std::size_t i = 0; i < world.size(); i += 3) {
+    const Eigen::Vector3d p(m.cloud.xyz[i], m.cloud.xyz[i + 1], m.cloud.xyz[i + 2]);
+    const Eigen::Vector3d w = q * p + t;
+    for (int k = 0; k < 3; ++k) world[i + static_cast<std::size_t>(k)] = static_cast<float>(w[k]);
+  }
+  const fs::path file = tmp() / "lab_recessed_world.pcd";
+  ASSERT_TRUE(levelscan::sim::write_pcd(file.string(), levelscan::CloudView::interleaved(world.data(), world.size() / 3)).ok());
+  std::string bytes = slurp(file);
+  char pose[200];
+  std::snprintf(pose, sizeof pose, "VIEWPOINT %.17g %.17g %.17g %.17g %.17g %.17g %.17g", t.x(), t.y(), t.z(),
+                q.w(), q.x(), q.y(), q.z());
+  const std::size_t at = bytes.find("VIEWPOINT 0 0 0 1 0 0 0");
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, std::strlen("VIEWPOINT 0 0 0 1 0 0 0"), pose);
+  std::ofstream(file, std::ios::binary) << bytes;
+
+  const json a = scan_json(kData / "lab_recessed.pcd"), b = scan_json(file);
+  EXPECT_EQ(b["input"]["viewpoint"]["applied"], true);
+  EXPECT_FALSE(a["input"].contains("viewpoint"));
+  const double wa = a["wall"]["area_m2"], wb = b["wall"]["area_m2"];
+  EXPECT_NEAR(wb, wa, 0.002 * wa);
+  ASSERT_FALSE(b["door"].is_null());
+  EXPECT_EQ(b["door"]["kind"], a["door"]["kind"]);
+  const double da = a["door"]["area_m2"], db = b["door"]["area_m2"];
+  EXPECT_NEAR(db, da, 0.005 * da);
+  const CmdRun text = levelscan("scan " + file.string());
+  ASSERT_EQ(text.rc, 0) << text.err;
+  EXPECT_NE(text.out.find("points moved into the sensor's frame"), std::string::npos) << text.out;
+  // --file-frame keeps the map's frame, where no wall faces +X from the origin.
+  const CmdRun kept = levelscan("scan " + file.string() + " --json --file-frame");
+  ASSERT_EQ(kept.rc, 0) << kept.err;
+  const json k = json::parse(kept.out);
+  EXPECT_EQ(k["input"]["viewpoint"]["applied"], false);
+  EXPECT_TRUE(k["wall"].is_null() || std::fabs(k["wall"]["area_m2"].get<double>() - wa) > 0.05 * wa);
 }
 
 /// A failure: non-zero exit, nothing on stdout, exactly one line on stderr containing `want`.

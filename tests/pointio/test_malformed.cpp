@@ -295,6 +295,14 @@ TEST(PointIoBadInput, WrongTypesAndMissingFields) {
     const char* name;
     const char* error;
   } cases[] = {
+      {"VERSION 0.7\nFIELDS x y z\nVIEWPOINT 0 0 0 1 0 0\nPOINTS 0\nDATA ascii\n", "vp.pcd",
+       "vp.pcd: line 3: VIEWPOINT needs 7 finite numbers, tx ty tz qw qx qy qz, with a nonzero quaternion"},
+      {"VERSION 0.7\nFIELDS x y z\nVIEWPOINT 0 0 0 0 0 0 0\nPOINTS 0\nDATA ascii\n", "vp.pcd",
+       "vp.pcd: line 3: VIEWPOINT needs 7 finite numbers, tx ty tz qw qx qy qz, with a nonzero quaternion"},
+      {"VERSION 0.7\nFIELDS x y z\nVIEWPOINT 0 nan 0 1 0 0 0\nPOINTS 0\nDATA ascii\n", "vp.pcd",
+       "vp.pcd: line 3: VIEWPOINT needs 7 finite numbers, tx ty tz qw qx qy qz, with a nonzero quaternion"},
+      {"VERSION 0.7\nFIELDS x y z\nVIEWPOINT 0 0 0 1 0 0 x\nPOINTS 0\nDATA ascii\n", "vp.pcd",
+       "vp.pcd: line 3: VIEWPOINT needs 7 finite numbers, tx ty tz qw qx qy qz, with a nonzero quaternion"},
       {xyz_header(1, "ascii", "x y z", "4 4 4", "I F F"), "bad.pcd",
        "bad.pcd: line 2: field 'x' is I4 COUNT 1; x, y, z must be F4 or F8, COUNT 1"},
       {xyz_header(1, "ascii", "x y z", "2 4 4"), "bad.pcd",

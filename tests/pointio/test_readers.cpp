@@ -146,6 +146,36 @@ TEST(PcdReader, CrlfHeaderAndUnits) {
   EXPECT_EQ(r.cloud.xyz, (V{1.0f, -0.02f, 0.003f}));
 }
 
+TEST(PcdReader, ViewpointIsReadInTheFileUnitsAndMovesPointsIntoTheSensorFrame) {
+  // The sensor at (1, 2, 3) m, turned 90 degrees about Z (its +X along the file's +Y; the
+  // quaternion written unnormalised): a point 2 m ahead and 0.5 m above it.
+  const ReadResult r = parse(
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+      "VIEWPOINT 100 200 300 2 0 0 2\nPOINTS 1\nDATA ascii\n100 400 350\n",
+      PointFormat::kAuto, Units::kCentimetres);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_TRUE(r.viewpoint.given());
+  EXPECT_EQ(r.cloud.xyz, (V{1.0f, 4.0f, 3.5f}));  // readers leave the file's frame, as PCL
+  EXPECT_DOUBLE_EQ(r.viewpoint.origin_m[1], 2.0);
+  EXPECT_NEAR(r.viewpoint.q_wxyz[0], std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(r.viewpoint.q_wxyz[3], std::sqrt(0.5), 1e-15);
+  PointCloud c = r.cloud;
+  ASSERT_TRUE(to_sensor_frame(r.viewpoint, c));
+  EXPECT_NEAR(c.xyz[0], 2.0f, 1e-6f);
+  EXPECT_NEAR(c.xyz[1], 0.0f, 1e-6f);
+  EXPECT_NEAR(c.xyz[2], 0.5f, 1e-6f);
+  // The identity is no pose; a pose that would send a point beyond float range moves nothing.
+  EXPECT_FALSE(parse("VERSION 0.7\nFIELDS x y z\nWIDTH 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\n"
+                     "DATA ascii\n1 2 3\n")
+                   .viewpoint.given());
+  Viewpoint far;
+  far.origin_m[0] = -3.0e38;
+  PointCloud huge;
+  huge.xyz = {3.0e38f, 0.0f, 0.0f};
+  EXPECT_FALSE(to_sensor_frame(far, huge));
+  EXPECT_EQ(huge.xyz, (V{3.0e38f, 0.0f, 0.0f}));
+}
+
 // ---------------------------------------------------------------- PLY
 
 TEST(PlyReader, AsciiWithExtraPropertiesAndFacesBeforeAndAfter) {

@@ -1,5 +1,6 @@
 // PCD v0.5-v0.7 (PCL's format): a text header of KEY values lines ending with DATA, then ascii
 // lines, binary records (array of structs) or an LZF block holding the fields one after another.
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -50,6 +51,22 @@ bool lower_equals(std::string_view s, std::string_view lower) {
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
     if (c != lower[i]) return false;
   }
+  return true;
+}
+
+// VIEWPOINT's tokens (key first) as a pose, the origin scaled to metres and the quaternion to
+// unit length; false for anything else.
+bool parse_viewpoint(const std::vector<std::string_view>& tok, double metres_per_unit, Viewpoint* out) {
+  if (tok.size() != 8) return false;
+  double v[7];
+  for (std::size_t i = 0; i < 7; ++i) {
+    if (parse_double(tok[i + 1], &v[i]) != NumberError::kNone || !std::isfinite(v[i])) return false;
+  }
+  const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+  if (!(norm > 1e-9)) return false;
+  for (int k = 0; k < 3; ++k) out->origin_m[k] = v[k] * metres_per_unit;
+  // An exactly unit quaternion stays as written, so "1 0 0 0" stays the identity.
+  for (int k = 0; k < 4; ++k) out->q_wxyz[k] = norm == 1.0 ? v[3 + k] : v[3 + k] / norm;
   return true;
 }
 
@@ -161,7 +178,13 @@ bool parse_header(const Input& in, PcdHeader* h, ReadResult* r) {
       h->has_points = true;
       h->points_line = lines.line_number();
     } else if (key == "VIEWPOINT") {
-      // The sensor pose; PCL does not apply it to the points on load, nor do we.
+      // The sensor pose; PCL does not apply it to the points on load, nor do we (see
+      // to_sensor_frame). A pose that is no pose is a lying header, not a default.
+      if (!parse_viewpoint(tok, in.metres_per_unit, &r->viewpoint)) {
+        fail(r, in, Status::kInvalidArgument, where,
+             "VIEWPOINT needs 7 finite numbers, tx ty tz qw qx qy qz, with a nonzero quaternion");
+        return false;
+      }
     } else {  // DATA
       const std::string_view d = nvals == 1 ? tok[1] : std::string_view();
       if (lower_equals(d, "ascii")) {

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <memory>
@@ -52,6 +53,34 @@ double metres_per_unit(Units units) {
       return 0.001;
   }
   return 1.0;
+}
+
+bool to_sensor_frame(const Viewpoint& viewpoint, PointCloud& cloud) {
+  const double w = viewpoint.q_wxyz[0], x = viewpoint.q_wxyz[1], y = viewpoint.q_wxyz[2],
+               z = viewpoint.q_wxyz[3];
+  // R(q) of the unit quaternion; its columns are the sensor's axes in the file's frame, so the
+  // sensor's coordinates of d = p - origin are the columns dotted with d (R^T d).
+  const double r[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                          {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                          {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+  const double* const o = viewpoint.origin_m;
+  // Checked first, so that a failure leaves the cloud as it was.
+  auto moved = [&](std::size_t i, int axis) {
+    const float* p = cloud.xyz.data() + 3 * i;
+    double s = 0;
+    for (int k = 0; k < 3; ++k) s += r[k][axis] * (static_cast<double>(p[k]) - o[k]);
+    return s;
+  };
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(static_cast<float>(moved(i, a)))) return false;
+    }
+  }
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const double m[3] = {moved(i, 0), moved(i, 1), moved(i, 2)};
+    for (int a = 0; a < 3; ++a) cloud.xyz[3 * i + static_cast<std::size_t>(a)] = static_cast<float>(m[a]);
+  }
+  return true;
 }
 
 const char* to_string(PointFormat format) {

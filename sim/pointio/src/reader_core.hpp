@@ -36,6 +36,7 @@ inline void fail(ReadResult* r, const Input& in, Status status, const std::strin
   r->cloud.xyz.clear();
   r->cloud.xyz.shrink_to_fit();
   r->stats = ReadStats{};
+  r->viewpoint = Viewpoint{};
 }
 
 inline std::string at_line(std::size_t line) { return "line " + std::to_string(line); }

@@ -10,6 +10,7 @@
 /// | text: "1 2 3", "1,2,3", "1;2;3"         | three columns, extra columns ignored, '#' comment |
 /// | text header "x,y,z,intensity"           | columns picked by name (x, y, z; "//X" also)      |
 /// | NaN or Inf in any coordinate            | point skipped, counted in ReadStats::nan_skipped  |
+/// | PCD VIEWPOINT tx ty tz qw qx qy qz      | ReadResult::viewpoint (points left as stored)     |
 /// | cannot open                             | kNotFound                                         |
 /// | truncated, header promises more/fewer   | kDataLoss, "<file>: byte N: ..." / "line N: ..."  |
 /// | garbage, bad number, wrong type         | kInvalidArgument, "<file>: line N: ..."           |
@@ -58,6 +59,23 @@ struct ReadStats {
   std::uint64_t nan_skipped = 0;  ///< records with a NaN or Inf coordinate, not in the cloud
 };
 
+/// The sensor's pose in the file's frame (PCD's VIEWPOINT): where it stood and how it was turned.
+/// Readers leave the points in the file's frame, as PCL does; to_sensor_frame moves them.
+struct Viewpoint {
+  double origin_m[3] = {0.0, 0.0, 0.0};
+  double q_wxyz[4] = {1.0, 0.0, 0.0, 0.0};  ///< unit quaternion, w first
+
+  /// True unless the pose is exactly the identity (every file format but PCD, and most PCDs).
+  bool given() const {
+    return origin_m[0] != 0.0 || origin_m[1] != 0.0 || origin_m[2] != 0.0 || q_wxyz[0] != 1.0 ||
+           q_wxyz[1] != 0.0 || q_wxyz[2] != 0.0 || q_wxyz[3] != 0.0;
+  }
+};
+
+/// Moves the points from the file's frame into the sensor's: p_sensor = R(q)^T (p - origin).
+/// False (points untouched) when a moved coordinate would not fit a float.
+bool to_sensor_frame(const Viewpoint& viewpoint, PointCloud& cloud);
+
 /// Outcome of a read. On error the cloud is empty: there are no partial results.
 struct ReadResult {
   /// kOk; kNotFound (cannot open); kDataLoss (truncated, or the header promises more or fewer
@@ -68,6 +86,7 @@ struct ReadResult {
   std::string error;
   PointCloud cloud;
   ReadStats stats;
+  Viewpoint viewpoint;  ///< origin in metres; the identity unless a PCD's VIEWPOINT says otherwise
 
   bool ok() const { return status == levelscan::Status::kOk; }
 };
