@@ -67,6 +67,14 @@ CloudBox bounding_box(const CloudView& cloud) {
   return b;
 }
 
+std::string unit_hint(const LoadedCloud& in) {
+  if (in.units != sim::Units::kMetres) return {};
+  const CloudBox b = bounding_box(in.cloud.view());
+  const float span_m = (b.max_m - b.min_m).maxCoeff();
+  if (!(span_m > kUnitHintSpan_m)) return {};
+  return in.path + ": the cloud spans " + num(span_m) + " m; if its unit is mm or cm, give --units";
+}
+
 namespace {
 
 int axis_index(Axis a) { return static_cast<int>(a); }

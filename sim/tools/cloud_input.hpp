@@ -42,6 +42,12 @@ struct CloudBox {
 };
 CloudBox bounding_box(const CloudView& cloud);
 
+/// A cloud read in metres that spans more than any rangefinder sees (kUnitHintSpan_m) was most
+/// likely written in mm or cm: "FILE: the cloud spans N m; if its unit is mm or cm, give --units"
+/// for a warning; empty otherwise.
+inline constexpr float kUnitHintSpan_m = 1000.0f;
+std::string unit_hint(const LoadedCloud& in);
+
 /// False with "FILE: N points exceed the core's limit of M (decimate the cloud)" in `error` when
 /// the cloud has more points than any workspace can hold (config.hpp: kMaxPointsLimit).
 bool within_point_limit(const LoadedCloud& in, std::string& error);

@@ -293,6 +293,9 @@ void run_scan(const ScanOptions& o) {
   LoadedCloud in;
   std::string error;
   if (!load_cloud(o.file, units, progress, in, error)) fail(error);
+  if (const std::string hint = unit_hint(in); !hint.empty()) {
+    std::fprintf(stderr, "levelscan scan: warning: %s\n", hint.c_str());
+  }
 
   const ScanParams params = params_from(o);
   ScanRun run;

@@ -320,6 +320,10 @@ TEST(ScanCommand, UnitsScaleToMetres) {
   const json ja = json::parse(a.out), jb = json::parse(b.out);
   EXPECT_EQ(jb["input"]["units"], "mm");
   EXPECT_NEAR(ja["wall"]["area_m2"].get<double>(), jb["wall"]["area_m2"].get<double>(), 0.01);
+  EXPECT_EQ(b.err.find("--units"), std::string::npos) << b.err;
+  // Read as metres it spans kilometres: the user hears of the likely unit, not only of its effects.
+  const CmdRun c = levelscan("scan " + file.string() + " --quiet");
+  EXPECT_NE(c.err.find("m; if its unit is mm or cm, give --units"), std::string::npos) << c.err;
 }
 
 TEST(ScanCommand, ViewpointMovesAFilesPointsIntoTheSensorFrame) {
