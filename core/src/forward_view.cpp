@@ -148,8 +148,15 @@ constexpr double kMinLeafOffset_m = 0.0015;
 /// The largest plane seen through a nearer one (its doorway) gives way to that one as the wall
 /// when the nearer plane has at least this share of its area.
 constexpr float kMinWallShareSeenThrough = 0.5f;
+/// The wall is in front of the scanner, at least this far: a plane behind it (a 360-degree
+/// scan's back wall) is no wall, nor one nearer (the platform's own body; and projected along
+/// the rays, a level window's strips of the floor and ceiling right below and above the
+/// scanner spread into a large, false plane).
+constexpr float kMinWallLevel_m = 0.5f;
 /// Door-sized notches judged per wall (the largest ones are kept).
 constexpr std::uint32_t kMaxNotches = 8;
+
+bool in_front(const PlaneStats& p) { return p.level_m >= kMinWallLevel_m; }
 
 /// A level image's pixel grid: pixel (i, j) covers origin + [i, i + 1) x [j, j + 1) qD (Eq. 9).
 struct PixelGrid {
@@ -484,7 +491,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   const PlaneStats* wall = nullptr;
   float extent_u = 0, extent_v = 0;
   for (const PlaneStats& p : scanner_.planes()) {
-    if (wall == nullptr || p.area_m2 > wall->area_m2) wall = &p;
+    if (in_front(p) && (wall == nullptr || p.area_m2 > wall->area_m2)) wall = &p;
     extent_u = std::max(extent_u, static_cast<float>(p.image_width) * kCoarseQd_m);
     extent_v = std::max(extent_v, static_cast<float>(p.image_height) * kCoarseQd_m);
   }
@@ -646,6 +653,7 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse, std
   if (s != Status::kOk && s != Status::kResourceExhausted) return 0;
   float best = 0;
   for (const PlaneStats& p : scanner_.planes()) {
+    if (!in_front(p)) continue;
     best = std::max(best, p.area_m2);
     if (!wall || p.area_m2 > wall->area_m2) wall = p;
   }
@@ -1338,7 +1346,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   // planes() is {planes_.data(), count}: never null with a nonzero count (the analyzer cannot
   // see that the workspace vectors are sized in the constructor).
   for (const PlaneStats& p : planes) {  // NOLINT(clang-analyzer-core.NullDereference)
-    if (wall == nullptr || p.area_m2 > wall->area_m2) wall = &p;
+    if (in_front(p) && (wall == nullptr || p.area_m2 > wall->area_m2)) wall = &p;
   }
   if (wall == nullptr) return s;
   // A wall that occluders shadow can show less than the room behind it through its doorway: the
@@ -1346,7 +1354,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   // with that plane's pixels to its left, right and above. The nearer plane is the wall.
   const PlaneStats* around = nullptr;
   for (const PlaneStats& q : planes) {
-    if (q.mean_m.x() > wall->mean_m.x() - 2.0f * lvls_ || q.area_m2 < kMinWallShareSeenThrough * wall->area_m2) continue;
+    if (!in_front(q) || q.mean_m.x() > wall->mean_m.x() - 2.0f * lvls_ || q.area_m2 < kMinWallShareSeenThrough * wall->area_m2) continue;
     const float k = q.mean_m.x() / wall->mean_m.x();
     const bool holds = k * wall->bbox_min_m.y() >= q.bbox_min_m.y() + params.door.margin_m &&
                        k * wall->bbox_max_m.y() <= q.bbox_max_m.y() - params.door.margin_m &&

@@ -147,6 +147,27 @@ TEST(ForwardView, ShadowOfABoxIsNotADoor) {
   EXPECT_GE(r.shadowed, 1u);
 }
 
+TEST(ForwardView, TheWallIsInFrontOfTheScanner) {
+  // A 360-degree scanner also sees the wall behind it (x = -3 m, larger than the one in front)
+  // and the floor right below it, whose level strips projected along the rays spread into
+  // large false planes: the wall in front is the wall.
+  Scene s(0.01f);
+  s.facing_x(kWallX, kY0, kY1, kZ0, kZ1);
+  s.facing_x(-kWallX, -3.0f, 3.0f, kZ0, kZ1);
+  s.floor(-kWallX, kWallX, kY0, kY1, kZ0);
+  const ForwardResult r = analyse(s);
+  ASSERT_TRUE(r.wall.found);
+  EXPECT_NEAR(r.wall.level_m, kWallX, 0.05f);
+  EXPECT_NEAR(r.wall.area_m2, 10.0f, 10.0f * 0.005f);
+  // With only the wall behind there is none in front.
+  Scene back(0.01f);
+  back.facing_x(-kWallX, -3.0f, 3.0f, kZ0, kZ1);
+  back.floor(-kWallX, 0.4f, kY0, kY1, kZ0);
+  const ForwardResult b = analyse(back);
+  EXPECT_FALSE(b.wall.found);
+  EXPECT_EQ(b.door.kind, DoorKind::kNone);
+}
+
 TEST(ForwardView, EmptyCloudHasNoWall) {
   Scene s(0.01f);
   ForwardView fv;
