@@ -432,3 +432,201 @@ TEST(Generate, PointsCoverTheTruthArea) {
 
 }  // namespace
 }  // namespace levelscan::sim
+
+namespace levelscan::sim {
+namespace {
+
+// A depth camera square to a blank wall 3 m ahead: image +-30 x +-20 degrees, 1 cm at the centre.
+ScannerSpec square_camera() {
+  ScannerSpec scanner;
+  scanner.projection = Projection::kPinhole;
+  scanner.pan_min_deg = -30.0;
+  scanner.pan_max_deg = 30.0;
+  scanner.tilt_min_deg = -20.0;
+  scanner.tilt_max_deg = 20.0;
+  scanner.spacing_m = 0.01;
+  return scanner;
+}
+
+TEST(Generate, DefaultsArePanTilt) {
+  EXPECT_EQ(ScannerSpec{}.projection, Projection::kPanTilt);
+  EXPECT_EQ(RandomSceneOptions{}.projection, Projection::kPanTilt);
+  EXPECT_STREQ(to_string(Projection::kPanTilt), "pan-tilt");
+  EXPECT_STREQ(to_string(Projection::kPinhole), "pinhole");
+  EXPECT_EQ(*parse_projection("pinhole"), Projection::kPinhole);
+  EXPECT_EQ(*parse_projection("pan-tilt"), Projection::kPanTilt);
+  EXPECT_FALSE(parse_projection("fisheye").ok());
+}
+
+TEST(Generate, PinholeRaysAreUniformInTan) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  const ScannerSpec scanner = square_camera();
+  const Scan s = run(scene, scanner, 1);
+  ASSERT_EQ(s.truth.points, s.truth.rays) << "the whole image lands on the wall";
+  const double u0 = std::tan(-30.0 * kPi / 180.0);
+  const double du = (std::tan(30.0 * kPi / 180.0) - u0) / static_cast<double>(s.truth.columns - 1);
+  EXPECT_NEAR(s.truth.pan_step_deg, std::atan(du) * 180.0 / kPi, 1e-12);
+  EXPECT_NEAR(3.0 * du, 0.01, 0.01 * 0.01) << "the spacing at the centre is spacing_m";
+  // On the wall (x = 3 m) the columns sit 3 du apart all across the image, to float noise
+  // (coordinates near 3 m carry ~2.4e-7 m of rounding), while a pan/tilt grid's spacing grows
+  // by 1 / cos^2(30 deg) = 4/3 towards these edges.
+  double gap_min = 1e9;
+  double gap_max = 0.0;
+  for (std::size_t i = 0; i < s.truth.points; ++i) {
+    const Eigen::Vector3d p = point(s, i);
+    ASSERT_NEAR(p.x(), 3.0, 1e-6);
+    const double col = (p.y() / p.x() - u0) / du;
+    ASSERT_NEAR(col, std::round(col), 1e-4) << i;
+    if (i + 1 < s.truth.points && (i + 1) % s.truth.columns != 0) {  // same row, next column
+      const double gap = point(s, i + 1).y() - p.y();
+      gap_min = std::min(gap_min, gap);
+      gap_max = std::max(gap_max, gap);
+    }
+  }
+  EXPECT_NEAR(gap_min, 3.0 * du, 1e-6);
+  EXPECT_NEAR(gap_max, 3.0 * du, 1e-6);
+  // The angular step shrinks by cos^2 towards the image's edge.
+  const Eigen::Vector3d a = point(s, 0), b = point(s, 1);
+  const double edge_step = std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x());
+  const double cos30 = std::cos(30.0 * kPi / 180.0);
+  EXPECT_NEAR(edge_step / std::atan(du), cos30 * cos30, 0.01);
+}
+
+TEST(Generate, PinholePointsStayInsideTheImagePyramid) {
+  for (std::uint64_t seed = 40; seed < 46; ++seed) {
+    RandomSceneOptions opt;
+    opt.projection = Projection::kPinhole;
+    opt.pinhole_full_image = seed % 2 == 0;
+    opt.max_yaw_deg = 8.0;
+    opt.max_pitch_deg = 4.0;
+    opt.max_roll_deg = 3.0;
+    opt.spacing_min_m = 0.015;
+    opt.max_tilt_per_pan_step = 2.0;
+    RandomScene r = draw_scene(seed, opt);
+    ASSERT_EQ(r.scanner.projection, Projection::kPinhole);
+    const ScannerSpec& sn = r.scanner;
+    const double t = kPi / 180.0;
+    const double u_lo = std::tan(sn.pan_min_deg * t), u_hi = std::tan(sn.pan_max_deg * t);
+    const double v_lo = std::tan(sn.tilt_min_deg * t), v_hi = std::tan(sn.tilt_max_deg * t);
+    EXPECT_GE(sn.pan_min_deg, -45.0);
+    EXPECT_LE(sn.pan_max_deg, 45.0);
+    EXPECT_GE(sn.tilt_min_deg, -35.0);
+    EXPECT_LE(sn.tilt_max_deg, 35.0);
+    const Scan s = run(r.scene, sn, seed);
+    const double du = (u_hi - u_lo) / static_cast<double>(s.truth.columns - 1);
+    const double dv = (v_hi - v_lo) / static_cast<double>(s.truth.rows - 1);
+    EXPECT_NEAR(dv / du, sn.tilt_per_pan_step, 0.02 * sn.tilt_per_pan_step);
+    double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+    for (std::size_t i = 0; i < s.truth.points; ++i) {
+      const Eigen::Vector3d p = point(s, i);
+      ASSERT_GT(p.x(), 0.0);
+      const double uv[2] = {p.y() / p.x(), p.z() / p.x()};
+      for (int k = 0; k < 2; ++k) {
+        lo[k] = std::min(lo[k], uv[k]);
+        hi[k] = std::max(hi[k], uv[k]);
+      }
+      ASSERT_NEAR((uv[0] - u_lo) / du, std::round((uv[0] - u_lo) / du), 1e-3) << seed << " " << i;
+      ASSERT_NEAR((uv[1] - v_lo) / dv, std::round((uv[1] - v_lo) / dv), 1e-3) << seed << " " << i;
+    }
+    // Inside the pyramid, and its edges reached (points hit the room's every side).
+    EXPECT_NEAR(lo[0], u_lo, 1e-6) << seed;
+    EXPECT_NEAR(hi[0], u_hi, 1e-6) << seed;
+    EXPECT_NEAR(lo[1], v_lo, 1e-6) << seed;
+    EXPECT_NEAR(hi[1], v_hi, 1e-6) << seed;
+    // Jitter moves u and v by at most that share of the pixel.
+    r.scanner.angle_jitter = 0.3;
+    const Scan j = run(r.scene, r.scanner, seed);
+    for (std::size_t i = 0; i < j.truth.points; ++i) {
+      const Eigen::Vector3d p = point(j, i);
+      const double cu = (p.y() / p.x() - u_lo) / du, cv = (p.z() / p.x() - v_lo) / dv;
+      ASSERT_LE(std::fabs(cu - std::round(cu)), 0.3 + 1e-3) << seed << " " << i;
+      ASSERT_LE(std::fabs(cv - std::round(cv)), 0.3 + 1e-3) << seed << " " << i;
+    }
+  }
+}
+
+TEST(Generate, PinholeDrawsTheSameRoom) {
+  // The projection is not drawn: a seed's room, pose and error model stay put.
+  RandomSceneOptions pin;
+  pin.projection = Projection::kPinhole;
+  for (std::uint64_t seed = 1; seed < 20; ++seed) {
+    const RandomScene a = draw_scene(seed);
+    const RandomScene b = draw_scene(seed, pin);
+    EXPECT_EQ(a.scene.wall_x_m, b.scene.wall_x_m);
+    EXPECT_EQ(a.scene.door.center_y_m, b.scene.door.center_y_m);
+    EXPECT_EQ(a.scene.occluders.size(), b.scene.occluders.size());
+    EXPECT_EQ(a.scanner.position_m, b.scanner.position_m);
+    EXPECT_EQ(a.scanner.yaw_deg, b.scanner.yaw_deg);
+    EXPECT_EQ(a.scanner.spacing_m, b.scanner.spacing_m);
+    EXPECT_EQ(a.scanner.range_noise_m, b.scanner.range_noise_m);
+  }
+  SceneSpec scene;
+  ScannerSpec bad = square_camera();
+  bad.pan_max_deg = 86.0;  // beyond the image plane's reach
+  EXPECT_EQ(validate(scene, bad), Status::kInvalidArgument);
+  bad.pan_max_deg = 30.0;
+  bad.projection = static_cast<Projection>(7);
+  EXPECT_EQ(validate(scene, bad), Status::kInvalidArgument);
+}
+
+// The pinhole's footprint: a pixel du x dv at (u, v) spans the solid angle
+// du dv / (1 + u^2 + v^2)^(3/2), which covers r^2 of it / cos(incidence) on the wall plane;
+// halved on the image's edges, where the truth's field of view ends.
+double pinhole_footprint_area(const Scan& s, const ScannerSpec& scanner, SurfaceKind kind) {
+  const Eigen::Matrix3d rot = room_from_sensor(scanner);
+  const double t = kPi / 180.0;
+  const double u_lo = std::tan(scanner.pan_min_deg * t), u_hi = std::tan(scanner.pan_max_deg * t);
+  const double v_lo = std::tan(scanner.tilt_min_deg * t), v_hi = std::tan(scanner.tilt_max_deg * t);
+  const double du = (u_hi - u_lo) / static_cast<double>(s.truth.columns - 1);
+  const double dv = (v_hi - v_lo) / static_cast<double>(s.truth.rows - 1);
+  double area = 0.0;
+  for (std::size_t i = 0; i < s.truth.points; ++i) {
+    if (s.labels[i] != kind) continue;
+    const Eigen::Vector3d p = point(s, i);
+    const double r = p.norm();
+    const double u = p.y() / p.x(), v = p.z() / p.x();
+    const double omega = du * dv / std::pow(1.0 + u * u + v * v, 1.5);
+    const double cos_inc = std::fabs((rot * p).x()) / r;
+    const bool u_edge = std::fabs(u - u_lo) < 0.25 * du || std::fabs(u - u_hi) < 0.25 * du;
+    const bool v_edge = std::fabs(v - v_lo) < 0.25 * dv || std::fabs(v - v_hi) < 0.25 * dv;
+    area += r * r * omega / cos_inc * (u_edge ? 0.5 : 1.0) * (v_edge ? 0.5 : 1.0);
+  }
+  return area;
+}
+
+TEST(Generate, PinholePointsCoverTheTruthArea) {
+  for (DoorKind kind : {DoorKind::kLeafFlush, DoorKind::kOpening, DoorKind::kLeafRecessed}) {
+    RandomSceneOptions opt;
+    opt.projection = Projection::kPinhole;
+    opt.pinhole_max_pan_deg = 32.0;  // the image cuts the wall on every side
+    opt.pinhole_max_tilt_deg = 18.0;
+    opt.random_door = false;
+    opt.door = kind;
+    opt.noise_m = 0.0;
+    opt.dropout_probability = 0.0;
+    opt.spacing_m = 0.004;
+    opt.occluders_min = 2;
+    opt.occluders_may_shadow_door = true;
+    opt.max_yaw_deg = 6.0;
+    opt.max_roll_deg = 3.0;
+    const RandomScene r = draw_scene(51 + static_cast<std::uint64_t>(kind), opt);
+    const Scan s = run(r.scene, r.scanner, 1);
+    const double wall = pinhole_footprint_area(s, r.scanner, SurfaceKind::kFrontWall);
+    // The footprints agree with the truth to 1e-4 here; the pan/tilt field of view with the same
+    // limits (its tilt limits are cones, not planes) would be 4-8% off on these walls and 1-2% on
+    // these leaves, far beyond the half cells along the outline these tolerances allow for.
+    EXPECT_NEAR(wall, s.truth.wall_visible_area_m2, 0.003 * s.truth.wall_visible_area_m2)
+        << to_string(kind);
+    if (kind != DoorKind::kOpening) {
+      const double leaf = pinhole_footprint_area(s, r.scanner, SurfaceKind::kDoorLeaf);
+      EXPECT_GT(s.truth.door_visible_area_m2, 1.0);
+      EXPECT_NEAR(leaf, s.truth.door_visible_area_m2, 0.004 * s.truth.door_visible_area_m2)
+          << to_string(kind);
+    }
+    EXPECT_LT(s.truth.wall_visible_area_m2, s.truth.wall_full_area_m2 - 2.0);
+  }
+}
+
+}  // namespace
+}  // namespace levelscan::sim

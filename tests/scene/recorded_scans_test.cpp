@@ -142,6 +142,7 @@ TEST(SceneTool, RejectsBadInputWithNonZeroExit) {
   EXPECT_NE(run_tool("--tilt-per-pan-step 1e9 --out " + out), 0);
   EXPECT_NE(run_tool("--angle-jitter 0.6 --out " + out), 0);
   EXPECT_NE(run_tool("--angle-jitter -1 --out " + out), 0);
+  EXPECT_NE(run_tool("--projection fisheye --out " + out), 0);
   EXPECT_NE(run_tool("--seed 1"), 0) << "--out is required";
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/no/such/dir/x.pcd"), 0);
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/x.unknown"), 0);
@@ -162,6 +163,24 @@ TEST(SceneTool, WritesCloudAndTruthInEveryFormat) {
       EXPECT_TRUE(t.contains(key)) << key;
     }
   }
+}
+
+TEST(SceneTool, PinholeProjection) {
+  const std::string base = std::string(LEVELSCAN_SCRATCH_DIR) + "/proj";
+  ASSERT_EQ(run_tool("--seed 5 --spacing-mm 25 --out " + base + ".pcd"), 0);
+  nlohmann::json t = truth_of(base + ".truth.json");
+  EXPECT_FALSE(t["scanner"].contains("projection")) << "the default writes no key";
+  ASSERT_EQ(run_tool("--seed 5 --spacing-mm 25 --projection pinhole --out " + base + ".pcd"), 0);
+  t = truth_of(base + ".truth.json");
+  EXPECT_EQ(t["scanner"]["projection"], "pinhole");
+  EXPECT_GE(t["scanner"]["pan_deg"][0].get<double>(), -45.0);
+  EXPECT_LE(t["scanner"]["tilt_deg"][1].get<double>(), 35.0);
+  ASSERT_EQ(run_tool("--seed 5 --spacing-mm 25 --projection pinhole --pinhole-full-image "
+                     "--pinhole-max-pan-deg 40 --pinhole-max-tilt-deg 30 --out " + base + ".pcd"),
+            0);
+  t = truth_of(base + ".truth.json");
+  EXPECT_EQ(t["scanner"]["pan_deg"], nlohmann::json::array({-40.0, 40.0}));
+  EXPECT_EQ(t["scanner"]["tilt_deg"], nlohmann::json::array({-30.0, 30.0}));
 }
 
 }  // namespace

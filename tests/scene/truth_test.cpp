@@ -1,5 +1,6 @@
 // Ground truth: hand-computed cases, and the fast scanline integrator against the slow ray test.
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -214,6 +215,162 @@ TEST(Truth, ConvergesWithSliceSize) {
     ASSERT_EQ(compute_truth(r.scene, r.scanner, fine, 0.0002), Status::kOk);
     EXPECT_NEAR(coarse.wall_visible_area_m2, fine.wall_visible_area_m2, 1e-6) << seed;
     EXPECT_NEAR(coarse.door_visible_area_m2, fine.door_visible_area_m2, 1e-6) << seed;
+  }
+}
+
+// ---- Pinhole cameras: the field of view is a pyramid with four planar sides.
+
+ScannerSpec pinhole_scanner(double pan_deg, double tilt_deg) {
+  ScannerSpec s = wide_scanner();
+  s.projection = Projection::kPinhole;
+  s.pan_min_deg = -pan_deg;
+  s.pan_max_deg = pan_deg;
+  s.tilt_min_deg = -tilt_deg;
+  s.tilt_max_deg = tilt_deg;
+  return s;
+}
+
+TEST(Truth, PinholeImageCutsARectangleFromASquareWall) {
+  // On the plane x = 4 the image +-20 x +-10 degrees is |y| <= 4 tan20, |z - 1| <= 4 tan10: a
+  // rectangle, where a pan/tilt scanner's tilt limits are hyperbolae (TiltLimitsCutHyperbolae).
+  ScannerSpec scanner = pinhole_scanner(20.0, 10.0);
+  SceneTruth t;
+  ASSERT_EQ(compute_truth(plain_room(), scanner, t), Status::kOk);
+  EXPECT_NEAR(t.wall_visible_area_m2, 8.0 * tan_deg(20.0) * 8.0 * tan_deg(10.0), 1e-9);
+  scanner.pan_min_deg = 5.0;  // asymmetric
+  scanner.tilt_max_deg = 30.0;  // beyond the ceiling: 1.5 m above the sensor
+  ASSERT_EQ(compute_truth(plain_room(), scanner, t), Status::kOk);
+  EXPECT_NEAR(t.wall_visible_area_m2,
+              4.0 * (tan_deg(20.0) - tan_deg(5.0)) * (1.5 + 4.0 * tan_deg(10.0)), 1e-9);
+  ScannerSpec pan_tilt = scanner;
+  pan_tilt.projection = Projection::kPanTilt;
+  SceneTruth cone;
+  ASSERT_EQ(compute_truth(plain_room(), pan_tilt, cone), Status::kOk);
+  EXPECT_GT(cone.wall_visible_area_m2, t.wall_visible_area_m2 + 0.01);
+}
+
+// A segment from s to p meets an axis-aligned box (slab test), p itself excluded.
+bool segment_hits_box(const Eigen::Vector3d& s, const Eigen::Vector3d& p, const Box& b) {
+  double t0 = 0.0;
+  double t1 = 1.0 - 1e-12;
+  for (int a = 0; a < 3; ++a) {
+    const double d = p[a] - s[a];
+    if (d == 0.0) {
+      if (s[a] < b.min_m[a] || s[a] > b.max_m[a]) return false;
+      continue;
+    }
+    double lo = (b.min_m[a] - s[a]) / d;
+    double hi = (b.max_m[a] - s[a]) / d;
+    if (lo > hi) std::swap(lo, hi);
+    t0 = std::max(t0, lo);
+    t1 = std::min(t1, hi);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+struct GridEstimate {
+  double visible_m2 = 0.0;
+  double unclipped_m2 = 0.0;  // the same without the field of view
+};
+
+// The FOV-clipped visible area by brute force, written apart from the generator: one jittered
+// sample per cell_m cell of the rectangle in plane x (room frame); a sample counts when on the
+// surface, not behind a box, seen through the wall's hole when behind the wall, and inside the
+// image pyramid: x' > 0, tan(pan_min) <= y'/x' <= tan(pan_max), tan(tilt_min) <= z'/x' <=
+// tan(tilt_max) for its sensor-frame direction (x', y', z').
+GridEstimate pinhole_grid_estimate(const SceneSpec& scene, const ScannerSpec& sn, double x,
+                                   double y0, double y1, double z0, double z1, bool wall,
+                                   double cell_m) {
+  const Eigen::Matrix3d rt = room_from_sensor(sn).transpose();
+  const Eigen::Vector3d& s = sn.position_m;
+  const DoorSpec& d = scene.door;
+  const double gap = d.kind == DoorKind::kLeafFlush ? d.frame_gap_m : 0.0;
+  const double hy0 = d.center_y_m - 0.5 * d.width_m - gap;
+  const double hy1 = d.center_y_m + 0.5 * d.width_m + gap;
+  const double hz1 = d.height_m + gap;
+  const bool has_hole = d.kind != DoorKind::kNone;
+  auto in_hole = [&](double y, double z) { return has_hole && y >= hy0 && y <= hy1 && z <= hz1; };
+  const double k[4] = {tan_deg(sn.pan_min_deg), tan_deg(sn.pan_max_deg), tan_deg(sn.tilt_min_deg),
+                       tan_deg(sn.tilt_max_deg)};
+  const auto ny = static_cast<std::size_t>(std::ceil((y1 - y0) / cell_m));
+  const auto nz = static_cast<std::size_t>(std::ceil((z1 - z0) / cell_m));
+  const double cy = (y1 - y0) / static_cast<double>(ny), cz = (z1 - z0) / static_cast<double>(nz);
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::size_t seen = 0, open = 0;
+  for (std::size_t j = 0; j < nz; ++j) {
+    for (std::size_t i = 0; i < ny; ++i) {
+      const double y = y0 + (static_cast<double>(i) + unit(rng)) * cy;
+      const double z = z0 + (static_cast<double>(j) + unit(rng)) * cz;
+      if (wall && in_hole(y, z)) continue;
+      const Eigen::Vector3d p(x, y, z);
+      if (!wall) {  // behind the wall: the ray must pass through the hole
+        const double f = (scene.wall_x_m - s.x()) / (x - s.x());
+        if (!in_hole(s.y() + (y - s.y()) * f, s.z() + (z - s.z()) * f)) continue;
+      }
+      bool shadowed = false;
+      for (const Box& b : scene.occluders) shadowed = shadowed || segment_hits_box(s, p, b);
+      if (shadowed) continue;
+      ++open;
+      const Eigen::Vector3d q = rt * (p - s);
+      if (q.x() > 0.0 && q.y() >= k[0] * q.x() && q.y() <= k[1] * q.x() && q.z() >= k[2] * q.x() &&
+          q.z() <= k[3] * q.x()) {
+        ++seen;
+      }
+    }
+  }
+  return GridEstimate{static_cast<double>(seen) * cy * cz, static_cast<double>(open) * cy * cz};
+}
+
+TEST(Truth, PinholeAgreesWithAFineGridOnRandomScenes) {
+  const DoorKind kinds[4] = {DoorKind::kLeafFlush, DoorKind::kOpening, DoorKind::kLeafRecessed,
+                             DoorKind::kNone};
+  for (std::uint64_t seed = 300; seed < 306; ++seed) {
+    RandomSceneOptions opt;
+    opt.projection = Projection::kPinhole;
+    opt.pinhole_max_pan_deg = 30.0;  // the image cuts the wall (and the door, often)
+    opt.pinhole_max_tilt_deg = 20.0;
+    opt.random_door = false;
+    opt.door = kinds[seed % 4];
+    opt.max_yaw_deg = 10.0;
+    opt.max_pitch_deg = 5.0;
+    opt.max_roll_deg = 4.0;  // tilted image edges
+    opt.occluders_min = 1;
+    opt.occluders_max = 3;
+    opt.occluders_may_shadow_door = true;
+    RandomScene r = draw_scene(seed, opt);
+    if (seed == 302) {  // a recessed leaf partly behind its jamb
+      r.scanner.position_m.y() = r.scene.door.center_y_m > 0 ? 0.5 : -0.5;
+    }
+    SceneTruth t;
+    ASSERT_EQ(compute_truth(r.scene, r.scanner, t), Status::kOk) << seed;
+    const SceneSpec& sc = r.scene;
+    const double half = 0.5 * sc.wall_width_m;
+    const GridEstimate wall = pinhole_grid_estimate(sc, r.scanner, sc.wall_x_m, -half, half, 0.0,
+                                                    sc.room_height_m, true, 0.0025);
+    // Jittered stratified samples err only in the cells a boundary crosses, each by at most one
+    // cell's area with variance <= 1/4 of its square: over the ~20 m of outline (wall, hole,
+    // shadows, image edges) of ~8,000 such 2.5 mm cells, sigma ~ 0.5 * 6.25e-6 * sqrt(8000)
+    // = 3e-4 m^2; 2e-3 is ~6 sigma, and ~1/50 of what the image's edges cut off here.
+    EXPECT_NEAR(t.wall_visible_area_m2, wall.visible_m2, 2e-3) << seed;
+    EXPECT_GT(wall.unclipped_m2 - wall.visible_m2, 0.1) << seed << ": the image must cut the wall";
+    if (sc.door.kind != DoorKind::kNone) {
+      // The leaf, or the opening in the wall plane (both width x height).
+      const double dx = sc.door.kind == DoorKind::kOpening ? sc.wall_x_m
+                                                           : sc.wall_x_m + sc.door.leaf_offset_m;
+      const double dy = 0.5 * sc.door.width_m;
+      const GridEstimate door =
+          pinhole_grid_estimate(sc, r.scanner, dx, sc.door.center_y_m - dy,
+                                sc.door.center_y_m + dy, 0.0, sc.door.height_m, false, 0.0025);
+      // ~6 m of outline: sigma ~ 1.5e-4 m^2.
+      EXPECT_NEAR(t.door_visible_area_m2, door.visible_m2, 1e-3) << seed;
+    }
+    // Lines for edges: the integrator's bisection settles on their kinks as it does on curves.
+    SceneTruth fine;
+    ASSERT_EQ(compute_truth(r.scene, r.scanner, fine, 0.0002), Status::kOk);
+    EXPECT_NEAR(t.wall_visible_area_m2, fine.wall_visible_area_m2, 1e-6) << seed;
+    EXPECT_NEAR(t.door_visible_area_m2, fine.door_visible_area_m2, 1e-6) << seed;
   }
 }
 

@@ -21,6 +21,7 @@ ScannerSpec fit_fov_to_wall(const SceneSpec& scene, ScannerSpec scanner, double 
   double pan_hi = -1e9;
   double tilt_lo = 1e9;
   double tilt_hi = -1e9;
+  const bool pinhole = scanner.projection == Projection::kPinhole;
   constexpr int kSamples = 128;
   for (int e = 0; e < 4; ++e) {
     const Eigen::Vector3d& a = corners[e];
@@ -29,7 +30,10 @@ ScannerSpec fit_fov_to_wall(const SceneSpec& scene, ScannerSpec scanner, double 
       const Eigen::Vector3d q = a + (b - a) * (static_cast<double>(i) / kSamples);
       const Eigen::Vector3d v = rt * (q - s);
       const double pan = std::atan2(v.y(), v.x()) / detail::kDegToRad;
-      const double tilt = std::atan2(v.z(), std::hypot(v.x(), v.y())) / detail::kDegToRad;
+      // A pinhole's image edges are planes: the tilt that bounds the outline is atan(z/x).
+      const double tilt = (pinhole ? std::atan2(v.z(), v.x())
+                                   : std::atan2(v.z(), std::hypot(v.x(), v.y()))) /
+                          detail::kDegToRad;
       pan_lo = std::min(pan_lo, pan);
       pan_hi = std::max(pan_hi, pan);
       tilt_lo = std::min(tilt_lo, tilt);
@@ -89,6 +93,24 @@ void place_occluders(detail::SplitMix64& rng, const RandomSceneOptions& o, Rando
   }
 }
 
+// A pinhole's image cut to the camera's widest (or, pinhole_full_image, that whole image).
+void fit_to_camera_image(const RandomSceneOptions& o, ScannerSpec& sn) {
+  const double pan = std::clamp(o.pinhole_max_pan_deg, 1.0, 85.0);
+  const double tilt = std::clamp(o.pinhole_max_tilt_deg, 1.0, 85.0);
+  if (o.pinhole_full_image) {
+    sn.pan_min_deg = -pan;
+    sn.pan_max_deg = pan;
+    sn.tilt_min_deg = -tilt;
+    sn.tilt_max_deg = tilt;
+    return;
+  }
+  // A wall outside the image on one side: keep a sliver rather than an empty (invalid) range.
+  sn.pan_min_deg = std::clamp(sn.pan_min_deg, -pan, pan - 1.0);
+  sn.pan_max_deg = std::clamp(sn.pan_max_deg, sn.pan_min_deg + 1.0, pan);
+  sn.tilt_min_deg = std::clamp(sn.tilt_min_deg, -tilt, tilt - 1.0);
+  sn.tilt_max_deg = std::clamp(sn.tilt_max_deg, sn.tilt_min_deg + 1.0, tilt);
+}
+
 }  // namespace
 
 RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
@@ -145,7 +167,9 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   sn.spacing_m = o.spacing_m.value_or(spacing);
   sn.step_deg = 0.0;
   sn.angle_jitter = o.angle_jitter;
+  sn.projection = o.projection;
   sn = fit_fov_to_wall(sc, sn, o.fov_margin_deg);
+  if (sn.projection == Projection::kPinhole) fit_to_camera_image(o, sn);
   place_occluders(rng, o, r);
   if (o.max_tilt_per_pan_step > 1.0) {
     const double lm = std::log(o.max_tilt_per_pan_step);

@@ -1,5 +1,6 @@
-// The rangefinder: one ray per grid cell, first hit among the scene's rectangles, range noise and
-// dropouts from counter-based draws keyed by (seed, ray index).
+// The rangefinder: one ray per grid cell (pan/tilt angles or a pinhole's image), first hit among
+// the scene's rectangles, range noise and dropouts from counter-based draws keyed by (seed, ray
+// index).
 #include <cmath>
 
 #include "levelscan/sim/scene.hpp"
@@ -26,15 +27,25 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
   const Eigen::Matrix3d r = room_from_sensor(scanner);
   const Eigen::Vector3d s = scanner.position_m;
   const detail::RayGrid grid = detail::ray_grid(scene, scanner);
-  const double pan0 = scanner.pan_min_deg * detail::kDegToRad;
-  const double tilt0 = scanner.tilt_min_deg * detail::kDegToRad;
+  const bool pinhole = scanner.projection == Projection::kPinhole;
+  // The first column's and row's pan and tilt (radians), or their u = y/x and v = z/x.
+  const double pan0 = pinhole ? std::tan(scanner.pan_min_deg * detail::kDegToRad)
+                              : scanner.pan_min_deg * detail::kDegToRad;
+  const double tilt0 = pinhole ? std::tan(scanner.tilt_min_deg * detail::kDegToRad)
+                               : scanner.tilt_min_deg * detail::kDegToRad;
 
-  std::vector<double> cos_pan(grid.columns);
-  std::vector<double> sin_pan(grid.columns);
+  // Per column: the pan's cos and sin, or the pinhole's u.
+  std::vector<double> cos_pan(pinhole ? 0 : grid.columns);
+  std::vector<double> sin_pan(pinhole ? 0 : grid.columns);
+  std::vector<double> col_u(pinhole ? grid.columns : 0);
   for (std::size_t c = 0; c < grid.columns; ++c) {
-    const double pan = pan0 + static_cast<double>(c) * grid.pan_step_rad;
-    cos_pan[c] = std::cos(pan);
-    sin_pan[c] = std::sin(pan);
+    const double pan = pan0 + static_cast<double>(c) * grid.pan_step;
+    if (pinhole) {
+      col_u[c] = pan;
+    } else {
+      cos_pan[c] = std::cos(pan);
+      sin_pan[c] = std::sin(pan);
+    }
   }
   xyz_out.reserve(3 * grid.columns * grid.rows);
   if (labels_out != nullptr) labels_out->reserve(grid.columns * grid.rows);
@@ -46,7 +57,7 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
   std::size_t dropouts = 0;
   std::size_t misses = 0;
   for (std::size_t row = 0; row < grid.rows; ++row) {
-    const double tilt = tilt0 + static_cast<double>(row) * grid.tilt_step_rad;
+    const double tilt = tilt0 + static_cast<double>(row) * grid.tilt_step;
     const double ct = std::cos(tilt);
     const double st = std::sin(tilt);
     for (std::size_t col = 0; col < grid.columns; ++col) {
@@ -56,14 +67,18 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
         ++dropouts;
         continue;
       }
-      Eigen::Vector3d ds(ct * cos_pan[col], ct * sin_pan[col], st);
+      Eigen::Vector3d ds = pinhole ? Eigen::Vector3d(1.0, col_u[col], tilt).normalized()
+                                   : Eigen::Vector3d(ct * cos_pan[col], ct * sin_pan[col], st);
       if (jitters) {
         auto draw = [&](std::uint64_t stream) {
           return scanner.angle_jitter * (2.0 * detail::unit_from_bits(detail::keyed_bits(seed, index, stream)) - 1.0);
         };
-        const double pan = pan0 + (static_cast<double>(col) + draw(kStreamJitterPan)) * grid.pan_step_rad;
-        const double jt = tilt + draw(kStreamJitterTilt) * grid.tilt_step_rad;
-        ds = Eigen::Vector3d(std::cos(jt) * std::cos(pan), std::cos(jt) * std::sin(pan), std::sin(jt));
+        const double pan =
+            pan0 + (static_cast<double>(col) + draw(kStreamJitterPan)) * grid.pan_step;
+        const double jt = tilt + draw(kStreamJitterTilt) * grid.tilt_step;
+        ds = pinhole ? Eigen::Vector3d(1.0, pan, jt).normalized()
+                     : Eigen::Vector3d(std::cos(jt) * std::cos(pan), std::cos(jt) * std::sin(pan),
+                                       std::sin(jt));
       }
       const Eigen::Vector3d dw = r * ds;
       std::size_t hit = 0;

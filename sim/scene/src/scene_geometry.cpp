@@ -41,6 +41,21 @@ const char* to_string(SurfaceKind kind) {
   return "unknown";
 }
 
+const char* to_string(Projection projection) {
+  switch (projection) {
+    case Projection::kPanTilt: return "pan-tilt";
+    case Projection::kPinhole: return "pinhole";
+  }
+  return "unknown";
+}
+
+Result<Projection> parse_projection(std::string_view name) {
+  for (Projection p : {Projection::kPanTilt, Projection::kPinhole}) {
+    if (name == to_string(p)) return p;
+  }
+  return Status::kInvalidArgument;
+}
+
 namespace detail {
 
 RectYZ door_rect(const SceneSpec& scene) {
@@ -93,22 +108,57 @@ double first_hit(const std::vector<Surface>& surfaces, const Eigen::Vector3d& s,
 }
 
 FieldOfView::FieldOfView(const ScannerSpec& scanner)
-    : pan_min(scanner.pan_min_deg * kDegToRad),
+    : pinhole(scanner.projection == Projection::kPinhole),
+      pan_min(scanner.pan_min_deg * kDegToRad),
       pan_max(scanner.pan_max_deg * kDegToRad),
       tilt_min(scanner.tilt_min_deg * kDegToRad),
-      tilt_max(scanner.tilt_max_deg * kDegToRad) {}
+      tilt_max(scanner.tilt_max_deg * kDegToRad),
+      tan_pan_min(std::tan(pan_min)),
+      tan_pan_max(std::tan(pan_max)),
+      tan_tilt_min(std::tan(tilt_min)),
+      tan_tilt_max(std::tan(tilt_max)) {}
 
 bool FieldOfView::contains(const Eigen::Vector3d& v) const {
+  if (pinhole) {  // the pyramid's four planar sides, in front of the camera
+    return v.x() > 0.0 && v.y() >= tan_pan_min * v.x() && v.y() <= tan_pan_max * v.x() &&
+           v.z() >= tan_tilt_min * v.x() && v.z() <= tan_tilt_max * v.x();
+  }
   const double pan = std::atan2(v.y(), v.x());
   if (pan < pan_min || pan > pan_max) return false;
   const double tilt = std::atan2(v.z(), std::hypot(v.x(), v.y()));
   return tilt >= tilt_min && tilt <= tilt_max;
 }
 
+namespace {
+
+// A pinhole's image: the pan/tilt recipe in u = y/x and v = z/x, the step being the image centre's.
+RayGrid pinhole_grid(const ScannerSpec& scanner, double step_deg) {
+  RayGrid g;
+  const double du = std::tan(step_deg * kDegToRad);
+  const double u_span =
+      std::tan(scanner.pan_max_deg * kDegToRad) - std::tan(scanner.pan_min_deg * kDegToRad);
+  const double v_span =
+      std::tan(scanner.tilt_max_deg * kDegToRad) - std::tan(scanner.tilt_min_deg * kDegToRad);
+  const double limit = static_cast<double>(kMaxRays);
+  const double u_n = std::max(1.0, std::round(u_span / du));
+  const double v_n = std::max(1.0, std::round(v_span / (du * scanner.tilt_per_pan_step)));
+  if (!(u_n < limit) || !(v_n < limit)) return g;
+  g.columns = static_cast<std::size_t>(u_n) + 1;
+  g.rows = static_cast<std::size_t>(v_n) + 1;
+  g.pan_step = u_span / u_n;
+  g.tilt_step = v_span / v_n;
+  return g;
+}
+
+}  // namespace
+
 RayGrid ray_grid(const SceneSpec& scene, const ScannerSpec& scanner) {
   RayGrid g;
   const double step = requested_step_deg(scene, scanner);
   if (!(step > 0.0) || !std::isfinite(step)) return g;
+  if (scanner.projection == Projection::kPinhole) {
+    return step < 90.0 ? pinhole_grid(scanner, step) : g;
+  }
   const double pan_span = scanner.pan_max_deg - scanner.pan_min_deg;
   const double tilt_span = scanner.tilt_max_deg - scanner.tilt_min_deg;
   const double limit = static_cast<double>(kMaxRays);
@@ -117,8 +167,8 @@ RayGrid ray_grid(const SceneSpec& scene, const ScannerSpec& scanner) {
   if (!(pan_n < limit) || !(tilt_n < limit)) return g;
   g.columns = static_cast<std::size_t>(pan_n) + 1;
   g.rows = static_cast<std::size_t>(tilt_n) + 1;
-  g.pan_step_rad = pan_span / pan_n * kDegToRad;
-  g.tilt_step_rad = tilt_span / tilt_n * kDegToRad;
+  g.pan_step = pan_span / pan_n * kDegToRad;
+  g.tilt_step = tilt_span / tilt_n * kDegToRad;
   return g;
 }
 
@@ -228,6 +278,11 @@ Status validate(const SceneSpec& scene, const ScannerSpec& scanner) {
   if (!(s.pan_min_deg < s.pan_max_deg) || s.pan_min_deg < -170.0 || s.pan_max_deg > 170.0 ||
       s.pan_max_deg - s.pan_min_deg >= 180.0) {
     return Status::kInvalidArgument;
+  }
+  const bool pinhole = s.projection == Projection::kPinhole;
+  if (!pinhole && s.projection != Projection::kPanTilt) return Status::kInvalidArgument;
+  if (pinhole && (s.pan_min_deg < -85.0 || s.pan_max_deg > 85.0)) {
+    return Status::kInvalidArgument;  // the image plane's u = tan(pan) stays finite
   }
   if (!(s.tilt_min_deg < s.tilt_max_deg) || s.tilt_min_deg < -85.0 || s.tilt_max_deg > 85.0) {
     return Status::kInvalidArgument;

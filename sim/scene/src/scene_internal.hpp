@@ -34,22 +34,30 @@ double door_plane_x(const SceneSpec& scene);
 double first_hit(const std::vector<Surface>& surfaces, const Eigen::Vector3d& s,
                  const Eigen::Vector3d& d, double t_min, double t_max, std::size_t* hit_index);
 
-/// The scanner's angular field of view, tested on sensor-frame directions.
+/// The scanner's field of view, tested on sensor-frame directions: angle limits (radians) for a
+/// pan/tilt head; for a pinhole the pyramid x > 0, tan_pan_min <= y/x <= tan_pan_max,
+/// tan_tilt_min <= z/x <= tan_tilt_max.
 struct FieldOfView {
+  bool pinhole = false;
   double pan_min = 0.0;
   double pan_max = 0.0;
   double tilt_min = 0.0;
   double tilt_max = 0.0;
+  double tan_pan_min = 0.0;
+  double tan_pan_max = 0.0;
+  double tan_tilt_min = 0.0;
+  double tan_tilt_max = 0.0;
   explicit FieldOfView(const ScannerSpec& scanner);
   bool contains(const Eigen::Vector3d& v) const;
 };
 
-/// The grid actually cast: a whole number of steps spanning each range exactly.
+/// The grid actually cast: a whole number of steps spanning each range exactly. Steps are radians
+/// of pan and tilt (kPanTilt) or steps of u = y/x and v = z/x (kPinhole).
 struct RayGrid {
   std::size_t columns = 0;
   std::size_t rows = 0;
-  double pan_step_rad = 0.0;
-  double tilt_step_rad = 0.0;
+  double pan_step = 0.0;
+  double tilt_step = 0.0;
 };
 RayGrid ray_grid(const SceneSpec& scene, const ScannerSpec& scanner);
 

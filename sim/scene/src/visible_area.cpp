@@ -10,7 +10,11 @@
 //                                                    function of y vanishes, each tilt limit where a
 //                                                    quadratic does; between those crossings the
 //                                                    FOV test is constant, so one atan2 test at each
-//                                                    piece's midpoint decides it)
+//                                                    piece's midpoint decides it. A pinhole's FOV
+//                                                    is a pyramid of four planes: each crosses the
+//                                                    row where a linear function vanishes, as does
+//                                                    the camera's plane x = 0, behind which y/x
+//                                                    flips)
 //   minus each box's shadow                         (the central projection of a convex box from the
 //                                                    sensor is the convex hull of its 8 projected
 //                                                    corners; a row cuts it in one interval)
@@ -18,7 +22,9 @@
 // shadow vertices, crossings of shadow edges with each other and with the vertical edges) L(z) is
 // linear when the FOV does not cut the surface, so the 2-point Gauss rule is exact. FOV boundaries
 // are smooth curves: slices of max_slice_m, bisected adaptively where L(z) is not smooth (a
-// boundary tangent to a row), keep the error near 1e-7 m^2.
+// boundary tangent to a row), keep the error near 1e-7 m^2. A pinhole's FOV boundaries are lines:
+// their crossings with every other edge and each other are breakpoints too, so L(z) is linear
+// between breakpoints and the rule exact (a horizontal one, which makes L(z) jump, included).
 #include <algorithm>
 #include <cmath>
 
@@ -129,12 +135,21 @@ void intersect(Intervals& set, const Intervals& other, Intervals& scratch) {
 }
 
 // One plane's visibility problem.
+// The line ny y + nz z = c in a plane x = const.
+struct LineYZ {
+  double ny;
+  double nz;
+  double c;
+};
+
 struct PlaneJob {
   double x = 0.0;
   RectYZ rect;
   bool has_hole = false;
   RectYZ hole;
   std::vector<Polygon> shadows;
+  /// A pinhole's field of view in this plane: its side planes' and the camera plane's lines.
+  std::vector<LineYZ> fov_lines;
 };
 
 class RowSolver {
@@ -142,6 +157,10 @@ class RowSolver {
   explicit RowSolver(const ScannerSpec& scanner)
       : fov_(scanner), rt_(room_from_sensor(scanner).transpose()), s_(scanner.position_m) {
     b_ = rt_.col(1);
+    tan_pan_[0] = fov_.tan_pan_min;
+    tan_pan_[1] = fov_.tan_pan_max;
+    tan_tilt_[0] = fov_.tan_tilt_min;
+    tan_tilt_[1] = fov_.tan_tilt_max;
     for (int i = 0; i < 2; ++i) {
       const double p = i == 0 ? fov_.pan_min : fov_.pan_max;
       cos_pan_[i] = std::cos(p);
@@ -163,6 +182,30 @@ class RowSolver {
     auto add = [&](double y) {
       if (y > ya && y < yb) cuts.push_back(y);
     };
+    if (fov_.pinhole) {
+      pinhole_cuts(a, add);
+    } else {
+      pan_tilt_cuts(a, add);
+    }
+    std::sort(cuts.begin(), cuts.end());
+    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+      const double lo = cuts[i];
+      const double hi = cuts[i + 1];
+      if (!(hi > lo)) continue;
+      if (!fov_.contains(a + 0.5 * (lo + hi) * b)) continue;
+      if (!out.empty() && out.back().b == lo) {
+        out.back().b = hi;
+      } else {
+        out.push_back(Interval{lo, hi});
+      }
+    }
+  }
+
+ private:
+  // Where the row a + y b (sensor frame) crosses the pan/tilt limits.
+  template <typename Add>
+  void pan_tilt_cuts(const Eigen::Vector3d& a, Add&& add) const {
+    const Eigen::Vector3d& b = b_;
     for (int i = 0; i < 2; ++i) {
       const double den = cos_pan_[i] * b.y() - sin_pan_[i] * b.x();
       if (den != 0.0) add(-(cos_pan_[i] * a.y() - sin_pan_[i] * a.x()) / den);
@@ -185,21 +228,22 @@ class RowSolver {
         add(-qc / qb);
       }
     }
-    std::sort(cuts.begin(), cuts.end());
-    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-      const double lo = cuts[i];
-      const double hi = cuts[i + 1];
-      if (!(hi > lo)) continue;
-      if (!fov_.contains(a + 0.5 * (lo + hi) * b)) continue;
-      if (!out.empty() && out.back().b == lo) {
-        out.back().b = hi;
-      } else {
-        out.push_back(Interval{lo, hi});
-      }
+  }
+
+  // Where the row crosses the pinhole's side planes y = k x, z = k x and the plane x = 0.
+  template <typename Add>
+  void pinhole_cuts(const Eigen::Vector3d& a, Add&& add) const {
+    const Eigen::Vector3d& b = b_;
+    auto root = [&](double c0, double c1) {
+      if (c1 != 0.0) add(-c0 / c1);
+    };
+    root(a.x(), b.x());
+    for (int i = 0; i < 2; ++i) {
+      root(a.y() - tan_pan_[i] * a.x(), b.y() - tan_pan_[i] * b.x());
+      root(a.z() - tan_tilt_[i] * a.x(), b.z() - tan_tilt_[i] * b.x());
     }
   }
 
- private:
   detail::FieldOfView fov_;
   Eigen::Matrix3d rt_;
   Eigen::Vector3d s_;
@@ -207,6 +251,8 @@ class RowSolver {
   double cos_pan_[2] = {0.0, 0.0};
   double sin_pan_[2] = {0.0, 0.0};
   double tan2_tilt_[2] = {0.0, 0.0};
+  double tan_pan_[2] = {0.0, 0.0};
+  double tan_tilt_[2] = {0.0, 0.0};
 };
 
 struct RowScratch {
@@ -247,7 +293,8 @@ double row_length(const PlaneJob& job, const RowSolver& solver, double z, RowScr
   return length;
 }
 
-// Heights where L(z) may have a kink or jump: edges, shadow vertices, edge crossings.
+// Heights where L(z) may have a kink or jump: edges, shadow vertices, edge crossings (with a
+// pinhole's field-of-view lines too).
 std::vector<double> breakpoints(const PlaneJob& job) {
   std::vector<double> zs = {job.rect.z0, job.rect.z1};
   std::vector<double> lines = {job.rect.y0, job.rect.y1};
@@ -277,6 +324,27 @@ std::vector<double> breakpoints(const PlaneJob& job) {
           const double v = ((r.y - p.y) * (q.z - p.z) - (r.z - p.z) * (q.y - p.y)) / den;
           if (u > 0.0 && u < 1.0 && v > 0.0 && v < 1.0) zs.push_back(p.z + u * (q.z - p.z));
         }
+      }
+    }
+  }
+  for (std::size_t i = 0; i < job.fov_lines.size(); ++i) {
+    const LineYZ& f = job.fov_lines[i];
+    if (f.nz != 0.0) {
+      for (double y : lines) zs.push_back((f.c - f.ny * y) / f.nz);
+    }
+    for (std::size_t j = i + 1; j < job.fov_lines.size(); ++j) {
+      const LineYZ& g = job.fov_lines[j];
+      const double det = f.ny * g.nz - g.ny * f.nz;
+      if (det != 0.0) zs.push_back((f.ny * g.c - g.ny * f.c) / det);
+    }
+    for (const Polygon& poly : job.shadows) {
+      for (std::size_t k = 0; k < poly.size(); ++k) {
+        const Point2& p = poly[k];
+        const Point2& q = poly[(k + 1) % poly.size()];
+        const double den = f.ny * (q.y - p.y) + f.nz * (q.z - p.z);
+        if (den == 0.0) continue;
+        const double t = (f.c - f.ny * p.y - f.nz * p.z) / den;
+        if (t > 0.0 && t < 1.0) zs.push_back(p.z + t * (q.z - p.z));
       }
     }
   }
@@ -397,8 +465,31 @@ void fill_geometry(const SceneSpec& scene, const ScannerSpec& scanner, SceneTrut
   t.columns = grid.columns;
   t.rows = grid.rows;
   t.rays = grid.columns * grid.rows;
-  t.pan_step_deg = grid.pan_step_rad / detail::kDegToRad;
-  t.tilt_step_deg = grid.tilt_step_rad / detail::kDegToRad;
+  const bool pinhole = scanner.projection == Projection::kPinhole;
+  t.pan_step_deg = (pinhole ? std::atan(grid.pan_step) : grid.pan_step) / detail::kDegToRad;
+  t.tilt_step_deg = (pinhole ? std::atan(grid.tilt_step) : grid.tilt_step) / detail::kDegToRad;
+}
+
+// A pinhole's field of view meets the plane x = plane_x in lines: L(z) kinks where they cross
+// the other edges, and jumps where one is horizontal (no roll, no yaw), so their crossings become
+// breakpoints and the Gauss rule stays exact between them.
+std::vector<LineYZ> pinhole_lines(const ScannerSpec& scanner, double plane_x) {
+  if (scanner.projection != Projection::kPinhole) return {};
+  const detail::FieldOfView fov(scanner);
+  const Eigen::Matrix3d r = room_from_sensor(scanner);
+  const Eigen::Vector3d& s = scanner.position_m;
+  // Sensor-frame normals of y = k x, z = k x and x = 0.
+  const Eigen::Vector3d normals[5] = {{-fov.tan_pan_min, 1.0, 0.0},
+                                      {-fov.tan_pan_max, 1.0, 0.0},
+                                      {-fov.tan_tilt_min, 0.0, 1.0},
+                                      {-fov.tan_tilt_max, 0.0, 1.0},
+                                      {1.0, 0.0, 0.0}};
+  std::vector<LineYZ> out;
+  for (const Eigen::Vector3d& ns : normals) {
+    const Eigen::Vector3d n = r * ns;  // n . (p - s) = 0 with p = (plane_x, y, z)
+    out.push_back(LineYZ{n.y(), n.z(), n.y() * s.y() + n.z() * s.z() - n.x() * (plane_x - s.x())});
+  }
+  return out;
 }
 
 // The two jobs (wall; door when there is one) for a validated scene.
@@ -406,12 +497,14 @@ void plane_jobs(const SceneSpec& scene, const ScannerSpec& scanner, PlaneJob* wa
                 PlaneJob* door, bool* has_door) {
   const Eigen::Vector3d& s = scanner.position_m;
   wall->x = scene.wall_x_m;
+  wall->fov_lines = pinhole_lines(scanner, wall->x);
   wall->rect = wall_rect(scene);
   wall->has_hole = detail::door_hole(scene, &wall->hole);
   for (const Box& b : scene.occluders) wall->shadows.push_back(box_shadow(b, s, wall->x));
   *has_door = wall->has_hole;
   if (!*has_door) return;
   door->x = detail::door_plane_x(scene);
+  door->fov_lines = pinhole_lines(scanner, door->x);
   if (scene.door.kind == DoorKind::kOpening) {
     door->rect = wall->hole;
   } else {

@@ -2,6 +2,7 @@
 //
 //   levelscan-scene --seed 7 --door leaf_flush --spacing-mm 10 --noise-mm 5 --yaw-deg 0
 //                   --pitch-deg 0 --out scan.pcd --truth scan.truth.json
+//   levelscan-scene --seed 7 --projection pinhole --out camera.pcd   (a depth camera's image grid)
 //
 // Everything not given on the command line is drawn from the seed (see draw_scene); giving a value
 // does not change the seed's other draws.
@@ -78,6 +79,10 @@ json truth_json(const RandomScene& r, const SceneTruth& t, std::uint64_t seed,
                   {"max_range_m", sn.max_range_m}};
   // (only when set: the bundled scans' truth files predate it)
   if (sn.angle_jitter > 0.0) j["scanner"]["angle_jitter"] = sn.angle_jitter;
+  // (likewise; a pinhole's pan_deg and tilt_deg are its image's edges, its steps the centre's)
+  if (sn.projection != levelscan::sim::Projection::kPanTilt) {
+    j["scanner"]["projection"] = levelscan::sim::to_string(sn.projection);
+  }
   json boxes = json::array();
   for (const auto& b : sc.occluders) boxes.push_back({{"min_m", vec(b.min_m)}, {"max_m", vec(b.max_m)}});
   j["scene"] = {{"room_height_m", sc.room_height_m},
@@ -118,6 +123,11 @@ int run(int argc, char** argv) {
   std::optional<int> boxes;
   bool boxes_may_shadow_door = false;
   double fov_margin_deg = 5.0;
+  std::string projection = "pan-tilt";
+  levelscan::sim::RandomSceneOptions defaults;
+  double pinhole_max_pan_deg = defaults.pinhole_max_pan_deg;
+  double pinhole_max_tilt_deg = defaults.pinhole_max_tilt_deg;
+  bool pinhole_full_image = false;
   std::string out;
   std::string truth_path;
   bool quiet = false;
@@ -142,6 +152,18 @@ int run(int argc, char** argv) {
                "allow boxes whose shadow falls on the door");
   app.add_option("--fov-margin-deg", fov_margin_deg, "field of view beyond the wall's outline")
       ->capture_default_str();
+  app.add_option("--projection", projection,
+                 "ray layout: pan-tilt (uniform in angle) or pinhole (a depth camera's image, "
+                 "uniform in y/x and z/x)")
+      ->capture_default_str();
+  app.add_option("--pinhole-max-pan-deg", pinhole_max_pan_deg,
+                 "pinhole: half the widest image's horizontal field of view")
+      ->capture_default_str();
+  app.add_option("--pinhole-max-tilt-deg", pinhole_max_tilt_deg,
+                 "pinhole: half the widest image's vertical field of view")
+      ->capture_default_str();
+  app.add_flag("--pinhole-full-image", pinhole_full_image,
+               "pinhole: use that whole image instead of fitting it to the wall");
   app.add_option("--out", out, "point file to write (.pcd, .ply, .xyz, .csv)")->required();
   app.add_option("--truth", truth_path, "truth JSON to write (default: <out>.truth.json)");
   app.add_flag("--quiet", quiet, "no summary on stderr");
@@ -157,6 +179,16 @@ int run(int argc, char** argv) {
     opt.random_door = false;
     opt.door = *kind;
   }
+  const auto proj = levelscan::sim::parse_projection(projection);
+  if (!proj.ok()) {
+    std::fprintf(stderr, "levelscan-scene: --projection: unknown '%s' (pan-tilt or pinhole)\n",
+                 projection.c_str());
+    return 2;
+  }
+  opt.projection = *proj;
+  opt.pinhole_max_pan_deg = pinhole_max_pan_deg;
+  opt.pinhole_max_tilt_deg = pinhole_max_tilt_deg;
+  opt.pinhole_full_image = pinhole_full_image;
   if (boxes) {
     if (*boxes < 0 || *boxes > 4) {
       std::fprintf(stderr, "levelscan-scene: --boxes must be 0..4\n");

@@ -1,6 +1,7 @@
 #pragma once
-/// Synthetic forward-view scenes with ground truth: a pan/tilt rangefinder ray-cast into a room of
-/// axis-aligned rectangles and boxes (front wall with a door, floor, ceiling, side walls, furniture).
+/// Synthetic forward-view scenes with ground truth: a pan/tilt rangefinder or a depth camera
+/// ray-cast into a room of axis-aligned rectangles and boxes (front wall with a door, floor,
+/// ceiling, side walls, furniture).
 ///
 /// Frames. The room frame has X towards the front wall, Y left, Z up, metres, the floor at z = 0 and
 /// the front wall in the plane x = SceneSpec::wall_x_m. The sensor sits at ScannerSpec::position_m;
@@ -8,9 +9,17 @@
 /// roll (about +X): R_room_from_sensor = Rz(yaw) * Ry(-pitch) * Rx(roll). Points are reported in the
 /// sensor frame (what the rangefinder reports): p_sensor = R^T (p_room - position).
 ///
-/// Rays. Pan is the azimuth atan2(y, x) and tilt the elevation atan2(z, hypot(x, y)) of the ray in
-/// the sensor frame. The grid spans [pan_min, pan_max] x [tilt_min, tilt_max] exactly: its step is
-/// the requested one shrunk so a whole number of steps fits, and the outermost rays lie on the limits.
+/// Rays (Projection::kPanTilt). Pan is the azimuth atan2(y, x) and tilt the elevation
+/// atan2(z, hypot(x, y)) of the ray in the sensor frame. The grid spans [pan_min, pan_max] x
+/// [tilt_min, tilt_max] exactly: its step is the requested one shrunk so a whole number of steps
+/// fits, and the outermost rays lie on the limits.
+///
+/// Rays (Projection::kPinhole, a depth camera: ToF, structured light, stereo). The rays go through
+/// an image grid uniform in u = y/x (columns) and v = z/x (rows) in the sensor frame, so the
+/// angular step shrinks by cos^2 towards the image's edges. The image is the rectangle
+/// tan(pan_min) <= u <= tan(pan_max), tan(tilt_min) <= v <= tan(tilt_max): the same four limits are
+/// the angles of the image's edges along its centre row and column. It is spanned exactly as
+/// above, in u and v.
 ///
 /// Determinism. Every random draw comes from a counter-based splitmix64 stream keyed by the seed and
 /// the ray index, and Gaussian noise from Box-Muller on it, so a seed gives the same cloud on every
@@ -86,20 +95,33 @@ struct SceneSpec {
   std::vector<Box> occluders;
 };
 
+/// How the rays are laid out (see the file comment): a pan/tilt head or a pinhole camera.
+enum class Projection : std::uint8_t {
+  kPanTilt = 0,  ///< rows and columns uniform in tilt and pan angle
+  kPinhole,      ///< rows and columns uniform in z/x and y/x (an image grid)
+};
+/// "pan-tilt", "pinhole".
+const char* to_string(Projection projection);
+/// Parses the names to_string() gives; kInvalidArgument for anything else.
+Result<Projection> parse_projection(std::string_view name);
+
 /// The rangefinder: pose, angular grid and error model.
 struct ScannerSpec {
   Eigen::Vector3d position_m{0.0, 0.0, 1.2};
   double yaw_deg = 0.0;
   double pitch_deg = 0.0;
   double roll_deg = 0.0;
+  Projection projection = Projection::kPanTilt;
+  /// Field of view. kPanTilt: angle limits; kPinhole: the image's edges (each within +-85 deg).
   double pan_min_deg = -45.0;
   double pan_max_deg = 45.0;
   double tilt_min_deg = -35.0;
   double tilt_max_deg = 35.0;
   /// Angular step of the pan axis (columns); when 0 it is derived from spacing_m at the wall's
-  /// distance.
+  /// distance. kPinhole: the step at the image's centre (columns tan(step) apart in y/x).
   double step_deg = 0.0;
-  /// Target point spacing across the wall straight ahead (used when step_deg is 0).
+  /// Target point spacing across the wall straight ahead (used when step_deg is 0); for a pinhole
+  /// the spacing at the image centre, which on a wall square to the camera holds everywhere.
   double spacing_m = 0.01;
   /// The tilt axis's step (rows) over the pan axis's: scanners whose rows lie further apart (or
   /// closer) than their columns. 1 = a square grid.
@@ -109,7 +131,8 @@ struct ScannerSpec {
   /// Probability that a ray returns nothing.
   double dropout_probability = 0.0;
   /// Encoder jitter: each ray's pan and tilt move by a uniform draw within +-this share of their
-  /// steps (0 = an exact grid; 0.5 = each ray anywhere in its cell).
+  /// steps (0 = an exact grid; 0.5 = each ray anywhere in its cell). kPinhole: u and v move by
+  /// that share of the pixel's steps.
   double angle_jitter = 0.0;
   /// Hits farther than this (before noise) return nothing.
   double max_range_m = 30.0;
@@ -163,7 +186,7 @@ struct SceneTruth {
   /// The wall's normal in the sensor frame, pointing from the sensor towards the wall; (1, 0, 0)
   /// when the scanner is square to it.
   Eigen::Vector3d wall_normal_sensor = Eigen::Vector3d::UnitX();
-  /// The grid actually cast.
+  /// The grid actually cast. kPinhole: the steps at the image centre, atan of the u and v steps.
   double pan_step_deg = 0.0;
   double tilt_step_deg = 0.0;
   std::size_t columns = 0;
@@ -244,6 +267,15 @@ struct RandomSceneOptions {
   double fov_margin_deg = 5.0;
   /// ScannerSpec::angle_jitter of every scene (not drawn).
   double angle_jitter = 0.0;
+  /// ScannerSpec::projection of every scene (not drawn; the draws are the same for both). For a
+  /// pinhole the image is fitted to the wall like the pan/tilt limits (the wall's outline in u and
+  /// v plus fov_margin_deg), then cut to the camera's widest image, +-pinhole_max_pan_deg x
+  /// +-pinhole_max_tilt_deg (a wide depth camera's 90 x 70 degrees by default): near or wide walls
+  /// leave the view. pinhole_full_image takes that whole image instead, whatever the wall.
+  Projection projection = Projection::kPanTilt;
+  double pinhole_max_pan_deg = 45.0;
+  double pinhole_max_tilt_deg = 35.0;
+  bool pinhole_full_image = false;
   /// Fixed values instead of draws (the draws are still made, so a seed's other choices stay put).
   std::optional<double> wall_distance_m;
   std::optional<double> yaw_deg;
@@ -264,8 +296,10 @@ struct RandomScene {
 RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& options = {});
 /// draw_scene(seed, options).scene.
 SceneSpec random_scene(std::uint64_t seed, const RandomSceneOptions& options = {});
-/// A pan/tilt field of view covering the wall's outline seen from the scanner's pose plus the
-/// margin (the scanner's limits are replaced, the rest kept).
+/// A field of view covering the wall's outline seen from the scanner's pose plus the margin (the
+/// scanner's limits are replaced, the rest kept): pan/tilt angles, or for a pinhole the image
+/// rectangle's edges (the outline's extent in y/x and z/x, as angles, plus the margin). Limits
+/// stay within +-85 degrees.
 ScannerSpec fit_fov_to_wall(const SceneSpec& scene, ScannerSpec scanner, double margin_deg);
 
 }  // namespace levelscan::sim
