@@ -1378,6 +1378,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
   clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);
+  if (params.auto_tune) out.fov_clipped_px = clip_to_fov(field_of_view(cloud.cloud), cloud, *wall);
   // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's
   // plane those points rise a little above the floor line and bridge the gap's foot. Parts are
   // therefore told apart above a band along the floor line, and the band's pixels are then given
@@ -1549,6 +1550,163 @@ void and_into(const BitImage& a, const BitImage& b) {  // a &= b
 // a door-sized part on the floor that they then enclose on its left, right and top is the
 // leaf, grown back to its pixels and ringed by a one-pixel moat in `sep`. Returns the mask
 // pixels the moat took (wall area all the same).
+namespace {
+
+/// Beyond tan 80 deg a pan or tilt is no edge of a field of view (a wide or all-round scanner).
+constexpr float kFovOpenTan = 5.67f;
+/// Pixels the cells of the outermost rays can reach past them, at most (half a cell, up to
+/// twice the step straight ahead at the edges of a wide view, plus one).
+constexpr float kFovBandCells = 1.0f;
+constexpr std::uint32_t kMaxFovBand_px = 8;
+/// The field of view's extremes from every k-th point, k up to n / kFovPoints: the outermost
+/// rays are whole rows and columns of the grid, so a subsample still holds them.
+constexpr std::size_t kFovPoints = 32768;
+/// Rays per side of the mask's bounding box tried against the field of view shrunk by
+/// kFovProbeMargin_px pixels (more than the border's rays bow between the probes): all inside,
+/// and no pixel of the mask can be outside.
+constexpr std::uint32_t kFovProbes = 32;
+constexpr float kFovProbeMargin_px = 2.0f;
+
+/// Row y of `img` eroded by a (2r + 1)^2 square, pixels beyond the image unset, into `out`.
+void erode_row(const BitImage& img, std::uint32_t y, std::uint32_t r, std::uint64_t* out) {
+  const std::uint32_t stride = img.stride();
+  for (std::uint32_t i = 0; i < stride; ++i) out[i] = ~std::uint64_t{0};
+  for (std::int64_t dy = -static_cast<std::int64_t>(r); dy <= static_cast<std::int64_t>(r); ++dy) {
+    const std::int64_t yy = static_cast<std::int64_t>(y) + dy;
+    if (yy < 0 || yy >= static_cast<std::int64_t>(img.height())) {
+      for (std::uint32_t i = 0; i < stride; ++i) out[i] = 0;
+      return;
+    }
+    const std::uint64_t* row = img.row(static_cast<std::uint32_t>(yy));
+    for (std::uint32_t i = 0; i < stride; ++i) out[i] &= row[i];
+  }
+  // Then along the row: a pixel stays when its r neighbours on either side are set.
+  for (std::uint32_t k = 0; k < r; ++k) {  // r times by one pixel
+    std::uint64_t prev = 0;                  // word i - 1 before this pass
+    for (std::uint32_t i = 0; i < stride; ++i) {
+      const std::uint64_t w = out[i], next = i + 1 < stride ? out[i + 1] : 0;
+      const std::uint64_t left = (w << 1) | (prev >> 63), right = (w >> 1) | (next << 63);
+      prev = w;
+      out[i] = w & left & right;
+    }
+  }
+}
+
+}  // namespace
+
+ForwardView::FieldOfView ForwardView::field_of_view(const CloudView& raw) {
+  const float inf = std::numeric_limits<float>::infinity();
+  float plo = inf, phi = -inf, tlo = inf, thi = -inf, vlo = inf, vhi = -inf;
+  bool behind = false;
+  const std::size_t step = std::max<std::size_t>(1, raw.size() / kFovPoints);
+  for (std::size_t i = 0; i < raw.size(); i += step) {
+    const float x = raw.x(i), y = raw.y(i), z = raw.z(i);
+    if (!(x > 0)) {
+      behind = behind || x <= 0;  // (NaN neither)
+      continue;
+    }
+    const float t = y / x, s = z * std::fabs(z) / (x * x + y * y), v = z / x;
+    plo = t < plo ? t : plo;
+    phi = t > phi ? t : phi;
+    tlo = s < tlo ? s : tlo;
+    thi = s > thi ? s : thi;
+    vlo = v < vlo ? v : vlo;
+    vhi = v > vhi ? v : vhi;
+  }
+  FieldOfView f;
+  const float open2 = kFovOpenTan * kFovOpenTan;
+  f.pan_lo = !behind && plo > -kFovOpenTan ? plo : -inf;
+  f.pan_hi = !behind && phi < kFovOpenTan ? phi : inf;
+  f.tilt2_lo = tlo > -open2 ? tlo : -inf;
+  f.tilt2_hi = thi < open2 ? thi : inf;
+  f.v_lo = vlo > -kFovOpenTan ? vlo : -inf;
+  f.v_hi = vhi < kFovOpenTan ? vhi : inf;
+  return f;
+}
+
+namespace {
+
+/// The tangent t of an edge angle moved inwards by `by_rad` (t_lo up, t_hi down): d tan = (1 + t^2) d angle.
+float inwards(float t, float by_rad, bool hi) {
+  if (!std::isfinite(t)) return t;
+  return hi ? t - by_rad * (1.0f + t * t) : t + by_rad * (1.0f + t * t);
+}
+float signed_square(float t) { return t * std::fabs(t); }
+float signed_root(float s) { return std::copysign(std::sqrt(std::fabs(s)), s); }
+
+}  // namespace
+
+ForwardView::FieldOfView ForwardView::shrink(const FieldOfView& f, float by_rad) {
+  FieldOfView g;
+  g.pan_lo = inwards(f.pan_lo, by_rad, false);
+  g.pan_hi = inwards(f.pan_hi, by_rad, true);
+  g.v_lo = inwards(f.v_lo, by_rad, false);
+  g.v_hi = inwards(f.v_hi, by_rad, true);
+  g.tilt2_lo = std::isfinite(f.tilt2_lo) ? signed_square(inwards(signed_root(f.tilt2_lo), by_rad, false)) : f.tilt2_lo;
+  g.tilt2_hi = std::isfinite(f.tilt2_hi) ? signed_square(inwards(signed_root(f.tilt2_hi), by_rad, true)) : f.tilt2_hi;
+  return g;
+}
+
+// The mask's pixels are the cells projected along the rays onto the wall's level plane x = L,
+// so pixel centre (u, v) is the ray (L, u, v) of the view, r^T (L, u, v) in the scanner's frame.
+// A ray is outside when it is outside either model's field of view: the rays of a pan/tilt grid
+// lie within its extreme z/x as well (the corner rays reach it), and a pinhole's within its
+// extreme tilts (its centre column reaches them), so neither model clips the other's rays.
+// Only pixels near the mask's boundary can lie past the outermost rays: those within
+// kFovBandCells cells of an unset pixel are tested.
+std::uint32_t ForwardView::clip_to_fov(const FieldOfView& f, const Points& cloud, const PlaneStats& wall) {
+  const float inf = std::numeric_limits<float>::infinity();
+  if (f.pan_lo == -inf && f.pan_hi == inf && f.tilt2_lo == -inf && f.tilt2_hi == inf && f.v_lo == -inf &&
+      f.v_hi == inf) {
+    return 0;
+  }
+  if (mask_.width() == 0 || !(qd_ > 0)) return 0;
+  const Eigen::Matrix3f& r = cloud.r;  // the identity for a view not turned
+  const float level = wall.level_m;
+  const Eigen::Vector3f c0 = level * r.row(0).transpose(), c1 = r.row(1).transpose(),
+                        c2 = r.row(2).transpose();
+  auto outside_of = [&](const FieldOfView& g, float u, float v) {
+    const Eigen::Vector3f d = c0 + u * c1 + v * c2;
+    const float rho2 = d.x() * d.x() + d.y() * d.y(), s = d.z() * std::fabs(d.z());
+    return !(d.x() > 0) || d.y() > g.pan_hi * d.x() || d.y() < g.pan_lo * d.x() || s > g.tilt2_hi * rho2 ||
+           s < g.tilt2_lo * rho2 || d.z() > g.v_hi * d.x() || d.z() < g.v_lo * d.x();
+  };
+  auto outside = [&](float u, float v) { return outside_of(f, u, v); };
+  // Most walls lie inside the view: their bounding box's border does, well inside.
+  const FieldOfView shrunk = shrink(f, kFovProbeMargin_px * qd_ / std::max(level, qd_));
+  const float u0 = wall.origin_m.x(), v0 = wall.origin_m.y();
+  const float u1 = u0 + static_cast<float>(mask_.width()) * qd_, v1 = v0 + static_cast<float>(mask_.height()) * qd_;
+  bool inside = true;
+  for (std::uint32_t k = 0; k <= kFovProbes && inside; ++k) {
+    const float t = static_cast<float>(k) / static_cast<float>(kFovProbes);
+    const float u = u0 + t * (u1 - u0), v = v0 + t * (v1 - v0);
+    inside = !outside_of(shrunk, u, v0) && !outside_of(shrunk, u, v1) && !outside_of(shrunk, u0, v) &&
+             !outside_of(shrunk, u1, v);
+  }
+  if (inside) return 0;
+  const float cell_px = footprint_ * std::max(level, 0.0f) / qd_;
+  const auto band = static_cast<std::uint32_t>(
+      std::clamp(std::ceil(kFovBandCells * cell_px) + 1.0f, 1.0f, static_cast<float>(kMaxFovBand_px)));
+  std::uint64_t* const inner = other_words_.data();  // (scratch until the parts' image below)
+  std::uint32_t cleared = 0;
+  for (std::uint32_t y = 0; y < mask_.height(); ++y) {
+    erode_row(mask_, y, band, inner);
+    std::uint64_t* const row = mask_.row(y);
+    const float v = wall.origin_m.y() + (static_cast<float>(y) + 0.5f) * qd_;
+    for (std::uint32_t i = 0; i < mask_.stride(); ++i) {
+      for (std::uint64_t edge = row[i] & ~inner[i]; edge != 0; edge &= edge - 1) {
+        const auto b = static_cast<std::uint32_t>(__builtin_ctzll(edge));
+        const std::uint32_t x = i * 64u + b;
+        const float u = wall.origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_;
+        if (!outside(u, v)) continue;
+        row[i] &= ~(std::uint64_t{1} << b);
+        ++cleared;
+      }
+    }
+  }
+  return cleared;
+}
+
 std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLimits& lim,
                                                float spacing_m, std::uint32_t floor_row) {
   const std::uint32_t w = sep.width(), h = sep.height();

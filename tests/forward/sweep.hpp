@@ -38,14 +38,11 @@ inline Status analyse_scene(ForwardView& fv, std::uint64_t seed, const sim::Rand
   return Status::kOk;
 }
 
-inline SweepCase run_case(ForwardView& fv, std::uint64_t seed, const sim::RandomSceneOptions& opt,
-                          const ForwardParams& params = ForwardParams{}) {
+/// Scene `seed`'s truth against what the forward view found in it.
+inline SweepCase case_of(std::uint64_t seed, const sim::RandomScene& rs, const sim::SceneTruth& truth,
+                         const ForwardResult& r) {
   SweepCase c;
   c.seed = seed;
-  sim::RandomScene rs;
-  sim::SceneTruth truth;
-  ForwardResult r;
-  if (analyse_scene(fv, seed, opt, params, rs, truth, r) != Status::kOk) return c;
   c.truth_kind = truth.door_kind;
   c.found_kind = r.door.kind;
   c.spacing_m = rs.scanner.spacing_m;
@@ -55,6 +52,19 @@ inline SweepCase run_case(ForwardView& fv, std::uint64_t seed, const sim::Random
   c.door_true_m2 = truth.door_visible_area_m2;
   c.door_m2 = static_cast<double>(r.door.area_m2);
   return c;
+}
+
+inline SweepCase run_case(ForwardView& fv, std::uint64_t seed, const sim::RandomSceneOptions& opt,
+                          const ForwardParams& params = ForwardParams{}) {
+  sim::RandomScene rs;
+  sim::SceneTruth truth;
+  ForwardResult r;
+  if (analyse_scene(fv, seed, opt, params, rs, truth, r) != Status::kOk) {
+    SweepCase none;
+    none.seed = seed;
+    return none;
+  }
+  return case_of(seed, rs, truth, r);
 }
 
 }  // namespace levelscan::testing

@@ -79,6 +79,9 @@ struct ForwardResult {
   std::uint32_t align_scans = 0;   ///< coarse scans the search ran (angles seen before are not rescanned)
   std::uint32_t notches = 0;       ///< door-sized notches examined
   std::uint32_t shadowed = 0;      ///< of which rejected as shadows
+  /// Pixels of the wall's mask cleared beyond the field of view: the cells of the outermost
+  /// rays reach half a step past them, where the scan covers nothing.
+  std::uint32_t fov_clipped_px = 0;
 };
 
 /// Rolls smaller than this are not corrected: at 0.15 deg a 5 m wall's edge moves by under a
@@ -155,6 +158,15 @@ class ForwardView {
                 float& roll_deg, bool& searched);
   float search_roll(const Points& up, const PlaneStats& pivot, float lvls_m, float max_deg) const;
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
+  /// The scanner's field of view from its points (sensor frame), as a pan/tilt grid's and as a
+  /// pinhole's: the extreme y/x of the rays, the extreme signed squares of their tilts'
+  /// tangents z|z| / (x^2 + y^2), and the extreme z/x; infinite where there is no edge.
+  struct FieldOfView {
+    float pan_lo = 0, pan_hi = 0, tilt2_lo = 0, tilt2_hi = 0, v_lo = 0, v_hi = 0;
+  };
+  static FieldOfView field_of_view(const CloudView& raw);
+  static FieldOfView shrink(const FieldOfView& f, float by_rad);  ///< each edge inwards by by_rad
+  std::uint32_t clip_to_fov(const FieldOfView& fov, const Points& cloud, const PlaneStats& wall);
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad, float& tilt_aspect);
   void fit_image_capacity(float extent_u, float extent_v, ScanParams& sp);
