@@ -1378,7 +1378,9 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
   clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);
-  if (params.auto_tune) out.fov_clipped_px = clip_to_fov(field_of_view(cloud.cloud), cloud, *wall);
+  // (cloud.r is the identity for a view not turned)
+  view_ = params.auto_tune ? ViewRays(field_of_view(cloud.cloud), cloud.r, *wall, qd_) : ViewRays();
+  out.fov_clipped_px = clip_to_fov(*wall);
   // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's
   // plane those points rise a little above the floor line and bridge the gap's foot. Parts are
   // therefore told apart above a band along the floor line, and the band's pixels are then given
@@ -1647,41 +1649,45 @@ ForwardView::FieldOfView ForwardView::shrink(const FieldOfView& f, float by_rad)
   return g;
 }
 
-// The mask's pixels are the cells projected along the rays onto the wall's level plane x = L,
-// so pixel centre (u, v) is the ray (L, u, v) of the view, r^T (L, u, v) in the scanner's frame.
+ForwardView::ViewRays::ViewRays(const FieldOfView& f, const Eigen::Matrix3f& r, const PlaneStats& wall, float qd)
+    : fov(f),
+      c0(wall.level_m * r.row(0).transpose()),
+      c1(r.row(1).transpose()),
+      c2(r.row(2).transpose()),
+      origin_m(wall.origin_m),
+      qd_m(qd) {
+  const float inf = std::numeric_limits<float>::infinity();
+  edged = !(f.pan_lo == -inf && f.pan_hi == inf && f.tilt2_lo == -inf && f.tilt2_hi == inf && f.v_lo == -inf &&
+            f.v_hi == inf);
+}
+
 // A ray is outside when it is outside either model's field of view: the rays of a pan/tilt grid
 // lie within its extreme z/x as well (the corner rays reach it), and a pinhole's within its
 // extreme tilts (its centre column reaches them), so neither model clips the other's rays.
-// Only pixels near the mask's boundary can lie past the outermost rays: those within
+bool ForwardView::ViewRays::outside(const FieldOfView& g, float u, float v) const {
+  const Eigen::Vector3f d = c0 + u * c1 + v * c2;
+  const float rho2 = d.x() * d.x() + d.y() * d.y(), s = d.z() * std::fabs(d.z());
+  return !(d.x() > 0) || d.y() > g.pan_hi * d.x() || d.y() < g.pan_lo * d.x() || s > g.tilt2_hi * rho2 ||
+         s < g.tilt2_lo * rho2 || d.z() > g.v_hi * d.x() || d.z() < g.v_lo * d.x();
+}
+
+// The mask's pixels are the cells projected along the rays onto the wall's level plane, so a
+// pixel whose centre's ray is outside the view holds no sample's point, only the reach of a
+// cell. Only pixels near the mask's boundary can lie past the outermost rays: those within
 // kFovBandCells cells of an unset pixel are tested.
-std::uint32_t ForwardView::clip_to_fov(const FieldOfView& f, const Points& cloud, const PlaneStats& wall) {
-  const float inf = std::numeric_limits<float>::infinity();
-  if (f.pan_lo == -inf && f.pan_hi == inf && f.tilt2_lo == -inf && f.tilt2_hi == inf && f.v_lo == -inf &&
-      f.v_hi == inf) {
-    return 0;
-  }
-  if (mask_.width() == 0 || !(qd_ > 0)) return 0;
-  const Eigen::Matrix3f& r = cloud.r;  // the identity for a view not turned
+std::uint32_t ForwardView::clip_to_fov(const PlaneStats& wall) {
+  if (!view_.edged || mask_.width() == 0 || !(qd_ > 0)) return 0;
   const float level = wall.level_m;
-  const Eigen::Vector3f c0 = level * r.row(0).transpose(), c1 = r.row(1).transpose(),
-                        c2 = r.row(2).transpose();
-  auto outside_of = [&](const FieldOfView& g, float u, float v) {
-    const Eigen::Vector3f d = c0 + u * c1 + v * c2;
-    const float rho2 = d.x() * d.x() + d.y() * d.y(), s = d.z() * std::fabs(d.z());
-    return !(d.x() > 0) || d.y() > g.pan_hi * d.x() || d.y() < g.pan_lo * d.x() || s > g.tilt2_hi * rho2 ||
-           s < g.tilt2_lo * rho2 || d.z() > g.v_hi * d.x() || d.z() < g.v_lo * d.x();
-  };
-  auto outside = [&](float u, float v) { return outside_of(f, u, v); };
   // Most walls lie inside the view: their bounding box's border does, well inside.
-  const FieldOfView shrunk = shrink(f, kFovProbeMargin_px * qd_ / std::max(level, qd_));
+  const FieldOfView shrunk = shrink(view_.fov, kFovProbeMargin_px * qd_ / std::max(level, qd_));
   const float u0 = wall.origin_m.x(), v0 = wall.origin_m.y();
   const float u1 = u0 + static_cast<float>(mask_.width()) * qd_, v1 = v0 + static_cast<float>(mask_.height()) * qd_;
   bool inside = true;
   for (std::uint32_t k = 0; k <= kFovProbes && inside; ++k) {
     const float t = static_cast<float>(k) / static_cast<float>(kFovProbes);
     const float u = u0 + t * (u1 - u0), v = v0 + t * (v1 - v0);
-    inside = !outside_of(shrunk, u, v0) && !outside_of(shrunk, u, v1) && !outside_of(shrunk, u0, v) &&
-             !outside_of(shrunk, u1, v);
+    inside = !view_.outside(shrunk, u, v0) && !view_.outside(shrunk, u, v1) && !view_.outside(shrunk, u0, v) &&
+             !view_.outside(shrunk, u1, v);
   }
   if (inside) return 0;
   const float cell_px = footprint_ * std::max(level, 0.0f) / qd_;
@@ -1692,19 +1698,24 @@ std::uint32_t ForwardView::clip_to_fov(const FieldOfView& f, const Points& cloud
   for (std::uint32_t y = 0; y < mask_.height(); ++y) {
     erode_row(mask_, y, band, inner);
     std::uint64_t* const row = mask_.row(y);
-    const float v = wall.origin_m.y() + (static_cast<float>(y) + 0.5f) * qd_;
     for (std::uint32_t i = 0; i < mask_.stride(); ++i) {
       for (std::uint64_t edge = row[i] & ~inner[i]; edge != 0; edge &= edge - 1) {
         const auto b = static_cast<std::uint32_t>(__builtin_ctzll(edge));
-        const std::uint32_t x = i * 64u + b;
-        const float u = wall.origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_;
-        if (!outside(u, v)) continue;
+        if (!view_.outside_px(i * 64u + b, y)) continue;
         row[i] &= ~(std::uint64_t{1} << b);
         ++cleared;
       }
     }
   }
   return cleared;
+}
+
+// Column x at the end of the wall's body (dir -1 left, +1 right): the wall goes on past the view
+// when the pixels just beyond its lowest wall pixel (a doorway's lintel) are outside the view.
+bool ForwardView::continues_past_view(std::uint32_t x, int dir) const {
+  if (!view_.edged || column_bottom_[x] == kNone) return false;
+  const std::int64_t beyond = static_cast<std::int64_t>(x) + 2 * dir;  // (the pixel's centre may be half a pixel in)
+  return view_.outside_px(beyond, column_bottom_[x]);
 }
 
 std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLimits& lim,
@@ -2403,8 +2414,11 @@ std::uint32_t ForwardView::find_notches(const Region& body, float floor_px, cons
       ++x;
     }
     const std::uint32_t c1 = x - 1;
-    // Wall on both sides: a notch at the wall's end is where the wall stops, not a doorway.
-    if (c0 == x0 || c1 == x1) continue;
+    // Wall on both sides: a notch at the wall's end is where the wall stops, not a doorway,
+    // unless the wall goes on past the view there (the view cuts the doorway).
+    if ((c0 == x0 && !continues_past_view(x0, -1)) || (c1 == x1 && !continues_past_view(x1, 1))) {
+      continue;
+    }
     const float corr = footprint_ > 0 ? 0.0f : qd_ - spacing_m;
     const float width = static_cast<float>(c1 - c0 + 1) * qd_ + corr;
     const std::uint32_t len = c1 - c0 + 1;

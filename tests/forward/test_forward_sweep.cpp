@@ -323,33 +323,39 @@ TEST(ForwardSweep, JitteredScanGridsKeepTheAccuracy) {
   EXPECT_GE(r.door.within(0.015), 0.89);    // x86-64: 97% (the exact grid: 93%)
 }
 
-TEST(ForwardSweep, WallsCutByTheFieldOfViewEndAtTheOutermostRays) {
-  // Near walls (1.5-2.5 m) that a +-45 x +-35 degree field of view cuts, seen by a pan/tilt
-  // scanner and by a pinhole camera. The cells of the outermost rays reach half a step past
-  // them, where the scan covers nothing: before the clip at the field of view 44% of these
-  // walls were within 0.5%, all too large (median +0.6%).
+/// Near walls (1.5-2.5 m) seen through a +-45 x +-35 degree field of view, which cuts most of
+/// them: scene `seed` generated and analysed (the result in `r`).
+testing::SweepCase near_scene_cut_by_the_view(ForwardView& fv, std::uint64_t seed, sim::Projection projection,
+                                              ForwardResult& r) {
   sim::RandomSceneOptions opt;
   opt.wall_distance_min_m = 1.5;
   opt.wall_distance_max_m = 2.5;
+  opt.projection = projection;
+  sim::RandomScene rs = sim::draw_scene(seed, opt);
+  rs.scanner.pan_min_deg = std::max(rs.scanner.pan_min_deg, -45.0);  // (a pinhole's already are)
+  rs.scanner.pan_max_deg = std::min(rs.scanner.pan_max_deg, 45.0);
+  rs.scanner.tilt_min_deg = std::max(rs.scanner.tilt_min_deg, -35.0);
+  rs.scanner.tilt_max_deg = std::min(rs.scanner.tilt_max_deg, 35.0);
+  sim::SceneTruth truth;
+  std::vector<float> xyz;
+  EXPECT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
+  EXPECT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, r), Status::kOk);
+  return testing::case_of(seed, rs, truth, r);
+}
+
+TEST(ForwardSweep, WallsCutByTheFieldOfViewEndAtTheOutermostRays) {
+  // The cells of the outermost rays reach half a step past them, where the scan covers nothing:
+  // before the clip at the field of view about 40% of these walls were within 0.5%, all too
+  // large.
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
   for (const sim::Projection projection : {sim::Projection::kPanTilt, sim::Projection::kPinhole}) {
-    opt.projection = projection;
     Dist wall;
     int cut = 0;
     for (std::uint64_t seed = 6000; seed < 6040; ++seed) {
-      sim::RandomScene rs = sim::draw_scene(seed, opt);
-      rs.scanner.pan_min_deg = std::max(rs.scanner.pan_min_deg, -45.0);  // (a pinhole's already are)
-      rs.scanner.pan_max_deg = std::min(rs.scanner.pan_max_deg, 45.0);
-      rs.scanner.tilt_min_deg = std::max(rs.scanner.tilt_min_deg, -35.0);
-      rs.scanner.tilt_max_deg = std::min(rs.scanner.tilt_max_deg, 35.0);
-      sim::SceneTruth truth;
-      std::vector<float> xyz;
-      ASSERT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
       ForwardResult r;
-      ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, r), Status::kOk);
-      const testing::SweepCase c = testing::case_of(seed, rs, truth, r);
+      const testing::SweepCase c = near_scene_cut_by_the_view(fv, seed, projection, r);
       if (!c.kind_ok()) continue;  // (a door the view cuts can be missed: not this test's)
       cut += r.fov_clipped_px > 0 ? 1 : 0;
       wall.add(c.wall_err());
@@ -357,8 +363,25 @@ TEST(ForwardSweep, WallsCutByTheFieldOfViewEndAtTheOutermostRays) {
     std::printf("%s: %d walls cut\n", sim::to_string(projection), cut);
     wall.print("wall");
     EXPECT_GE(cut, 30);
-    EXPECT_GE(wall.within(0.005), 0.7);  // x86-64: 80% both (without the clip: 42%, 28%)
+    EXPECT_GE(wall.within(0.005), 0.7);     // x86-64: 80% both (without the clip: 42%, 28%)
     EXPECT_LE(wall.quantile(0.5), 0.003);  // x86-64: 0.18%, 0.15% (without: 0.75%, 0.99%)
+  }
+}
+
+TEST(ForwardSweep, AnOpeningTheViewCutsAtItsSideIsAnOpening) {
+  // Doorways at the view's edge: the wall beside them is out of view, so the hole is open to the
+  // side of the wall's image. It is still a doorway when the wall goes on past the view there
+  // (the pixels beyond its lintel are outside the view); before, no door was found.
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {20047u, 20081u, 20204u}) {
+    ForwardResult r;
+    const testing::SweepCase c = near_scene_cut_by_the_view(fv, seed, sim::Projection::kPanTilt, r);
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kOpening) << seed;
+    std::printf("seed %llu: door %+.2f%%\n", static_cast<unsigned long long>(seed), 100 * c.door_err());
+    EXPECT_EQ(c.found_kind, DoorKind::kOpening) << seed;
+    EXPECT_LE(std::fabs(c.door_err()), 0.06) << seed;  // x86-64: +0.43%, -3.6%, +4.0%
   }
 }
 

@@ -166,7 +166,26 @@ class ForwardView {
   };
   static FieldOfView field_of_view(const CloudView& raw);
   static FieldOfView shrink(const FieldOfView& f, float by_rad);  ///< each edge inwards by by_rad
-  std::uint32_t clip_to_fov(const FieldOfView& fov, const Points& cloud, const PlaneStats& wall);
+  /// The rays of the wall mask's pixels against a field of view: pixel centre (u, v) of the level
+  /// plane x = L is the ray r^T (L, u, v) in the scanner's frame.
+  struct ViewRays {
+    FieldOfView fov;
+    Eigen::Vector3f c0 = Eigen::Vector3f::Zero(), c1 = Eigen::Vector3f::Zero(), c2 = Eigen::Vector3f::Zero();
+    Eigen::Vector2f origin_m = Eigen::Vector2f::Zero();  // the mask's (u, v) origin
+    float qd_m = 0;
+    bool edged = false;  // some side of the view is an edge
+    ViewRays() = default;
+    ViewRays(const FieldOfView& f, const Eigen::Matrix3f& r, const PlaneStats& wall, float qd);
+    bool outside(const FieldOfView& g, float u, float v) const;
+    bool outside(float u, float v) const { return outside(fov, u, v); }
+    /// Whether pixel (x, y)'s centre, x and y as signed pixel indices, is outside.
+    bool outside_px(std::int64_t x, std::int64_t y) const {
+      return outside(origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_m,
+                     origin_m.y() + (static_cast<float>(y) + 0.5f) * qd_m);
+    }
+  };
+  std::uint32_t clip_to_fov(const PlaneStats& wall);
+  bool continues_past_view(std::uint32_t x, int dir) const;
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
                      float& step_rad, float& tilt_aspect);
   void fit_image_capacity(float extent_u, float extent_v, ScanParams& sp);
@@ -224,6 +243,7 @@ class ForwardView {
   bool wall_fitted_ = false;
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0, footprint_tilt_ = 0;  // of the current analysis
+  ViewRays view_;  // the current analysis's field of view, on its wall's level plane
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;
   std::uint32_t mask_regions_ = 0;  // parts of the wall's clipped mask, labelled in lent_.shapes
