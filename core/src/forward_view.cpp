@@ -190,10 +190,52 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
   return pixel_along_ray(x, y, z, grid, depth_m, u_m, v_m);
 }
 
-using detail::ceil_i64;
-using detail::floor_i64;
 using detail::cell_half_sides;
 using detail::kCellChunk;
+
+/// Sample cell edges in pixels are clamped to +-2^24 first: beyond that floats are integers, so
+/// the clamp commutes with floor and ceil (and keeps a cell that holds no pixel centre empty), and
+/// then int32 arithmetic gives the int64 floor's spans in loops that vectorize (the scalar int64
+/// floor and ceil, detail::floor_i64 / ceil_i64, took most of the splat's time). NaN goes to
+/// -2^24, as floor_i64 sends it to its low end. (Two loops: the clamp and the floor in one did
+/// not vectorize.)
+constexpr float kEdgeBound = 16777216.0f;  // 2^24
+inline float bounded_edge(float x) { return std::min(std::max(-kEdgeBound, x), kEdgeBound); }
+/// floor(c) for |c| <= 2^24.
+inline std::int32_t floor_i32(float c) {
+  const auto t = static_cast<std::int32_t>(c);
+  return t - static_cast<std::int32_t>(c < static_cast<float>(t));
+}
+
+/// The pixel spans of n <= kCellChunk sample cells from their bounded edges in pixels (pixel j's
+/// centre at j + 0.5): e[0] = -(x low), e[1] = x high, e[2] = -(y low), e[3] = y high, negated
+/// where ceil is taken (ceil(x) = -floor(-x), NaN included). Gives columns span[0]..span[1] and
+/// rows span[2]..span[3] whose centres a cell holds, clamped to the image (0..wmax, 0..hmax);
+/// rows 1..0 for a cell that holds none. For finite edges, low <= high (as the cells' are), the
+/// very spans of the int64 floor and ceil and an int64 clamp.
+void cell_spans(const float (*e)[kCellChunk], std::uint32_t n, std::int32_t wmax, std::int32_t hmax,
+                std::uint32_t (*span)[kCellChunk]) {
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::int32_t x0 = -floor_i32(e[0][i]), x1 = floor_i32(e[1][i]);
+    const std::int32_t y0 = -floor_i32(e[2][i]), y1 = floor_i32(e[3][i]);
+    const std::int32_t empty = -static_cast<std::int32_t>((x1 < x0) | (y1 < y0));  // all ones
+    span[0][i] = static_cast<std::uint32_t>(std::min(std::max(x0, 0), wmax));
+    span[1][i] = static_cast<std::uint32_t>(std::min(std::max(x1, 0), wmax));
+    span[2][i] = static_cast<std::uint32_t>((std::min(std::max(y0, 0), hmax) & ~empty) | (empty & 1));
+    span[3][i] = static_cast<std::uint32_t>(std::min(std::max(y1, 0), hmax) & ~empty);
+  }
+}
+
+/// Sets columns x0..x1 of rows y0..y1 (y0 > y1: none): the column masks once for all rows.
+void set_block(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint32_t y0, std::uint32_t y1) {
+  const std::uint32_t w0 = x0 >> 6, w1 = x1 >> 6;
+  if (w0 != w1) {  // (a cell across a word boundary: rare)
+    for (std::uint32_t y = y0; y <= y1; ++y) img.set_span(x0, x1, y);
+    return;
+  }
+  const std::uint64_t m = (~std::uint64_t{0} << (x0 & 63u)) & (~std::uint64_t{0} >> (63u - (x1 & 63u)));
+  for (std::uint32_t y = y0; y <= y1; ++y) img.row(y)[w0] |= m;
+}
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
@@ -992,7 +1034,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
   const auto slab = static_cast<double>(lvls_);
-  const std::int64_t wmax = w - 1u, hmax = h - 1u;
+  const auto wmax = static_cast<std::int32_t>(w - 1u), hmax = static_cast<std::int32_t>(h - 1u);
   // The sample cells as the scanner splats them, on the plane x = depth, by chunks of points
   // (sample_cells.hpp), then each cell's rows.
   float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
@@ -1000,24 +1042,17 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   std::uint32_t cells = 0;
   auto set_cells = [&]() {
     float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
+    std::uint32_t span[4][kCellChunk];
     cell_half_sides(cu, cv, ck, half, half_v, cells, hus, hvs);
     for (std::uint32_t i = 0; i < cells; ++i) {
       const float hu = hus[i], hv = hvs[i];
-      e[0][i] = (cu[i] - hu - grid.u0) * grid.inv_q - 0.5f;
-      e[1][i] = (cu[i] + hu - grid.u0) * grid.inv_q - 0.5f;
-      e[2][i] = (cv[i] - hv - grid.v0) * grid.inv_q - 0.5f;
-      e[3][i] = (cv[i] + hv - grid.v0) * grid.inv_q - 0.5f;
+      e[0][i] = bounded_edge(-((cu[i] - hu - grid.u0) * grid.inv_q - 0.5f));
+      e[1][i] = bounded_edge((cu[i] + hu - grid.u0) * grid.inv_q - 0.5f);
+      e[2][i] = bounded_edge(-((cv[i] - hv - grid.v0) * grid.inv_q - 0.5f));
+      e[3][i] = bounded_edge((cv[i] + hv - grid.v0) * grid.inv_q - 0.5f);
     }
-    for (std::uint32_t i = 0; i < cells; ++i) {
-      // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
-      // float floor and ceil did).
-      const std::int64_t x0 = ceil_i64(e[0][i]), x1 = floor_i64(e[1][i]);
-      const std::int64_t y0 = ceil_i64(e[2][i]), y1 = floor_i64(e[3][i]);
-      if (x1 < x0 || y1 < y0) continue;
-      const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax)), xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
-      const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax)), yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
-      for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
-    }
+    cell_spans(e, cells, wmax, hmax, span);
+    for (std::uint32_t i = 0; i < cells; ++i) set_block(img, span[0][i], span[1][i], span[2][i], span[3][i]);
     cells = 0;
   };
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
