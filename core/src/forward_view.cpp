@@ -281,6 +281,41 @@ void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vecto
   }
 }
 
+/// for_points_in_depth's loop, for turned points or for the cloud's own (as walk_near_plane).
+template <bool kTurned, class Pts, class F>
+void walk_depth(const Pts& pts, float lo_m, float hi_m, F& f) {
+  const CloudView& c = pts.cloud;
+  const Eigen::Matrix3f& m = pts.r;  // Points::turn's rows, in its order
+  const float r00 = m(0, 0), r01 = m(0, 1), r02 = m(0, 2);
+  const float r10 = m(1, 0), r11 = m(1, 1), r12 = m(1, 2);
+  const float r20 = m(2, 0), r21 = m(2, 1), r22 = m(2, 2);
+  for (std::size_t i = 0, n = pts.size(); i < n; ++i) {
+    const float sx = c.x(i);
+    float x = sx;
+    if constexpr (kTurned) x = r00 * sx + (r01 * c.y(i) + r02 * c.z(i));
+    if (!(x >= lo_m && x <= hi_m)) continue;
+    float y = c.y(i), z = c.z(i);
+    if constexpr (kTurned) {
+      const float sy = y, sz = z;
+      y = r10 * sx + (r11 * sy + r12 * sz);
+      z = r20 * sx + (r21 * sy + r22 * sz);
+    }
+    f(i, x, y, z);
+  }
+}
+
+/// Calls f(i, x, y, z) for the points i of `pts` (in input order) with lo_m <= x <= hi_m: the
+/// coordinates Points gives, y and z worked out only for those points; one loop for turned
+/// points and one for the cloud's own (Points checked `turned` per coordinate).
+template <class Pts, class F>
+void for_points_in_depth(const Pts& pts, float lo_m, float hi_m, F&& f) {
+  if (pts.turned) {
+    walk_depth<true>(pts, lo_m, hi_m, f);
+  } else {
+    walk_depth<false>(pts, lo_m, hi_m, f);
+  }
+}
+
 /// Clears pixels x0..x1 (inclusive) of row y: BitImage::set_span's counterpart.
 void reset_span(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint32_t y) {
   std::uint64_t* r = img.row(y);
@@ -1687,10 +1722,7 @@ ForwardView::Corners ForwardView::find_corners(const Points& cloud, const PlaneS
   double sum[4] = {0, 0, 0, 0};
   std::uint32_t bin_count[4][kCornerBins] = {};
   double bin_sum[4][kCornerBins] = {};
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i);
-    if (!(x >= x_near && x <= x_far)) continue;
-    const float y = cloud.y(i), z = cloud.z(i);
+  for_points_in_depth(cloud, x_near, x_far, [&](std::size_t, float, float y, float z) {
     const bool in_y = y >= y0 && y <= y1, in_z = z >= z0 && z <= z1;
     for (std::uint32_t k = 0; k < 4; ++k) {
       if (!(k < 2 ? in_y : in_z)) continue;
@@ -1704,7 +1736,7 @@ ForwardView::Corners ForwardView::find_corners(const Points& cloud, const PlaneS
       ++bin_count[k][b];
       bin_sum[k][b] += static_cast<double>(v);
     }
-  }
+  });
   // A real surface along the side: at least a fifth of a sample per spacing of its length.
   const float len[4] = {y1 - y0, y1 - y0, z1 - z0, z1 - z0};
   for (std::uint32_t k = 0; k < 4; ++k) {
@@ -2158,17 +2190,28 @@ float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::
   const float lo = wall.level_m - lvls_, hi = wall.level_m + lvls_;
   // The part's box first: the run search only for the pixels that can be the part's.
   const ComponentShape& box = lent_.shapes[c];
+  // A ray that meets the plane more than a pixel beside the box is passed over without the
+  // division: y depth against x times the box's edges (x > 0), grown by a pixel and 1e-5 of
+  // their size, far beyond the rounding of either form.
+  const float depth = wall.level_m;
+  float u_lo = grid.u0 + static_cast<float>(box.min_x) * qd_, u_hi = grid.u0 + static_cast<float>(box.max_x + 1u) * qd_;
+  float v_lo = grid.v0 + static_cast<float>(box.min_y) * qd_, v_hi = grid.v0 + static_cast<float>(box.max_y + 1u) * qd_;
+  const float margin = qd_ + 1e-5f * std::max({std::fabs(grid.u0), std::fabs(grid.v0), std::fabs(u_lo), std::fabs(u_hi),
+                                               std::fabs(v_lo), std::fabs(v_hi)});
+  u_lo -= margin;
+  u_hi += margin;
+  v_lo -= margin;
+  v_hi += margin;
   double sum = 0;
   std::uint32_t n = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i);
-    if (!(x >= lo && x <= hi)) continue;
-    const std::optional<Pixel> px = pixel_along_ray(x, cloud.y(i), cloud.z(i), grid, wall.level_m);
-    if (!px || px->x < box.min_x || px->x > box.max_x || px->y < box.min_y || px->y > box.max_y) continue;
-    if (component_at(runs, rows, px->x, px->y) != static_cast<std::int32_t>(c)) continue;
+  for_points_in_depth(cloud, lo, hi, [&](std::size_t, float x, float y, float z) {
+    if (x > 0 && (y * depth < x * u_lo || y * depth > x * u_hi || z * depth < x * v_lo || z * depth > x * v_hi)) return;
+    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth);
+    if (!px || px->x < box.min_x || px->x > box.max_x || px->y < box.min_y || px->y > box.max_y) return;
+    if (component_at(runs, rows, px->x, px->y) != static_cast<std::int32_t>(c)) return;
     sum += static_cast<double>(x);
     ++n;
-  }
+  });
   return n == 0 ? 0.0f : static_cast<float>(sum / n);
 }
 
