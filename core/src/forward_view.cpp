@@ -780,11 +780,14 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   const std::size_t stage_capacity = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
   const bool staging = pts.size() <= stage_capacity;
   std::size_t n_staged = 0;
+  float y_max = 0, z_max = 0;  // the largest |y|, |z| staged (for walk_near's reach)
   if (staging) {
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const StagedPoint p{pts.x(i), pts.y(i), pts.z(i)};
       if (masked && !meets_img(p.x, p.y, p.z)) continue;
       std::memcpy(staged + n_staged++ * sizeof(StagedPoint), &p, sizeof(StagedPoint));
+      y_max = std::max(y_max, std::fabs(p.y));
+      z_max = std::max(z_max, std::fabs(p.z));
     }
   }
   // The points near the wall whose rays meet `img`, relative to the plane x = coef . (1, y, z):
@@ -795,7 +798,47 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   // tilt search those of them that its planes can come near, in the same order.
   const unsigned char* walk = staged;
   std::size_t n_walk = n_staged;
+  // Walking all staged points, for_near walks those within window + near_reach of plane
+  // `near_ref` instead (copied behind them, in order), while the plane stays within near_reach
+  // of that one at every staged point (|dc0| + |dc1| y_max + |dc2| z_max, and 1 um for the
+  // rounding): the others would only fail its window test. Recopied, in the same walk, when
+  // the plane moves further (the fits' planes mostly move by millimetres; the points of the
+  // floor, ceiling and side walls of an unmasked fit stay out of the walks).
+  const double near_reach = 0.5 * window;
+  unsigned char* const near_copy = staged + n_staged * sizeof(StagedPoint);
+  const bool near_copying = staging && 2 * n_staged <= stage_capacity;
+  bool near_valid = false;  // near_copy holds the points near near_ref
+  Eigen::Vector3d near_ref = coef;
+  std::size_t n_near = 0;
+  auto walk_near = [&](auto&& f) {
+    const double moved = std::fabs(coef.x() - near_ref.x()) + std::fabs(coef.y() - near_ref.y()) * static_cast<double>(y_max) +
+                         std::fabs(coef.z() - near_ref.z()) * static_cast<double>(z_max) + 1e-6;
+    const bool copy = !near_valid || !(moved <= near_reach);
+    const unsigned char* const from = copy ? staged : near_copy;
+    const std::size_t n = copy ? n_staged : n_near;
+    if (copy) n_near = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      float xf = 0, yf = 0, zf = 0;
+      read_staged(from, k, xf, yf, zf);
+      const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
+      const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
+      if (copy && std::fabs(r) <= window + near_reach) {
+        const StagedPoint p{xf, yf, zf};
+        std::memcpy(near_copy + n_near++ * sizeof(StagedPoint), &p, sizeof(StagedPoint));
+      }
+      if (!(std::fabs(r) <= window)) continue;
+      f(y, z, x, r);
+    }
+    if (copy) {
+      near_ref = coef;
+      near_valid = true;
+    }
+  };
   auto for_near = [&](auto&& f) {
+    if (staging && walk == staged && near_copying) {
+      walk_near(f);
+      return;
+    }
     if (staging) {
       for (std::size_t k = 0; k < n_walk; ++k) {
         float xf = 0, yf = 0, zf = 0;
@@ -863,9 +906,10 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   // 3,860 generated scenes 2 moved, in the 4th decimal of the wall's and door's error, no kind
   // or tolerance changed) at half the search's cost.
   constexpr std::size_t kTiltSearchStride = 2;
-  unsigned char* const reach_copy = staged + n_staged * sizeof(StagedPoint);
+  unsigned char* const reach_copy = near_copy;  // (walk_near's copy is then out of date)
   auto walk_tilt_reach = [&](const Eigen::Vector3d& centre, double step, double ym, double zm) {
     const double slope = kTiltSearchSteps * step;
+    near_valid = false;
     std::size_t n = 0;
     for (std::size_t k = 0; k < n_staged; k += kTiltSearchStride) {
       float xf = 0, yf = 0, zf = 0;
