@@ -152,13 +152,15 @@ constexpr float kMinWallShareSeenThrough = 0.5f;
 constexpr std::uint32_t kMaxNotches = 8;
 
 /// A level image's pixel grid: pixel (i, j) covers origin + [i, i + 1) x [j, j + 1) qD (Eq. 9).
+/// Its size as floats, which pixel_along_ray compares with (converted once, not per point).
 struct PixelGrid {
   float u0 = 0, v0 = 0, inv_q = 0;
-  std::uint32_t width = 0, height = 0;
+  float width = 0, height = 0;
 };
 
 PixelGrid grid_of(const PlaneStats& plane, float qd_m, const BitImage& img) {
-  return PixelGrid{plane.origin_m.x(), plane.origin_m.y(), 1.0f / qd_m, img.width(), img.height()};
+  return PixelGrid{plane.origin_m.x(), plane.origin_m.y(), 1.0f / qd_m, static_cast<float>(img.width()),
+                   static_cast<float>(img.height())};
 }
 
 struct Pixel {
@@ -166,11 +168,12 @@ struct Pixel {
 };
 
 /// The pixel of `grid`, laid on the plane x = depth_m, that the ray from the scanner (at the
-/// origin) through (x, y, z) meets; none when the ray misses the grid or x is not positive.
-/// Also gives where the ray meets that plane, (u_m, v_m) = (y, z) depth_m / x, when it does.
-std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m,
-                                     float& u_m, float& v_m) {
-  if (!(x > 0)) return std::nullopt;
+/// origin) through (x, y, z) meets, in px; false when the ray misses the grid or x is not
+/// positive. Also gives where the ray meets that plane, (u_m, v_m) = (y, z) depth_m / x, when it
+/// does. (A test with an out-parameter: the hot loops' std::optional went through the stack.)
+inline bool ray_pixel(float x, float y, float z, const PixelGrid& grid, float depth_m, float& u_m, float& v_m,
+                      Pixel& px) {
+  if (!(x > 0)) return false;
   const float k = depth_m / x;
   u_m = y * k;
   v_m = z * k;
@@ -179,10 +182,17 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
   // Pixel floor(u): floor(u) >= 0 iff u >= 0, and floor(u) < n iff u < n for an integer n, so
   // u itself is compared (as floats: NaN and huge values miss instead of overflowing a cast) and
   // then truncated, which is the floor there (no libm floor call on baseline x86-64).
-  if (!(u >= 0 && v >= 0 && u < static_cast<float>(grid.width) && v < static_cast<float>(grid.height))) {
-    return std::nullopt;
-  }
-  return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
+  if (!(u >= 0 && v >= 0 && u < grid.width && v < grid.height)) return false;
+  px = Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
+  return true;
+}
+
+/// ray_pixel as an optional.
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m,
+                                     float& u_m, float& v_m) {
+  Pixel px;
+  if (!ray_pixel(x, y, z, grid, depth_m, u_m, v_m, px)) return std::nullopt;
+  return px;
 }
 
 std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
@@ -241,7 +251,8 @@ void set_block(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uin
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
 template <bool kTurned, class Pts, class F>
 void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
-                     const PixelGrid& grid, float depth_m, F& f) {
+                     const PixelGrid& grid_in, float depth_m, F& f) {
+  const PixelGrid grid = grid_in;  // a copy f's stores cannot alias: kept in registers
   const double c0 = coef.x(), c1 = coef.y(), c2 = coef.z();
   const CloudView& c = pts.cloud;
   // Points::turn's rows, in its order: r(row, 0) x + (r(row, 1) y + r(row, 2) z).
@@ -260,9 +271,9 @@ void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& c
     const double r = static_cast<double>(x) - (c0 + c1 * static_cast<double>(y) + c2 * static_cast<double>(z));
     if (!(std::fabs(r) <= slab)) continue;
     float u = 0, v = 0;
-    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m, u, v);
-    if (!px) continue;
-    f(i, *px, r, u, v);
+    Pixel px;
+    if (!ray_pixel(x, y, z, grid, depth_m, u, v, px)) continue;
+    f(i, px, r, u, v);
   }
 }
 
@@ -284,7 +295,7 @@ void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vecto
 /// for_points_in_depth's loop, for turned points or for the cloud's own (as walk_near_plane).
 template <bool kTurned, class Pts, class F>
 void walk_depth(const Pts& pts, float lo_m, float hi_m, F& f) {
-  const CloudView& c = pts.cloud;
+  const CloudView c = pts.cloud;  // a copy f's stores cannot alias
   const Eigen::Matrix3f& m = pts.r;  // Points::turn's rows, in its order
   const float r00 = m(0, 0), r01 = m(0, 1), r02 = m(0, 2);
   const float r10 = m(1, 0), r11 = m(1, 1), r12 = m(1, 2);
@@ -592,17 +603,22 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   const std::size_t room = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
   std::size_t n_staged = 0;
   double jsum = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    float xf = 0, yf = 0, zf = 0;
-    if (!near_wall(i, xf, yf, zf)) continue;
+  // (copies of the image, its depth and the raw view, which the staging's stores cannot alias)
+  const BitImage wall_img = img;
+  const float level_m = wall->level_m;
+  const CloudView raw_view = raw;
+  for_points_in_depth(cloud, near_m, far_m, [&](std::size_t i, float xf, float yf, float zf) {
+    float u_m = 0, v_m = 0;
+    Pixel px;
+    if (!ray_pixel(xf, yf, zf, grid, level_m, u_m, v_m, px) || !wall_img.get(px.x, px.y)) return;
     const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
     const double rho2 = x * x + y * y;
     jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
-    const StagedPoint r{raw.x(i), raw.y(i), raw.z(i)};
-    if (!(r.x > 0) || !sample.has(r.x, r.y, r.z)) continue;
+    const StagedPoint r{raw_view.x(i), raw_view.y(i), raw_view.z(i)};
+    if (!(r.x > 0) || !sample.has(r.x, r.y, r.z)) return;
     if (n_staged < room) std::memcpy(staged + n_staged * sizeof(StagedPoint), &r, sizeof(StagedPoint));
     ++n_staged;
-  }
+  });
   auto each_staged = [&](auto&& f) {
     for (std::size_t k = 0; k < n_staged; ++k) {
       float x = 0, y = 0, z = 0;
@@ -733,24 +749,27 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse, std
 namespace {
 /// The normal equations of least squares x = c . (1, y, z), summed entry by entry: the same sums,
 /// in the same order, as adding (1, y, z)(1, y, z)^T and (1, y, z) x per point.
+/// Six of the sums in pairs (GCC vector lanes, each lane summed as alone): eight scalar sums
+/// and the fit's loop did not fit the registers, and the spilled sum's every add waited on its
+/// store.
 struct NormalSums {
-  double y = 0, z = 0, yy = 0, yz = 0, zz = 0, x = 0, yx = 0, zx = 0;
+  typedef double Pair __attribute__((vector_size(16)));
+  Pair y_z = {0, 0}, yy_yz = {0, 0}, yx_zx = {0, 0};  // (y, z), (yy, yz), (yx, zx)
+  double zz = 0, x = 0;
   std::uint32_t used = 0;
   void add(double py, double pz, double px) {
-    y += py;
-    z += pz;
-    yy += py * py;
-    yz += py * pz;
+    const Pair p = {py, pz};
+    y_z += p;
+    yy_yz += py * p;
     zz += pz * pz;
     x += px;
-    yx += py * px;
-    zx += pz * px;
+    yx_zx += px * p;  // (px py, px pz): py px and pz px exactly
     ++used;
   }
   Eigen::Vector3d solve() const {
     Eigen::Matrix3d ata;
-    ata << static_cast<double>(used), y, z, y, yy, yz, z, yz, zz;
-    return ata.ldlt().solve(Eigen::Vector3d(x, yx, zx));
+    ata << static_cast<double>(used), y_z[0], y_z[1], y_z[0], yy_yz[0], yy_yz[1], y_z[1], yy_yz[1], zz;
+    return ata.ldlt().solve(Eigen::Vector3d(x, yx_zx[0], yx_zx[1]));
   }
 };
 }  // namespace
@@ -769,8 +788,9 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   Eigen::Vector3d coef(static_cast<double>(wall.mean_m.x()), 0.0, 0.0);
   const bool masked = img.width() > 0;
   auto meets_img = [&](float xf, float yf, float zf) {
-    const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
-    return px && img.get(px->x, px->y);
+    float u_m = 0, v_m = 0;
+    Pixel px;
+    return ray_pixel(xf, yf, zf, grid, wall.level_m, u_m, v_m, px) && img.get(px.x, px.y);
   };
   // The passes below read each point a dozen times: its turned coordinates (and whether its ray
   // meets `img`, which no pass changes) are worked out once, into the lent labelling runs' bytes
@@ -2250,9 +2270,11 @@ float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::
   std::uint32_t n = 0;
   for_points_in_depth(cloud, lo, hi, [&](std::size_t, float x, float y, float z) {
     if (x > 0 && (y * depth < x * u_lo || y * depth > x * u_hi || z * depth < x * v_lo || z * depth > x * v_hi)) return;
-    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth);
-    if (!px || px->x < box.min_x || px->x > box.max_x || px->y < box.min_y || px->y > box.max_y) return;
-    if (component_at(runs, rows, px->x, px->y) != static_cast<std::int32_t>(c)) return;
+    float u_m = 0, v_m = 0;
+    Pixel px;
+    if (!ray_pixel(x, y, z, grid, depth, u_m, v_m, px)) return;
+    if (px.x < box.min_x || px.x > box.max_x || px.y < box.min_y || px.y > box.max_y) return;
+    if (component_at(runs, rows, px.x, px.y) != static_cast<std::int32_t>(c)) return;
     sum += static_cast<double>(x);
     ++n;
   });
