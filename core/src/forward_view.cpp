@@ -159,13 +159,15 @@ constexpr std::uint32_t kMaxNotches = 8;
 bool in_front(const PlaneStats& p) { return p.level_m >= kMinWallLevel_m; }
 
 /// A level image's pixel grid: pixel (i, j) covers origin + [i, i + 1) x [j, j + 1) qD (Eq. 9).
+/// Its size as floats, which pixel_along_ray compares with (converted once, not per point).
 struct PixelGrid {
   float u0 = 0, v0 = 0, inv_q = 0;
-  std::uint32_t width = 0, height = 0;
+  float width = 0, height = 0;
 };
 
 PixelGrid grid_of(const PlaneStats& plane, float qd_m, const BitImage& img) {
-  return PixelGrid{plane.origin_m.x(), plane.origin_m.y(), 1.0f / qd_m, img.width(), img.height()};
+  return PixelGrid{plane.origin_m.x(), plane.origin_m.y(), 1.0f / qd_m, static_cast<float>(img.width()),
+                   static_cast<float>(img.height())};
 }
 
 struct Pixel {
@@ -173,11 +175,12 @@ struct Pixel {
 };
 
 /// The pixel of `grid`, laid on the plane x = depth_m, that the ray from the scanner (at the
-/// origin) through (x, y, z) meets; none when the ray misses the grid or x is not positive.
-/// Also gives where the ray meets that plane, (u_m, v_m) = (y, z) depth_m / x, when it does.
-std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m,
-                                     float& u_m, float& v_m) {
-  if (!(x > 0)) return std::nullopt;
+/// origin) through (x, y, z) meets, in px; false when the ray misses the grid or x is not
+/// positive. Also gives where the ray meets that plane, (u_m, v_m) = (y, z) depth_m / x, when it
+/// does. (A test with an out-parameter: the hot loops' std::optional went through the stack.)
+inline bool ray_pixel(float x, float y, float z, const PixelGrid& grid, float depth_m, float& u_m, float& v_m,
+                      Pixel& px) {
+  if (!(x > 0)) return false;
   const float k = depth_m / x;
   u_m = y * k;
   v_m = z * k;
@@ -186,10 +189,17 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
   // Pixel floor(u): floor(u) >= 0 iff u >= 0, and floor(u) < n iff u < n for an integer n, so
   // u itself is compared (as floats: NaN and huge values miss instead of overflowing a cast) and
   // then truncated, which is the floor there (no libm floor call on baseline x86-64).
-  if (!(u >= 0 && v >= 0 && u < static_cast<float>(grid.width) && v < static_cast<float>(grid.height))) {
-    return std::nullopt;
-  }
-  return Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
+  if (!(u >= 0 && v >= 0 && u < grid.width && v < grid.height)) return false;
+  px = Pixel{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v)};
+  return true;
+}
+
+/// ray_pixel as an optional.
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m,
+                                     float& u_m, float& v_m) {
+  Pixel px;
+  if (!ray_pixel(x, y, z, grid, depth_m, u_m, v_m, px)) return std::nullopt;
+  return px;
 }
 
 std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
@@ -197,16 +207,59 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
   return pixel_along_ray(x, y, z, grid, depth_m, u_m, v_m);
 }
 
-using detail::ceil_i64;
-using detail::floor_i64;
 using detail::cell_half_sides;
 using detail::kCellChunk;
+
+/// Sample cell edges in pixels are clamped to +-2^24 first: beyond that floats are integers, so
+/// the clamp commutes with floor and ceil (and keeps a cell that holds no pixel centre empty), and
+/// then int32 arithmetic gives the int64 floor's spans in loops that vectorize (the scalar int64
+/// floor and ceil, detail::floor_i64 / ceil_i64, took most of the splat's time). NaN goes to
+/// -2^24, as floor_i64 sends it to its low end. (Two loops: the clamp and the floor in one did
+/// not vectorize.)
+constexpr float kEdgeBound = 16777216.0f;  // 2^24
+inline float bounded_edge(float x) { return std::min(std::max(-kEdgeBound, x), kEdgeBound); }
+/// floor(c) for |c| <= 2^24.
+inline std::int32_t floor_i32(float c) {
+  const auto t = static_cast<std::int32_t>(c);
+  return t - static_cast<std::int32_t>(c < static_cast<float>(t));
+}
+
+/// The pixel spans of n <= kCellChunk sample cells from their bounded edges in pixels (pixel j's
+/// centre at j + 0.5): e[0] = -(x low), e[1] = x high, e[2] = -(y low), e[3] = y high, negated
+/// where ceil is taken (ceil(x) = -floor(-x), NaN included). Gives columns span[0]..span[1] and
+/// rows span[2]..span[3] whose centres a cell holds, clamped to the image (0..wmax, 0..hmax);
+/// rows 1..0 for a cell that holds none. For finite edges, low <= high (as the cells' are), the
+/// very spans of the int64 floor and ceil and an int64 clamp.
+void cell_spans(const float (*e)[kCellChunk], std::uint32_t n, std::int32_t wmax, std::int32_t hmax,
+                std::uint32_t (*span)[kCellChunk]) {
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::int32_t x0 = -floor_i32(e[0][i]), x1 = floor_i32(e[1][i]);
+    const std::int32_t y0 = -floor_i32(e[2][i]), y1 = floor_i32(e[3][i]);
+    const std::int32_t empty = -static_cast<std::int32_t>((x1 < x0) | (y1 < y0));  // all ones
+    span[0][i] = static_cast<std::uint32_t>(std::min(std::max(x0, 0), wmax));
+    span[1][i] = static_cast<std::uint32_t>(std::min(std::max(x1, 0), wmax));
+    span[2][i] = static_cast<std::uint32_t>((std::min(std::max(y0, 0), hmax) & ~empty) | (empty & 1));
+    span[3][i] = static_cast<std::uint32_t>(std::min(std::max(y1, 0), hmax) & ~empty);
+  }
+}
+
+/// Sets columns x0..x1 of rows y0..y1 (y0 > y1: none): the column masks once for all rows.
+void set_block(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint32_t y0, std::uint32_t y1) {
+  const std::uint32_t w0 = x0 >> 6, w1 = x1 >> 6;
+  if (w0 != w1) {  // (a cell across a word boundary: rare)
+    for (std::uint32_t y = y0; y <= y1; ++y) img.set_span(x0, x1, y);
+    return;
+  }
+  const std::uint64_t m = (~std::uint64_t{0} << (x0 & 63u)) & (~std::uint64_t{0} >> (63u - (x1 & 63u)));
+  for (std::uint32_t y = y0; y <= y1; ++y) img.row(y)[w0] |= m;
+}
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
 template <bool kTurned, class Pts, class F>
 void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
-                     const PixelGrid& grid, float depth_m, F& f) {
+                     const PixelGrid& grid_in, float depth_m, F& f) {
+  const PixelGrid grid = grid_in;  // a copy f's stores cannot alias: kept in registers
   const double c0 = coef.x(), c1 = coef.y(), c2 = coef.z();
   const CloudView& c = pts.cloud;
   // Points::turn's rows, in its order: r(row, 0) x + (r(row, 1) y + r(row, 2) z).
@@ -225,9 +278,9 @@ void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& c
     const double r = static_cast<double>(x) - (c0 + c1 * static_cast<double>(y) + c2 * static_cast<double>(z));
     if (!(std::fabs(r) <= slab)) continue;
     float u = 0, v = 0;
-    const std::optional<Pixel> px = pixel_along_ray(x, y, z, grid, depth_m, u, v);
-    if (!px) continue;
-    f(i, *px, r, u, v);
+    Pixel px;
+    if (!ray_pixel(x, y, z, grid, depth_m, u, v, px)) continue;
+    f(i, px, r, u, v);
   }
 }
 
@@ -243,6 +296,41 @@ void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vecto
     walk_near_plane<true>(pts, first, coef, slab, grid, depth_m, f);
   } else {
     walk_near_plane<false>(pts, first, coef, slab, grid, depth_m, f);
+  }
+}
+
+/// for_points_in_depth's loop, for turned points or for the cloud's own (as walk_near_plane).
+template <bool kTurned, class Pts, class F>
+void walk_depth(const Pts& pts, float lo_m, float hi_m, F& f) {
+  const CloudView c = pts.cloud;  // a copy f's stores cannot alias
+  const Eigen::Matrix3f& m = pts.r;  // Points::turn's rows, in its order
+  const float r00 = m(0, 0), r01 = m(0, 1), r02 = m(0, 2);
+  const float r10 = m(1, 0), r11 = m(1, 1), r12 = m(1, 2);
+  const float r20 = m(2, 0), r21 = m(2, 1), r22 = m(2, 2);
+  for (std::size_t i = 0, n = pts.size(); i < n; ++i) {
+    const float sx = c.x(i);
+    float x = sx;
+    if constexpr (kTurned) x = r00 * sx + (r01 * c.y(i) + r02 * c.z(i));
+    if (!(x >= lo_m && x <= hi_m)) continue;
+    float y = c.y(i), z = c.z(i);
+    if constexpr (kTurned) {
+      const float sy = y, sz = z;
+      y = r10 * sx + (r11 * sy + r12 * sz);
+      z = r20 * sx + (r21 * sy + r22 * sz);
+    }
+    f(i, x, y, z);
+  }
+}
+
+/// Calls f(i, x, y, z) for the points i of `pts` (in input order) with lo_m <= x <= hi_m: the
+/// coordinates Points gives, y and z worked out only for those points; one loop for turned
+/// points and one for the cloud's own (Points checked `turned` per coordinate).
+template <class Pts, class F>
+void for_points_in_depth(const Pts& pts, float lo_m, float hi_m, F&& f) {
+  if (pts.turned) {
+    walk_depth<true>(pts, lo_m, hi_m, f);
+  } else {
+    walk_depth<false>(pts, lo_m, hi_m, f);
   }
 }
 
@@ -522,17 +610,22 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   const std::size_t room = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
   std::size_t n_staged = 0;
   double jsum = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    float xf = 0, yf = 0, zf = 0;
-    if (!near_wall(i, xf, yf, zf)) continue;
+  // (copies of the image, its depth and the raw view, which the staging's stores cannot alias)
+  const BitImage wall_img = img;
+  const float level_m = wall->level_m;
+  const CloudView raw_view = raw;
+  for_points_in_depth(cloud, near_m, far_m, [&](std::size_t i, float xf, float yf, float zf) {
+    float u_m = 0, v_m = 0;
+    Pixel px;
+    if (!ray_pixel(xf, yf, zf, grid, level_m, u_m, v_m, px) || !wall_img.get(px.x, px.y)) return;
     const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
     const double rho2 = x * x + y * y;
     jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
-    const StagedPoint r{raw.x(i), raw.y(i), raw.z(i)};
-    if (!(r.x > 0) || !sample.has(r.x, r.y, r.z)) continue;
+    const StagedPoint r{raw_view.x(i), raw_view.y(i), raw_view.z(i)};
+    if (!(r.x > 0) || !sample.has(r.x, r.y, r.z)) return;
     if (n_staged < room) std::memcpy(staged + n_staged * sizeof(StagedPoint), &r, sizeof(StagedPoint));
     ++n_staged;
-  }
+  });
   auto each_staged = [&](auto&& f) {
     for (std::size_t k = 0; k < n_staged; ++k) {
       float x = 0, y = 0, z = 0;
@@ -664,24 +757,27 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse, std
 namespace {
 /// The normal equations of least squares x = c . (1, y, z), summed entry by entry: the same sums,
 /// in the same order, as adding (1, y, z)(1, y, z)^T and (1, y, z) x per point.
+/// Six of the sums in pairs (GCC vector lanes, each lane summed as alone): eight scalar sums
+/// and the fit's loop did not fit the registers, and the spilled sum's every add waited on its
+/// store.
 struct NormalSums {
-  double y = 0, z = 0, yy = 0, yz = 0, zz = 0, x = 0, yx = 0, zx = 0;
+  typedef double Pair __attribute__((vector_size(16)));
+  Pair y_z = {0, 0}, yy_yz = {0, 0}, yx_zx = {0, 0};  // (y, z), (yy, yz), (yx, zx)
+  double zz = 0, x = 0;
   std::uint32_t used = 0;
   void add(double py, double pz, double px) {
-    y += py;
-    z += pz;
-    yy += py * py;
-    yz += py * pz;
+    const Pair p = {py, pz};
+    y_z += p;
+    yy_yz += py * p;
     zz += pz * pz;
     x += px;
-    yx += py * px;
-    zx += pz * px;
+    yx_zx += px * p;  // (px py, px pz): py px and pz px exactly
     ++used;
   }
   Eigen::Vector3d solve() const {
     Eigen::Matrix3d ata;
-    ata << static_cast<double>(used), y, z, y, yy, yz, z, yz, zz;
-    return ata.ldlt().solve(Eigen::Vector3d(x, yx, zx));
+    ata << static_cast<double>(used), y_z[0], y_z[1], y_z[0], yy_yz[0], yy_yz[1], y_z[1], yy_yz[1], zz;
+    return ata.ldlt().solve(Eigen::Vector3d(x, yx_zx[0], yx_zx[1]));
   }
 };
 }  // namespace
@@ -700,8 +796,9 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   Eigen::Vector3d coef(static_cast<double>(wall.mean_m.x()), 0.0, 0.0);
   const bool masked = img.width() > 0;
   auto meets_img = [&](float xf, float yf, float zf) {
-    const std::optional<Pixel> px = pixel_along_ray(xf, yf, zf, grid, wall.level_m);
-    return px && img.get(px->x, px->y);
+    float u_m = 0, v_m = 0;
+    Pixel px;
+    return ray_pixel(xf, yf, zf, grid, wall.level_m, u_m, v_m, px) && img.get(px.x, px.y);
   };
   // The passes below read each point a dozen times: its turned coordinates (and whether its ray
   // meets `img`, which no pass changes) are worked out once, into the lent labelling runs' bytes
@@ -711,11 +808,14 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   const std::size_t stage_capacity = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
   const bool staging = pts.size() <= stage_capacity;
   std::size_t n_staged = 0;
+  float y_max = 0, z_max = 0;  // the largest |y|, |z| staged (for walk_near's reach)
   if (staging) {
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const StagedPoint p{pts.x(i), pts.y(i), pts.z(i)};
       if (masked && !meets_img(p.x, p.y, p.z)) continue;
       std::memcpy(staged + n_staged++ * sizeof(StagedPoint), &p, sizeof(StagedPoint));
+      y_max = std::max(y_max, std::fabs(p.y));
+      z_max = std::max(z_max, std::fabs(p.z));
     }
   }
   // The points near the wall whose rays meet `img`, relative to the plane x = coef . (1, y, z):
@@ -726,7 +826,47 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   // tilt search those of them that its planes can come near, in the same order.
   const unsigned char* walk = staged;
   std::size_t n_walk = n_staged;
+  // Walking all staged points, for_near walks those within window + near_reach of plane
+  // `near_ref` instead (copied behind them, in order), while the plane stays within near_reach
+  // of that one at every staged point (|dc0| + |dc1| y_max + |dc2| z_max, and 1 um for the
+  // rounding): the others would only fail its window test. Recopied, in the same walk, when
+  // the plane moves further (the fits' planes mostly move by millimetres; the points of the
+  // floor, ceiling and side walls of an unmasked fit stay out of the walks).
+  const double near_reach = 0.5 * window;
+  unsigned char* const near_copy = staged + n_staged * sizeof(StagedPoint);
+  const bool near_copying = staging && 2 * n_staged <= stage_capacity;
+  bool near_valid = false;  // near_copy holds the points near near_ref
+  Eigen::Vector3d near_ref = coef;
+  std::size_t n_near = 0;
+  auto walk_near = [&](auto&& f) {
+    const double moved = std::fabs(coef.x() - near_ref.x()) + std::fabs(coef.y() - near_ref.y()) * static_cast<double>(y_max) +
+                         std::fabs(coef.z() - near_ref.z()) * static_cast<double>(z_max) + 1e-6;
+    const bool copy = !near_valid || !(moved <= near_reach);
+    const unsigned char* const from = copy ? staged : near_copy;
+    const std::size_t n = copy ? n_staged : n_near;
+    if (copy) n_near = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      float xf = 0, yf = 0, zf = 0;
+      read_staged(from, k, xf, yf, zf);
+      const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
+      const double r = x - ((coef.x() + y * coef.y()) + z * coef.z());
+      if (copy && std::fabs(r) <= window + near_reach) {
+        const StagedPoint p{xf, yf, zf};
+        std::memcpy(near_copy + n_near++ * sizeof(StagedPoint), &p, sizeof(StagedPoint));
+      }
+      if (!(std::fabs(r) <= window)) continue;
+      f(y, z, x, r);
+    }
+    if (copy) {
+      near_ref = coef;
+      near_valid = true;
+    }
+  };
   auto for_near = [&](auto&& f) {
+    if (staging && walk == staged && near_copying) {
+      walk_near(f);
+      return;
+    }
     if (staging) {
       for (std::size_t k = 0; k < n_walk; ++k) {
         float xf = 0, yf = 0, zf = 0;
@@ -794,9 +934,10 @@ bool ForwardView::fit_wall_plane(const Points& pts, const PlaneStats& wall, cons
   // 3,860 generated scenes 2 moved, in the 4th decimal of the wall's and door's error, no kind
   // or tolerance changed) at half the search's cost.
   constexpr std::size_t kTiltSearchStride = 2;
-  unsigned char* const reach_copy = staged + n_staged * sizeof(StagedPoint);
+  unsigned char* const reach_copy = near_copy;  // (walk_near's copy is then out of date)
   auto walk_tilt_reach = [&](const Eigen::Vector3d& centre, double step, double ym, double zm) {
     const double slope = kTiltSearchSteps * step;
+    near_valid = false;
     std::size_t n = 0;
     for (std::size_t k = 0; k < n_staged; k += kTiltSearchStride) {
       float xf = 0, yf = 0, zf = 0;
@@ -1000,7 +1141,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
   const auto slab = static_cast<double>(lvls_);
-  const std::int64_t wmax = w - 1u, hmax = h - 1u;
+  const auto wmax = static_cast<std::int32_t>(w - 1u), hmax = static_cast<std::int32_t>(h - 1u);
   // The sample cells as the scanner splats them, on the plane x = depth, by chunks of points
   // (sample_cells.hpp), then each cell's rows.
   float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
@@ -1008,24 +1149,17 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   std::uint32_t cells = 0;
   auto set_cells = [&]() {
     float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
+    std::uint32_t span[4][kCellChunk];
     cell_half_sides(cu, cv, ck, half, half_v, cells, hus, hvs);
     for (std::uint32_t i = 0; i < cells; ++i) {
       const float hu = hus[i], hv = hvs[i];
-      e[0][i] = (cu[i] - hu - grid.u0) * grid.inv_q - 0.5f;
-      e[1][i] = (cu[i] + hu - grid.u0) * grid.inv_q - 0.5f;
-      e[2][i] = (cv[i] - hv - grid.v0) * grid.inv_q - 0.5f;
-      e[3][i] = (cv[i] + hv - grid.v0) * grid.inv_q - 0.5f;
+      e[0][i] = bounded_edge(-((cu[i] - hu - grid.u0) * grid.inv_q - 0.5f));
+      e[1][i] = bounded_edge((cu[i] + hu - grid.u0) * grid.inv_q - 0.5f);
+      e[2][i] = bounded_edge(-((cv[i] - hv - grid.v0) * grid.inv_q - 0.5f));
+      e[3][i] = bounded_edge((cv[i] + hv - grid.v0) * grid.inv_q - 0.5f);
     }
-    for (std::uint32_t i = 0; i < cells; ++i) {
-      // The cell's edges as integers (NaN or huge edges give an empty or clamped span, as the
-      // float floor and ceil did).
-      const std::int64_t x0 = ceil_i64(e[0][i]), x1 = floor_i64(e[1][i]);
-      const std::int64_t y0 = ceil_i64(e[2][i]), y1 = floor_i64(e[3][i]);
-      if (x1 < x0 || y1 < y0) continue;
-      const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, wmax)), xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, wmax));
-      const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, hmax)), yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, hmax));
-      for (std::uint32_t yy = ya; yy <= yb; ++yy) img.set_span(xa, xb, yy);
-    }
+    cell_spans(e, cells, wmax, hmax, span);
+    for (std::uint32_t i = 0; i < cells; ++i) set_block(img, span[0][i], span[1][i], span[2][i], span[3][i]);
     cells = 0;
   };
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
@@ -1829,10 +1963,7 @@ ForwardView::Corners ForwardView::find_corners(const Points& cloud, const PlaneS
   double sum[4] = {0, 0, 0, 0};
   std::uint32_t bin_count[4][kCornerBins] = {};
   double bin_sum[4][kCornerBins] = {};
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i);
-    if (!(x >= x_near && x <= x_far)) continue;
-    const float y = cloud.y(i), z = cloud.z(i);
+  for_points_in_depth(cloud, x_near, x_far, [&](std::size_t, float, float y, float z) {
     const bool in_y = y >= y0 && y <= y1, in_z = z >= z0 && z <= z1;
     for (std::uint32_t k = 0; k < 4; ++k) {
       if (!(k < 2 ? in_y : in_z)) continue;
@@ -1846,7 +1977,7 @@ ForwardView::Corners ForwardView::find_corners(const Points& cloud, const PlaneS
       ++bin_count[k][b];
       bin_sum[k][b] += static_cast<double>(v);
     }
-  }
+  });
   // A real surface along the side: at least a fifth of a sample per spacing of its length.
   const float len[4] = {y1 - y0, y1 - y0, z1 - z0, z1 - z0};
   for (std::uint32_t k = 0; k < 4; ++k) {
@@ -2300,17 +2431,30 @@ float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::
   const float lo = wall.level_m - lvls_, hi = wall.level_m + lvls_;
   // The part's box first: the run search only for the pixels that can be the part's.
   const ComponentShape& box = lent_.shapes[c];
+  // A ray that meets the plane more than a pixel beside the box is passed over without the
+  // division: y depth against x times the box's edges (x > 0), grown by a pixel and 1e-5 of
+  // their size, far beyond the rounding of either form.
+  const float depth = wall.level_m;
+  float u_lo = grid.u0 + static_cast<float>(box.min_x) * qd_, u_hi = grid.u0 + static_cast<float>(box.max_x + 1u) * qd_;
+  float v_lo = grid.v0 + static_cast<float>(box.min_y) * qd_, v_hi = grid.v0 + static_cast<float>(box.max_y + 1u) * qd_;
+  const float margin = qd_ + 1e-5f * std::max({std::fabs(grid.u0), std::fabs(grid.v0), std::fabs(u_lo), std::fabs(u_hi),
+                                               std::fabs(v_lo), std::fabs(v_hi)});
+  u_lo -= margin;
+  u_hi += margin;
+  v_lo -= margin;
+  v_hi += margin;
   double sum = 0;
   std::uint32_t n = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i);
-    if (!(x >= lo && x <= hi)) continue;
-    const std::optional<Pixel> px = pixel_along_ray(x, cloud.y(i), cloud.z(i), grid, wall.level_m);
-    if (!px || px->x < box.min_x || px->x > box.max_x || px->y < box.min_y || px->y > box.max_y) continue;
-    if (component_at(runs, rows, px->x, px->y) != static_cast<std::int32_t>(c)) continue;
+  for_points_in_depth(cloud, lo, hi, [&](std::size_t, float x, float y, float z) {
+    if (x > 0 && (y * depth < x * u_lo || y * depth > x * u_hi || z * depth < x * v_lo || z * depth > x * v_hi)) return;
+    float u_m = 0, v_m = 0;
+    Pixel px;
+    if (!ray_pixel(x, y, z, grid, depth, u_m, v_m, px)) return;
+    if (px.x < box.min_x || px.x > box.max_x || px.y < box.min_y || px.y > box.max_y) return;
+    if (component_at(runs, rows, px.x, px.y) != static_cast<std::int32_t>(c)) return;
     sum += static_cast<double>(x);
     ++n;
-  }
+  });
   return n == 0 ? 0.0f : static_cast<float>(sum / n);
 }
 
