@@ -188,43 +188,70 @@ void unite(Span<std::uint32_t> parent, std::uint32_t a, std::uint32_t b) {
   if (a < b) parent[b] = a; else parent[a] = b;  // smaller index wins: labels stay in raster order
 }
 
-}  // namespace
+// Appends the runs of row y (its words, or their complement within the width when kInvert) to
+// runs[nruns...]; false when they do not fit. A run reaching a word's end stays open in a register
+// until it ends, so that a full or an empty word costs a compare, not a bit search and a store.
+template <bool kInvert>
+bool append_row_runs(const Word* row, std::uint32_t n, Word last_mask, std::uint32_t y, Span<Run> runs,
+                     Span<std::uint32_t> parent, std::uint32_t& nruns) {
+  constexpr std::uint32_t kClosed = ~0u;
+  const std::size_t capacity = std::min(runs.size(), parent.size());
+  std::uint32_t count = nruns, open = kClosed;  // open: where the run reaching this word began
+  auto add = [&](std::uint32_t x0, std::uint32_t x1) {
+    if (count >= capacity) return false;
+    runs[count] = Run{static_cast<std::uint16_t>(y), static_cast<std::uint16_t>(x0), static_cast<std::uint16_t>(x1), 0};
+    parent[count] = count;
+    ++count;
+    return true;
+  };
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Word w = kInvert ? ~row[i] : row[i];
+    if (kInvert && i + 1 == n) w &= last_mask;
+    if (w == 0 && open == kClosed) continue;
+    if (w == ~Word{0}) {
+      if (open == kClosed) open = i * 64u;
+      continue;
+    }
+    if (open != kClosed) {  // it ends at this word's first unset bit
+      const auto b1 = static_cast<std::uint32_t>(__builtin_ctzll(~w));
+      if (!add(open, i * 64u + b1)) return false;
+      open = kClosed;
+      w &= ~((Word{1} << b1) - 1u);
+    }
+    while (w != 0) {
+      const auto b0 = static_cast<std::uint32_t>(__builtin_ctzll(w));
+      const Word rest = ~(w | ((Word{1} << b0) - 1u));  // the unset bits from b0 up
+      if (rest == 0) {  // reaches the word's end
+        open = i * 64u + b0;
+        break;
+      }
+      const auto b1 = static_cast<std::uint32_t>(__builtin_ctzll(rest));
+      if (!add(i * 64u + b0, i * 64u + b1)) return false;
+      w &= ~((Word{1} << b1) - 1u);
+    }
+  }
+  if (open != kClosed && !add(open, n * 64u)) return false;  // (only when the width fills its words)
+  nruns = count;
+  return true;
+}
 
-Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t> parent,
-                        Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes,
-                        Labelling& out) {
+// label_components() of img's set pixels, or when kBackground of its unset ones without their
+// boundary edges (the hole fill needs only sizes and boxes).
+template <bool kBackground>
+Status label_runs(const BitImage& img, Span<Run> runs, Span<std::uint32_t> parent,
+                  Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes, Labelling& out) {
   out = Labelling{};
   const std::uint32_t h = img.height(), n = img.stride();
   // A Run holds rows, columns and labels in 16 bits.
   if (img.width() > kMaxRunCoordinate || h > kMaxRunCoordinate) return Status::kInvalidArgument;
   if (row_first_run.size() < static_cast<std::size_t>(h) + 1) return Status::kResourceExhausted;
   const std::size_t max_components = std::min<std::size_t>(shapes.size(), kMaxRunLabels);
+  const Word last_mask = img.last_word_mask();
   std::uint32_t nruns = 0;
   std::uint32_t prev_begin = 0;  // first run of the previous row
   for (std::uint32_t y = 0; y < h; ++y) {
     row_first_run[y] = nruns;
-    const Word* row = img.row(y);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      Word w = row[i];
-      while (w != 0) {
-        const auto b0 = static_cast<std::uint32_t>(__builtin_ctzll(w));
-        const Word inv = ~(w | ((Word{1} << b0) - 1u));
-        const std::uint32_t b1 = inv == 0 ? 64u : static_cast<std::uint32_t>(__builtin_ctzll(inv));
-        const std::uint32_t x0 = i * 64u + b0;
-        const std::uint32_t x1 = i * 64u + b1;
-        w = b1 >= 64u ? 0 : (w & ~((Word{1} << b1) - 1u));
-        // A run that reached the previous word's end continues here.
-        if (nruns > row_first_run[y] && runs[nruns - 1].end == x0) {
-          runs[nruns - 1].end = static_cast<std::uint16_t>(x1);
-          continue;
-        }
-        if (nruns >= runs.size() || nruns >= parent.size()) return Status::kResourceExhausted;
-        runs[nruns] = Run{static_cast<std::uint16_t>(y), static_cast<std::uint16_t>(x0),
-                          static_cast<std::uint16_t>(x1), 0};
-        parent[nruns] = nruns;
-        ++nruns;
-      }
-    }
+    if (!append_row_runs<kBackground>(img.row(y), n, last_mask, y, runs, parent, nruns)) return Status::kResourceExhausted;
     // Union with 8-connected runs of the previous row (two-pointer sweep).
     if (y > 0) {
       std::uint32_t p = prev_begin;
@@ -258,14 +285,14 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
     ComponentShape& s = shapes[runs[r].label];
     const std::uint32_t len = end - begin;
     s.pixels += len;
-    s.boundary_edges += 2u + 2u * len;
+    if (!kBackground) s.boundary_edges += 2u + 2u * len;
     s.min_x = std::min(s.min_x, begin);
     s.max_x = std::max(s.max_x, end - 1);
     s.min_y = std::min(s.min_y, row_y);
     s.max_y = std::max(s.max_y, row_y);
   }
   // Shared vertical edges between 4-adjacent runs of consecutive rows are not boundary.
-  for (std::uint32_t y = 1; y < h; ++y) {
+  for (std::uint32_t y = 1; y < h && !kBackground; ++y) {
     std::uint32_t p = row_first_run[y - 1];
     const std::uint32_t pend = row_first_run[y];
     for (std::uint32_t c = row_first_run[y]; c < row_first_run[y + 1]; ++c) {
@@ -283,16 +310,20 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
   return Status::kOk;
 }
 
+}  // namespace
+
+Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t> parent,
+                        Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes,
+                        Labelling& out) {
+  return label_runs<false>(img, runs, parent, row_first_run, shapes, out);
+}
+
 Status fill_enclosed_holes(const BitImage& img, const BitImage& inverted, double max_pixels,
                            Span<Run> runs, Span<std::uint32_t> parent,
                            Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes) {
-  const std::uint64_t last = img.last_word_mask();
-  for (std::uint32_t y = 0; y < img.height(); ++y) {
-    for (std::uint32_t i = 0; i < img.stride(); ++i) inverted.row(y)[i] = ~img.row(y)[i];
-    inverted.row(y)[img.stride() - 1] &= last;
-  }
+  static_cast<void>(inverted);  // the background is labelled straight from img's words
   Labelling bg;
-  LEVELSCAN_TRY(label_components(inverted, runs, parent, row_first_run, shapes, bg));
+  LEVELSCAN_TRY(label_runs<true>(img, runs, parent, row_first_run, shapes, bg));
   for (std::uint32_t r = 0; r < bg.runs; ++r) {
     const Run& run = runs[r];
     const ComponentShape& sh = shapes[run.label];

@@ -115,7 +115,9 @@ TEST(BitImage, MorphologyMatchesNaiveOnRandomImages) {
 TEST(BitImage, LabellingMatchesBfsOnRandomImages) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 100; ++trial) {
-    const auto w = static_cast<std::uint32_t>(1 + rng() % 150), h = static_cast<std::uint32_t>(1 + rng() % 50);
+    // Every 10th image fills its last word (runs reaching the row's end).
+    const auto w = trial % 10 == 0 ? 64u * static_cast<std::uint32_t>(1 + trial % 3) : static_cast<std::uint32_t>(1 + rng() % 150);
+    const auto h = static_cast<std::uint32_t>(1 + rng() % 50);
     const Dense d = random_dense(rng, w, h, 0.2 + 0.6 * (trial % 4) / 4.0);
     Img im(w, h);
     load(d, im.img);
@@ -226,7 +228,8 @@ Dense naive_fill_holes(const Dense& in, std::size_t max_pixels) {
 TEST(BitImage, HoleFillingMatchesFloodFillOnRandomImages) {
   std::mt19937 rng(23);
   for (int trial = 0; trial < 200; ++trial) {
-    const auto w = static_cast<std::uint32_t>(1 + rng() % 140), h = static_cast<std::uint32_t>(1 + rng() % 40);
+    const auto w = trial % 10 == 0 ? 64u * static_cast<std::uint32_t>(1 + trial % 3) : static_cast<std::uint32_t>(1 + rng() % 140);
+    const auto h = static_cast<std::uint32_t>(1 + rng() % 40);
     const Dense d = random_dense(rng, w, h, 0.5 + 0.45 * (trial % 5) / 4.0);
     const std::size_t max_pixels = static_cast<std::size_t>(trial % 7) * 3;
     Img im(w, h), inv(w, h);

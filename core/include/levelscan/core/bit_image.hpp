@@ -104,9 +104,9 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
 
 /// Sets every background part of `img` that touches no image edge and has at most `max_pixels`
 /// pixels: sampling holes. Background parts are 8-connected, so a hole that meets the outside only
-/// at a corner counts as outside and stays (the conservative side). `inverted` is scratch of img's
-/// size; the spans are label_components()'s. kResourceExhausted, img unchanged, when the
-/// background is too fragmented to label.
+/// at a corner counts as outside and stays (the conservative side). The spans are
+/// label_components()'s; `inverted` is left alone (the background is labelled from img's words
+/// directly). kResourceExhausted, img unchanged, when the background is too fragmented to label.
 Status fill_enclosed_holes(const BitImage& img, const BitImage& inverted, double max_pixels,
                            Span<Run> runs, Span<std::uint32_t> parent,
                            Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes);
