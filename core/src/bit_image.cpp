@@ -106,6 +106,60 @@ void morph1(const BitImage& in, const BitImage& out, bool dilate_op) {
   }
 }
 
+// Radii 1 and 2 in place, in one pass: per row, the column op of its 2R + 1 rows (the R above
+// already overwritten, so read from copies of their originals), then the row op into the row.
+// Plain loops over whole words, which the compiler vectorizes. Outside the image is unset and
+// bits past the width stay zero, as in morph().
+template <unsigned R, bool kDilate>
+void morph_in_place(const BitImage& img) {
+  const std::uint32_t h = img.height(), n = img.stride();
+  if (h == 0 || n == 0) return;
+  static constexpr Word kZeroRow[kMaxRowWords] = {};
+  Word store[R][kMaxRowWords];
+  Word* above[R];  // the originals of rows y - R .. y - 1, zeros above the image
+  for (unsigned k = 0; k < R; ++k) {
+    above[k] = store[k];
+    std::memset(above[k], 0, n * sizeof(Word));
+  }
+  Word padded[kMaxRowWords + 2];  // the column op's result, a zero word each side
+  padded[0] = padded[n + 1] = 0;
+  Word* const v = padded + 1;
+  const Word last_mask = img.last_word_mask();
+  for (std::uint32_t y = 0; y < h; ++y) {
+    Word* const row = img.row(y);
+    const Word* rows[2 * R + 1];
+    for (unsigned k = 0; k < R; ++k) rows[k] = above[k];
+    for (unsigned k = 0; k <= R; ++k) rows[R + k] = y + k < h ? img.row(y + k) : kZeroRow;
+    const bool eroded_away = !kDilate && (y < R || y + R >= h);  // the kernel reaches outside
+    if (!eroded_away) {
+      for (std::uint32_t i = 0; i < n; ++i) {
+        Word acc = rows[0][i];
+        for (unsigned k = 1; k <= 2 * R; ++k) acc = kDilate ? (acc | rows[k][i]) : (acc & rows[k][i]);
+        v[i] = acc;
+      }
+    }
+    // Row y's original, for the rows below, in the oldest copy's place.
+    Word* const copy = above[0];
+    for (unsigned k = 0; k + 1 < R; ++k) above[k] = above[k + 1];
+    above[R - 1] = copy;
+    std::memcpy(copy, row, n * sizeof(Word));
+    if (eroded_away) {
+      std::memset(row, 0, n * sizeof(Word));
+      continue;
+    }
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Word w = v[i], left = padded[i], right = padded[i + 2];  // v[i - 1] (lower x), v[i + 1]
+      Word acc = w;
+      for (unsigned s = 1; s <= R; ++s) {
+        const Word up = (w << s) | (left >> (64u - s)), down = (w >> s) | (right << (64u - s));
+        acc = kDilate ? (acc | up | down) : (acc & up & down);
+      }
+      row[i] = acc;
+    }
+    row[n - 1] &= last_mask;
+  }
+}
+
 void morph(const BitImage& in, const BitImage& out, int r, bool dilate_op) {
   const std::uint32_t h = in.height(), n = in.stride();
   if (h == 0 || n == 0) return;
@@ -161,14 +215,35 @@ void erode(const BitImage& in, const BitImage& out, int radius_px) { morph(in, o
 
 void close_image(const BitImage& img, const BitImage& scratch, int radius_px) {
   if (radius_px <= 0) return;
+  if (radius_px == 1) {
+    morph_in_place<1, true>(img);
+    morph_in_place<1, false>(img);
+    return;
+  }
   morph(img, scratch, radius_px, true);   // scratch = dilated; img clobbered
   morph(scratch, img, radius_px, false);  // img = eroded(dilated)
 }
 
 void open_image(const BitImage& img, const BitImage& scratch, int radius_px) {
   if (radius_px <= 0) return;
+  if (radius_px == 1) {
+    morph_in_place<1, false>(img);
+    morph_in_place<1, true>(img);
+    return;
+  }
   morph(img, scratch, radius_px, false);
   morph(scratch, img, radius_px, true);
+}
+
+void close_open_image(const BitImage& img, const BitImage& scratch, int close_px, int open_px) {
+  if (close_px == 1 && open_px == 1) {  // the two erosions of radius 1 are one of radius 2
+    morph_in_place<1, true>(img);
+    morph_in_place<2, false>(img);
+    morph_in_place<1, true>(img);
+    return;
+  }
+  close_image(img, scratch, close_px);
+  open_image(img, scratch, open_px);
 }
 
 namespace {

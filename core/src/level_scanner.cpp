@@ -1417,8 +1417,7 @@ Status LevelScanner::build_level_image(const LevelWindow& w, const LevelFrame& f
   img.clear();
   npts = tick_mode_ ? plot_tick_points(w, f, img) : plot_points(w, f, img);
   const BitImage tmp(image_scratch_.data(), f.width, f.height);
-  close_image(img, tmp, params_.close_px);
-  open_image(img, tmp, params_.open_px);
+  close_open_image(img, tmp, params_.close_px, params_.open_px);
   if (params_.fill_holes_max_m2 > 0) return fill_small_holes(img, tmp);
   return Status::kOk;
 }

@@ -112,6 +112,22 @@ TEST(BitImage, MorphologyMatchesNaiveOnRandomImages) {
   }
 }
 
+TEST(BitImage, CloseOpenMatchesNaiveOnRandomImages) {
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 120; ++trial) {
+    const auto w = static_cast<std::uint32_t>(1 + rng() % 200), h = static_cast<std::uint32_t>(1 + rng() % 40);
+    const int c = static_cast<int>(rng() % 3), o = static_cast<int>(rng() % 3);
+    const Dense d = random_dense(rng, w, h, 0.1 + 0.8 * (trial % 5) / 5.0);
+    Img a(w, h), scratch(w, h);
+    load(d, a.img);
+    close_open_image(a.img, scratch.img, c, o);
+    Dense ref = d;
+    if (c > 0) ref = naive_morph(naive_morph(ref, c, true), c, false);
+    if (o > 0) ref = naive_morph(naive_morph(ref, o, false), o, true);
+    ASSERT_EQ(store(a.img), ref) << "trial " << trial << " w " << w << " h " << h << " close " << c << " open " << o;
+  }
+}
+
 TEST(BitImage, LabellingMatchesBfsOnRandomImages) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 100; ++trial) {

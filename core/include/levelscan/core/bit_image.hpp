@@ -63,6 +63,9 @@ void erode(const BitImage& in, const BitImage& out, int radius_px);
 /// using `scratch` of the same size.
 void close_image(const BitImage& img, const BitImage& scratch, int radius_px);
 void open_image(const BitImage& img, const BitImage& scratch, int radius_px);
+/// close_image(close_px) then open_image(open_px), the same pixels; radius 1 for both costs three
+/// passes instead of four (erosion twice by radius 1 is erosion by radius 2).
+void close_open_image(const BitImage& img, const BitImage& scratch, int close_px, int open_px);
 
 /// Largest row, column or run end a Run holds, and most components one labelling numbers: a
 /// Run's fields are 16 bits (images stay below kMaxImageSideLimit = 2^15 on a side, labels below
