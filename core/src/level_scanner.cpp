@@ -563,13 +563,29 @@ bool LevelScanner::projects_footprint(const LevelWindow& w) const {
 
 namespace {
 
-/// What splatting needs of one level image, read once per level rather than per point.
+/// What plotting needs of one level image, read once per level rather than per point.
 struct SplatFrame {
   std::uint64_t* words;
   std::size_t stride;
   float half_u, half_v, inv_q;  // half the pan and the tilt step
   std::int64_t gu, gv, wmax, hmax;
+  // Whether the frame's first and last cells are floats exactly (always but for absurd
+  // coordinates): pixels are then worked out in float and 32 bits, the same integers.
+  bool exact;
+  std::int32_t gu32, gv32;
+  float gu_f, gv_f, gu_top, gv_top;  // its first and last cells
 };
+
+SplatFrame splat_frame(std::uint64_t* words, std::size_t stride, float half_u, float half_v, float inv_q,
+                       std::int64_t gu, std::int64_t gv, std::int64_t wmax, std::int64_t hmax) {
+  constexpr std::int64_t kExactInFloat = std::int64_t{1} << 24;
+  auto exact = [&](std::int64_t c) { return c >= -kExactInFloat && c <= kExactInFloat; };
+  const bool e = exact(gu) && exact(gu + wmax) && exact(gv) && exact(gv + hmax);
+  const auto gu32 = static_cast<std::int32_t>(e ? gu : 0), gv32 = static_cast<std::int32_t>(e ? gv : 0);
+  return SplatFrame{words, stride, half_u, half_v, inv_q, gu, gv, wmax, hmax, e, gu32, gv32,
+                    static_cast<float>(gu32), static_cast<float>(gv32),
+                    static_cast<float>(e ? gu + wmax : 0), static_cast<float>(e ? gv + hmax : 0)};
+}
 
 /// Fills words w0+1 .. w1-1 of a row. Out of line: the compiler turns the loop into a memset
 /// call, and inlined that makes every splat save and restore a dozen registers.
@@ -577,19 +593,94 @@ struct SplatFrame {
   for (std::uint32_t i = w0 + 1; i < w1; ++i) row[i] = ~std::uint64_t{0};
 }
 
-/// Sets pixels x0..x1 of row y; footprints are a few pixels wide, so one or two words.
-inline void set_row_span(const SplatFrame& s, std::uint32_t x0, std::uint32_t x1, std::uint32_t y) {
-  std::uint64_t* const row = s.words + y * s.stride;
-  const std::uint32_t w0 = x0 >> 6, w1 = x1 >> 6;
-  const std::uint64_t m0 = ~std::uint64_t{0} << (x0 & 63u);
-  const std::uint64_t m1 = ~std::uint64_t{0} >> (63u - (x1 & 63u));
+/// Sets pixels xa..xb of rows ya..yb: one mask a row when they share a word (footprints are a few
+/// pixels wide), else the end masks and whole words between.
+inline void set_block(const SplatFrame& s, std::uint32_t xa, std::uint32_t xb, std::uint32_t ya, std::uint32_t yb) {
+  const std::uint32_t w0 = xa >> 6, w1 = xb >> 6;
+  const std::uint64_t m0 = ~std::uint64_t{0} << (xa & 63u);
+  const std::uint64_t m1 = ~std::uint64_t{0} >> (63u - (xb & 63u));
+  std::uint64_t* row = s.words + ya * s.stride;
   if (w0 == w1) {
-    row[w0] |= m0 & m1;
+    for (std::uint32_t y = ya; y <= yb; ++y, row += s.stride) row[w0] |= m0 & m1;
     return;
   }
-  row[w0] |= m0;
-  if (w1 > w0 + 1) fill_words(row, w0, w1);
-  row[w1] |= m1;
+  for (std::uint32_t y = ya; y <= yb; ++y, row += s.stride) {
+    row[w0] |= m0;
+    if (w1 > w0 + 1) fill_words(row, w0, w1);
+    row[w1] |= m1;
+  }
+}
+
+/// std::clamp(floor_i64(a) - g, 0, max) for a grid whose cells g and g + max are floats exactly
+/// (|both| <= 2^24, given as g_f and top_f): a clamped to [g, g + max] first (NaN to g, as the
+/// clamped floor sends it to 0), which a 32-bit truncation then floors.
+inline std::uint32_t grid_pixel(float a, float g_f, float top_f, std::int32_t g) {
+  const float c = std::min(std::max(g_f, a), top_f);
+  const auto t = static_cast<std::int32_t>(c);
+  return static_cast<std::uint32_t>(t - (c < static_cast<float>(t) ? 1 : 0) - g);
+}
+
+/// own[i] = y << 16 | x, the pixel of the point (u[i], v[i]) in the frame, i < n <= kCellChunk: in
+/// a loop the compiler vectorizes where the frame is exact.
+inline void chunk_pixels(const SplatFrame& s, const float* u, const float* v, std::uint32_t n, std::uint32_t* own) {
+  if (s.exact) {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      own[i] = grid_pixel(v[i] * s.inv_q, s.gv_f, s.gv_top, s.gv32) << 16 |
+               grid_pixel(u[i] * s.inv_q, s.gu_f, s.gu_top, s.gu32);
+    }
+    return;
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(u[i] * s.inv_q) - s.gu, 0, s.wmax));
+    const auto y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(v[i] * s.inv_q) - s.gv, 0, s.hmax));
+    own[i] = y << 16 | x;
+  }
+}
+
+/// floor() in 32 bits of |x| <= 2^30: the truncation, less one where it rounded up.
+inline std::int32_t floor_i32(float x) {
+  const auto t = static_cast<std::int32_t>(x);
+  return t - (x < static_cast<float>(t) ? 1 : 0);
+}
+
+/// A chunk's footprints as pixel ranges clamped to the frame, and which are empty (no pixel centre
+/// inside: the point's own pixel is then set alone).
+struct Footprints {
+  std::uint32_t xa[kCellChunk], xb[kCellChunk], ya[kCellChunk], yb[kCellChunk];
+  std::uint32_t empty[kCellChunk];
+};
+
+/// The footprints of pixel-space edges e (u low, u high, v low, v high) of n <= kCellChunk points:
+/// in 32 bits, a loop the compiler vectorizes, when the frame is exact and every edge within
+/// 2^30 pixels (NaN is not), else with floor_i64. The same integers either way.
+inline void footprint_ranges(const SplatFrame& s, const float (&e)[4][kCellChunk], std::uint32_t n, Footprints& fp) {
+  constexpr float kLimit = 1073741824.0f;  // 2^30
+  std::uint32_t outside = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (const float* edge : e) outside |= edge[i] >= -kLimit && edge[i] <= kLimit ? 0u : 1u;
+  }
+  if (s.exact && outside == 0) {
+    const auto wmax = static_cast<std::int32_t>(s.wmax), hmax = static_cast<std::int32_t>(s.hmax);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::int32_t x0 = -floor_i32(-e[0][i]) - s.gu32, x1 = floor_i32(e[1][i]) - s.gu32;
+      const std::int32_t y0 = -floor_i32(-e[2][i]) - s.gv32, y1 = floor_i32(e[3][i]) - s.gv32;
+      fp.empty[i] = x1 < x0 || y1 < y0 ? 1u : 0u;
+      fp.xa[i] = static_cast<std::uint32_t>(std::min(std::max(x0, 0), wmax));
+      fp.xb[i] = static_cast<std::uint32_t>(std::min(std::max(x1, 0), wmax));
+      fp.ya[i] = static_cast<std::uint32_t>(std::min(std::max(y0, 0), hmax));
+      fp.yb[i] = static_cast<std::uint32_t>(std::min(std::max(y1, 0), hmax));
+    }
+    return;
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::int64_t x0 = ceil_i64(e[0][i]) - s.gu, x1 = floor_i64(e[1][i]) - s.gu;
+    const std::int64_t y0 = ceil_i64(e[2][i]) - s.gv, y1 = floor_i64(e[3][i]) - s.gv;
+    fp.empty[i] = x1 < x0 || y1 < y0 ? 1u : 0u;
+    fp.xa[i] = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
+    fp.xb[i] = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
+    fp.ya[i] = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
+    fp.yb[i] = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
+  }
 }
 
 // Sets the pixels whose centres lie in the sample footprints of points (u[i], v[i]), i < n <=
@@ -607,33 +698,17 @@ inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, con
     e[2][i] = (v[i] - hv) * s.inv_q - 0.5f;
     e[3][i] = (v[i] + hv) * s.inv_q - 0.5f;
   }
+  Footprints fp;
+  footprint_ranges(s, e, n, fp);
   for (std::uint32_t i = 0; i < n; ++i) {
-    const std::int64_t x0 = ceil_i64(e[0][i]) - s.gu;
-    const std::int64_t x1 = floor_i64(e[1][i]) - s.gu;
-    const std::int64_t y0 = ceil_i64(e[2][i]) - s.gv;
-    const std::int64_t y1 = floor_i64(e[3][i]) - s.gv;
     const std::uint32_t ox = own[i] & 0xFFFFu, oy = own[i] >> 16;
-    auto set_own = [&] { s.words[oy * s.stride + (ox >> 6)] |= std::uint64_t{1} << (ox & 63u); };
-    if (x1 < x0 || y1 < y0) {
-      set_own();
-      continue;
+    const std::uint32_t xa = fp.xa[i], xb = fp.xb[i], ya = fp.ya[i], yb = fp.yb[i];
+    // (mostly its footprint holds its own pixel)
+    if (fp.empty[i] != 0 || ox < xa || ox > xb || oy < ya || oy > yb) {
+      s.words[oy * s.stride + (ox >> 6)] |= std::uint64_t{1} << (ox & 63u);
     }
-    const auto xa = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x0, 0, s.wmax));
-    const auto xb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(x1, 0, s.wmax));
-    const auto ya = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y0, 0, s.hmax));
-    const auto yb = static_cast<std::uint32_t>(std::clamp<std::int64_t>(y1, 0, s.hmax));
-    if (ox < xa || ox > xb || oy < ya || oy > yb) set_own();  // (mostly its footprint holds it)
-    for (std::uint32_t y = ya; y <= yb; ++y) set_row_span(s, xa, xb, y);
+    if (fp.empty[i] == 0) set_block(s, xa, xb, ya, yb);
   }
-}
-
-/// std::clamp(floor_i64(a) - g, 0, max) for a grid whose cells g and g + max are floats exactly
-/// (|both| <= 2^24, given as g_f and top_f): a clamped to [g, g + max] first (NaN to g, as the
-/// clamped floor sends it to 0), which a 32-bit truncation then floors.
-inline std::uint32_t grid_pixel(float a, float g_f, float top_f, std::int32_t g) {
-  const float c = std::min(std::max(g_f, a), top_f);
-  const auto t = static_cast<std::int32_t>(c);
-  return static_cast<std::uint32_t>(t - (c < static_cast<float>(t) ? 1 : 0) - g);
 }
 
 }  // namespace
@@ -1508,8 +1583,8 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const std::size_t stride = img.stride();
   std::uint32_t* const pixel = scratch_.data();
   const SortedPoint* const pts = pts_.data();
-  const SplatFrame sf{words, stride, 0.5f * params_.footprint_rad, 0.5f * footprint_tilt_step(params_), inv_q,
-                      gu, gv, wmax, hmax};
+  const SplatFrame sf = splat_frame(words, stride, 0.5f * params_.footprint_rad, 0.5f * footprint_tilt_step(params_),
+                                    inv_q, gu, gv, wmax, hmax);
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   // Each tick's projection factor, worked out once a window (the same expression, so the same
   // floats) when it has more than half as many points as ticks: a table load instead of a double
@@ -1524,14 +1599,6 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
       std::memcpy(factors + t * sizeof(float), &k, sizeof(float));
     }
   }
-  // The frame's first and last cells as floats, when they are exactly (always but for absurd
-  // coordinates): the pixel is then clamped in float and floored in 32 bits, the same integer.
-  constexpr std::int64_t kExactInFloat = std::int64_t{1} << 24;
-  auto exact = [&](std::int64_t c) { return c >= -kExactInFloat && c <= kExactInFloat; };
-  const bool exact_grid = exact(gu) && exact(gu + wmax) && exact(gv) && exact(gv + hmax);
-  const auto gu32 = static_cast<std::int32_t>(exact_grid ? gu : 0), gv32 = static_cast<std::int32_t>(exact_grid ? gv : 0);
-  const auto gu_f = static_cast<float>(gu32), gv_f = static_cast<float>(gv32);
-  const auto gu_top = static_cast<float>(exact_grid ? gu + wmax : 0), gv_top = static_cast<float>(exact_grid ? gv + hmax : 0);
   std::uint32_t count = 0;
   // Dense windows without footprints plot a byte a pixel (as plot_tick_points does) after the
   // factors, rows padded to whole image words, then pack the bytes into the image: a plain store a
@@ -1542,13 +1609,31 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   const bool dense = !footprint && pixel_offset + bytes <= image_scratch_.size() * sizeof(std::uint64_t) &&
                      range.end - range.begin >= bytes / 16u;
   unsigned char* const pixel_bytes = factors + pixel_offset;
-  // With footprints the points go by chunks: each point's pixel, then the chunk's cells.
-  // (One loop, the modes tested a point: copies of it for each would leave the unit too large
-  // for GCC to inline the sweep's scatter lambdas.)
+  // The points go by chunks: their pixels in a vector loop, then a byte or a bit each, or their
+  // cells. (One loop, the modes tested a point: copies of it for each would leave the unit too
+  // large for GCC to inline the sweep's scatter lambdas.)
   if (dense) std::memset(pixel_bytes, 0, bytes);
   float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
-  std::uint32_t co[kCellChunk];
+  std::uint32_t cp[kCellChunk], own[kCellChunk];
   std::uint32_t n = 0;
+  auto plot_chunk = [&] {
+    chunk_pixels(sf, cu, cv, n, own);
+    for (std::uint32_t i = 0; i < n; ++i) pixel[cp[i]] = own[i];
+    count += n;
+    if (footprint) {
+      splat_chunk(sf, cu, cv, ck, own, n);
+    } else {
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t x = own[i] & 0xFFFFu, y = own[i] >> 16;
+        if (dense) {
+          pixel_bytes[y * byte_stride + x] = 0xFF;
+        } else {
+          words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
+        }
+      }
+    }
+    n = 0;
+  };
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
     if (!range.contains(q.tick)) continue;
@@ -1563,34 +1648,13 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
       pu *= k;
       pv *= k;
     }
-    std::uint32_t x = 0, y = 0;
-    if (exact_grid) {
-      x = grid_pixel(pu * inv_q, gu_f, gu_top, gu32);
-      y = grid_pixel(pv * inv_q, gv_f, gv_top, gv32);
-    } else {
-      x = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pu * inv_q) - gu, 0, wmax));
-      y = static_cast<std::uint32_t>(std::clamp<std::int64_t>(floor_i64(pv * inv_q) - gv, 0, hmax));
-    }
-    pixel[p] = (y << 16) | x;
-    ++count;
-    if (!footprint) {
-      if (dense) {
-        pixel_bytes[y * byte_stride + x] = 0xFF;
-      } else {
-        words[y * stride + (x >> 6)] |= std::uint64_t{1} << (x & 63u);
-      }
-      continue;
-    }
-    co[n] = pixel[p];  // set with its footprint
+    cp[n] = p;
     cu[n] = pu;
     cv[n] = pv;
-    ck[n] = static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m);
-    if (++n == kCellChunk) {
-      splat_chunk(sf, cu, cv, ck, co, n);
-      n = 0;
-    }
+    if (footprint) ck[n] = static_cast<float>(project ? level_m : lo_m + (q.tick + 0.5) * tick_m);
+    if (++n == kCellChunk) plot_chunk();
   }
-  splat_chunk(sf, cu, cv, ck, co, n);
+  plot_chunk();
   if (dense) {
     for (std::size_t i = 0, m = stride * f.height; i < m; ++i) words[i] = pack_byte_pixels(pixel_bytes + 64 * i);
   }
