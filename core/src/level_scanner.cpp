@@ -1901,8 +1901,30 @@ inline bool LevelScanner::find_run(const RunIndex& index, std::uint32_t x, std::
   return true;
 }
 
+// When the level has exactly one candidate component: the image of its pixels (the level image
+// itself when it is the only component, else painted into the idle morphology scratch words), and
+// the component in `only`. Null otherwise.
+const std::uint64_t* LevelScanner::single_candidate_mask(const LevelFrame& f, std::uint32_t& only) {
+  only = kInvalid;
+  for (std::uint32_t c = 0; c < labelling_.components; ++c) {
+    if (accums_[c].plane == -2) continue;
+    if (only != kInvalid) return nullptr;
+    only = c;
+  }
+  if (only == kInvalid) return nullptr;
+  if (labelling_.components == 1) return image_.data();
+  const BitImage mask(image_scratch_.data(), f.width, f.height);
+  mask.clear();
+  for (std::uint32_t r = 0; r < labelling_.runs; ++r) {
+    const Run& run = runs_[r];
+    if (run.label == only) mask.set_span(run.begin, run.end - 1u, run.row);
+  }
+  return mask.row(0);
+}
+
 // Exact sums per candidate component over the level's points; each point's component (or
-// kInvalid) goes to scratch_ for labelling.
+// kInvalid) goes to scratch_ for labelling. With one candidate a point's pixel in its mask says
+// whether it counts, without a run lookup (a chain of dependent loads a point).
 void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   const std::int32_t base = std::max(w.lo_tick, 0);
   const double sub = kSubPixelTicks / static_cast<double>(params_.qD_m);
@@ -1913,6 +1935,52 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   Accum* const accums = accums_.data();
   const SortedPoint* const pts = pts_.data();
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
+  Accum* cur = nullptr;  // the component `part` belongs to
+  PartialSums part;
+  auto add_point = [&](const SortedPoint& q, std::uint32_t x, std::uint32_t y) {
+    const std::int32_t tk = q.tick - base;  // >= 0: the window starts at base or later
+    const auto su = static_cast<std::int64_t>((static_cast<double>(q.u) - u0) * sub);
+    const auto sv = static_cast<std::int64_t>((static_cast<double>(q.v) - v0) * sub);
+    ++part.count;
+    part.sum_k += tk;
+    part.sum_u += su;
+    part.sum_v += sv;
+    part.sq_k += static_cast<std::uint64_t>(static_cast<std::int64_t>(tk) * tk);
+    part.sq_u += static_cast<std::uint64_t>(su) * static_cast<std::uint64_t>(su);  // = su^2 mod 2^64
+    part.sq_v += static_cast<std::uint64_t>(sv) * static_cast<std::uint64_t>(sv);
+    part.min_k = std::min(part.min_k, q.tick);
+    part.max_k = std::max(part.max_k, q.tick);
+    part.min_u = std::min(part.min_u, q.u);
+    part.max_u = std::max(part.max_u, q.u);
+    part.min_v = std::min(part.min_v, q.v);
+    part.max_v = std::max(part.max_v, q.v);
+    ++cur->k_bins[std::min(static_cast<std::uint32_t>(tk) / kModeBinTicks, kAxisModeBins - 1)];
+    ++bins[cur->col_bin0 + x];
+    ++bins[cur->row_bin0 + y];
+  };
+  std::uint32_t only = kInvalid;
+  if (const std::uint64_t* const mask = single_candidate_mask(f, only); mask != nullptr) {
+    const std::size_t stride = BitImage::words_for(f.width, 1);
+    cur = &accums[only];
+    for (std::uint32_t p = range.begin; p < range.end; ++p) {
+      const SortedPoint q = pts[p];
+      if (!range.contains(q.tick)) continue;
+      const std::uint32_t pix = component[p];
+      const std::uint32_t x = pix & 0xFFFFu, y = pix >> 16;
+      if (((mask[y * stride + (x >> 6)] >> (x & 63u)) & 1u) == 0) {  // unset, or another component's
+        component[p] = kInvalid;
+        continue;
+      }
+      component[p] = only;
+      if (part.count == limit) {
+        add_partial(*cur, part);
+        part = PartialSums{};
+      }
+      add_point(q, x, y);
+    }
+    add_partial(*cur, part);
+    return;
+  }
   const RunIndex index = index_runs(f);
   // Points of a bucket come in input order, which for a scanner is scan order: most points fall
   // in the pixel run of the point before, so without the index the last run found is tried
@@ -1920,8 +1988,6 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
   Run run{};
   run.row = kNoRow;
   Accum* run_accum = nullptr;  // null when the run's component is not a candidate
-  Accum* cur = nullptr;        // the component `part` belongs to
-  PartialSums part;
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint q = pts[p];
     if (!range.contains(q.tick)) continue;
@@ -1945,25 +2011,7 @@ void LevelScanner::accumulate(const LevelWindow& w, const LevelFrame& f) {
       part = PartialSums{};
       cur = run_accum;
     }
-    const std::int32_t tk = q.tick - base;  // >= 0: the window starts at base or later
-    const auto su = static_cast<std::int64_t>((static_cast<double>(q.u) - u0) * sub);
-    const auto sv = static_cast<std::int64_t>((static_cast<double>(q.v) - v0) * sub);
-    ++part.count;
-    part.sum_k += tk;
-    part.sum_u += su;
-    part.sum_v += sv;
-    part.sq_k += static_cast<std::uint64_t>(static_cast<std::int64_t>(tk) * tk);
-    part.sq_u += static_cast<std::uint64_t>(su) * static_cast<std::uint64_t>(su);  // = su^2 mod 2^64
-    part.sq_v += static_cast<std::uint64_t>(sv) * static_cast<std::uint64_t>(sv);
-    part.min_k = std::min(part.min_k, q.tick);
-    part.max_k = std::max(part.max_k, q.tick);
-    part.min_u = std::min(part.min_u, q.u);
-    part.max_u = std::max(part.max_u, q.u);
-    part.min_v = std::min(part.min_v, q.v);
-    part.max_v = std::max(part.max_v, q.v);
-    ++cur->k_bins[std::min(static_cast<std::uint32_t>(tk) / kModeBinTicks, kAxisModeBins - 1)];
-    ++bins[cur->col_bin0 + x];
-    ++bins[cur->row_bin0 + y];
+    add_point(q, x, y);
   }
   if (cur != nullptr) add_partial(*cur, part);
 }

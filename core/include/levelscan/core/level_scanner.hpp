@@ -159,6 +159,7 @@ class LevelScanner {
   std::uint32_t plot_tick_points(const LevelWindow& w, const LevelFrame& f, const BitImage& img);
   Status fill_small_holes(const BitImage& img, const BitImage& inverted);
   void accumulate(const LevelWindow& w, const LevelFrame& f);
+  const std::uint64_t* single_candidate_mask(const LevelFrame& f, std::uint32_t& only);
   void accumulate_ticks(const LevelWindow& w, const LevelFrame& f);
   void accumulate_ticks_by_image(const LevelWindow& w, const LevelFrame& f);
   template <bool kPointLabels, bool kFloatOrder>
