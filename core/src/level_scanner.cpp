@@ -654,10 +654,16 @@ struct Footprints {
 /// in 32 bits, a loop the compiler vectorizes, when the frame is exact and every edge within
 /// 2^30 pixels (NaN is not), else with floor_i64. The same integers either way.
 inline void footprint_ranges(const SplatFrame& s, const float (&e)[4][kCellChunk], std::uint32_t n, Footprints& fp) {
-  constexpr float kLimit = 1073741824.0f;  // 2^30
-  std::uint32_t outside = 0;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    for (const float* edge : e) outside |= edge[i] >= -kLimit && edge[i] <= kLimit ? 0u : 1u;
+  // |edge| <= 2^30 compared on the bits without the sign (NaNs and infinities are larger), as
+  // integers: a loop that vectorizes.
+  constexpr std::int32_t kLimitBits = 0x4E800000;  // 2^30
+  std::int32_t outside = 0;
+  for (const float* edge : e) {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      std::int32_t bits = 0;
+      std::memcpy(&bits, edge + i, sizeof bits);
+      outside |= (bits & 0x7FFFFFFF) > kLimitBits ? 1 : 0;
+    }
   }
   if (s.exact && outside == 0) {
     const auto wmax = static_cast<std::int32_t>(s.wmax), hmax = static_cast<std::int32_t>(s.hmax);
