@@ -2363,6 +2363,8 @@ void LevelScanner::label_points_by_runs(const LevelWindow& w) {
   std::uint32_t last = kInvalid;
   std::int16_t id = kNoLabel;
   float area = 0;
+  // A point beyond every window labelled so far has no label yet: its plane's id is stored unread.
+  const std::uint32_t fresh = first_unlabelled(range);
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint& q = pts[p];
     if (!range.contains(q.tick)) continue;
@@ -2375,6 +2377,11 @@ void LevelScanner::label_points_by_runs(const LevelWindow& w) {
     }
     if (id == kNoLabel) continue;
     std::int16_t& lab = labels[q.index];
+    if (p >= fresh) {
+      lab = id;
+      ++labelled_;
+      continue;
+    }
     labelled_ += lab == kNoLabel ? 1u : 0u;
     if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
   }
