@@ -279,8 +279,13 @@ bool append_row_runs(const Word* row, std::uint32_t n, Word last_mask, std::uint
     ++count;
     return true;
   };
+  const Word flip = kInvert ? ~Word{0} : Word{0};
   for (std::uint32_t i = 0; i < n; ++i) {
-    Word w = kInvert ? ~row[i] : row[i];
+    // Words that change nothing (empty ones while no run is open, full ones while one is) go by
+    // in a tight loop; the last word is masked below.
+    const Word same = open == kClosed ? flip : ~flip;
+    while (i + 1 < n && row[i] == same) ++i;
+    Word w = row[i] ^ flip;
     if (kInvert && i + 1 == n) w &= last_mask;
     if (w == 0 && open == kClosed) continue;
     if (w == ~Word{0}) {
