@@ -2365,6 +2365,7 @@ void LevelScanner::label_points_by_runs(const LevelWindow& w) {
   float area = 0;
   // A point beyond every window labelled so far has no label yet: its plane's id is stored unread.
   const std::uint32_t fresh = first_unlabelled(range);
+  std::uint32_t labelled = 0;  // in a register, not the member's memory
   for (std::uint32_t p = range.begin; p < range.end; ++p) {
     const SortedPoint& q = pts[p];
     if (!range.contains(q.tick)) continue;
@@ -2379,12 +2380,13 @@ void LevelScanner::label_points_by_runs(const LevelWindow& w) {
     std::int16_t& lab = labels[q.index];
     if (p >= fresh) {
       lab = id;
-      ++labelled_;
+      ++labelled;
       continue;
     }
-    labelled_ += lab == kNoLabel ? 1u : 0u;
+    labelled += lab == kNoLabel ? 1u : 0u;
     if (lab == kNoLabel || planes[static_cast<std::size_t>(lab)].area_m2 < area) lab = id;
   }
+  labelled_ += labelled;
 }
 
 // label_points() with each point's component from the label image.
