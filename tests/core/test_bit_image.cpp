@@ -112,10 +112,28 @@ TEST(BitImage, MorphologyMatchesNaiveOnRandomImages) {
   }
 }
 
+TEST(BitImage, CloseOpenMatchesNaiveOnRandomImages) {
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 120; ++trial) {
+    const auto w = static_cast<std::uint32_t>(1 + rng() % 200), h = static_cast<std::uint32_t>(1 + rng() % 40);
+    const int c = static_cast<int>(rng() % 3), o = static_cast<int>(rng() % 3);
+    const Dense d = random_dense(rng, w, h, 0.1 + 0.8 * (trial % 5) / 5.0);
+    Img a(w, h), scratch(w, h);
+    load(d, a.img);
+    close_open_image(a.img, scratch.img, c, o);
+    Dense ref = d;
+    if (c > 0) ref = naive_morph(naive_morph(ref, c, true), c, false);
+    if (o > 0) ref = naive_morph(naive_morph(ref, o, false), o, true);
+    ASSERT_EQ(store(a.img), ref) << "trial " << trial << " w " << w << " h " << h << " close " << c << " open " << o;
+  }
+}
+
 TEST(BitImage, LabellingMatchesBfsOnRandomImages) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 100; ++trial) {
-    const auto w = static_cast<std::uint32_t>(1 + rng() % 150), h = static_cast<std::uint32_t>(1 + rng() % 50);
+    // Every 10th image fills its last word (runs reaching the row's end).
+    const auto w = trial % 10 == 0 ? 64u * static_cast<std::uint32_t>(1 + trial % 3) : static_cast<std::uint32_t>(1 + rng() % 150);
+    const auto h = static_cast<std::uint32_t>(1 + rng() % 50);
     const Dense d = random_dense(rng, w, h, 0.2 + 0.6 * (trial % 4) / 4.0);
     Img im(w, h);
     load(d, im.img);
@@ -226,7 +244,8 @@ Dense naive_fill_holes(const Dense& in, std::size_t max_pixels) {
 TEST(BitImage, HoleFillingMatchesFloodFillOnRandomImages) {
   std::mt19937 rng(23);
   for (int trial = 0; trial < 200; ++trial) {
-    const auto w = static_cast<std::uint32_t>(1 + rng() % 140), h = static_cast<std::uint32_t>(1 + rng() % 40);
+    const auto w = trial % 10 == 0 ? 64u * static_cast<std::uint32_t>(1 + trial % 3) : static_cast<std::uint32_t>(1 + rng() % 140);
+    const auto h = static_cast<std::uint32_t>(1 + rng() % 40);
     const Dense d = random_dense(rng, w, h, 0.5 + 0.45 * (trial % 5) / 4.0);
     const std::size_t max_pixels = static_cast<std::size_t>(trial % 7) * 3;
     Img im(w, h), inv(w, h);

@@ -63,6 +63,9 @@ void erode(const BitImage& in, const BitImage& out, int radius_px);
 /// using `scratch` of the same size.
 void close_image(const BitImage& img, const BitImage& scratch, int radius_px);
 void open_image(const BitImage& img, const BitImage& scratch, int radius_px);
+/// close_image(close_px) then open_image(open_px), the same pixels; radius 1 for both costs three
+/// passes instead of four (erosion twice by radius 1 is erosion by radius 2).
+void close_open_image(const BitImage& img, const BitImage& scratch, int close_px, int open_px);
 
 /// Largest row, column or run end a Run holds, and most components one labelling numbers: a
 /// Run's fields are 16 bits (images stay below kMaxImageSideLimit = 2^15 on a side, labels below
@@ -104,9 +107,9 @@ Status label_components(const BitImage& img, Span<Run> runs, Span<std::uint32_t>
 
 /// Sets every background part of `img` that touches no image edge and has at most `max_pixels`
 /// pixels: sampling holes. Background parts are 8-connected, so a hole that meets the outside only
-/// at a corner counts as outside and stays (the conservative side). `inverted` is scratch of img's
-/// size; the spans are label_components()'s. kResourceExhausted, img unchanged, when the
-/// background is too fragmented to label.
+/// at a corner counts as outside and stays (the conservative side). The spans are
+/// label_components()'s; `inverted` is left alone (the background is labelled from img's words
+/// directly). kResourceExhausted, img unchanged, when the background is too fragmented to label.
 Status fill_enclosed_holes(const BitImage& img, const BitImage& inverted, double max_pixels,
                            Span<Run> runs, Span<std::uint32_t> parent,
                            Span<std::uint32_t> row_first_run, Span<ComponentShape> shapes);
