@@ -157,6 +157,7 @@ TEST_P(BundledScan, JsonHasTheKeys) {
   EXPECT_EQ(j["params"]["project_from_origin"], true);
   EXPECT_EQ(j["params"]["self_align"], true);
   EXPECT_GT(j["forward"]["alignment"]["scans"].get<int>(), 0);
+  EXPECT_EQ(j["forward"]["fov_clipped_px"], 0);  // the bundled scans' views hold their walls
   // The alignment finds the scanner's yaw (the truth's sensor yaw) within half a degree.
   EXPECT_NEAR(j["forward"]["alignment"]["yaw_deg"].get<double>(), truth["scanner"]["yaw_deg"].get<double>(), 0.5);
   EXPECT_EQ(j["params"]["requested"]["qD"], 0.02);  // what was asked, before auto-tuning
