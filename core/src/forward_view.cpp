@@ -1170,8 +1170,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
     if (++cells == kCellChunk) set_cells();
   });
   set_cells();
-  close_image(img, tmp, sp.close_px);
-  open_image(img, tmp, sp.open_px);
+  close_open_image(img, tmp, sp.close_px, sp.open_px);
   if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes
     LEVELSCAN_TRY(fill_enclosed_holes(img, tmp, static_cast<double>(sp.fill_holes_max_m2) / qd2(), lent_.runs,
                                       lent_.parent, lent_.row_first_run, lent_.hole_shapes));
