@@ -1847,7 +1847,7 @@ std::uint32_t ForwardView::clip_to_fov(const PlaneStats& wall) {
 // when the pixels just beyond its lowest wall pixel (a doorway's lintel) are outside the view.
 bool ForwardView::continues_past_view(std::uint32_t x, int dir) const {
   if (!view_.edged || column_bottom_[x] == kNone) return false;
-  const std::int64_t beyond = static_cast<std::int64_t>(x) + 2 * dir;  // (the pixel's centre may be half a pixel in)
+  const std::int64_t beyond = static_cast<std::int64_t>(x) + 2 * static_cast<std::int64_t>(dir);  // (past the half pixel)
   return view_.outside_px(beyond, column_bottom_[x]);
 }
 
