@@ -159,7 +159,7 @@ constexpr std::uint32_t kMaxNotches = 8;
 bool in_front(const PlaneStats& p) { return p.level_m >= kMinWallLevel_m; }
 
 /// A level image's pixel grid: pixel (i, j) covers origin + [i, i + 1) x [j, j + 1) qD (Eq. 9).
-/// Its size as floats, which pixel_along_ray compares with (converted once, not per point).
+/// Its size as floats, which ray_pixel compares with (converted once, not per point).
 struct PixelGrid {
   float u0 = 0, v0 = 0, inv_q = 0;
   float width = 0, height = 0;
@@ -194,17 +194,12 @@ inline bool ray_pixel(float x, float y, float z, const PixelGrid& grid, float de
   return true;
 }
 
-/// ray_pixel as an optional.
-std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m,
-                                     float& u_m, float& v_m) {
+/// ray_pixel as an optional, for loops that need no (u_m, v_m).
+std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
+  float u_m = 0, v_m = 0;
   Pixel px;
   if (!ray_pixel(x, y, z, grid, depth_m, u_m, v_m, px)) return std::nullopt;
   return px;
-}
-
-std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid& grid, float depth_m) {
-  float u_m = 0, v_m = 0;
-  return pixel_along_ray(x, y, z, grid, depth_m, u_m, v_m);
 }
 
 using detail::cell_half_sides;
@@ -1788,10 +1783,12 @@ ForwardView::ViewRays::ViewRays(const FieldOfView& f, const Eigen::Matrix3f& r, 
       c1(r.row(1).transpose()),
       c2(r.row(2).transpose()),
       origin_m(wall.origin_m),
-      qd_m(qd) {
-  const float inf = std::numeric_limits<float>::infinity();
-  edged = !(f.pan_lo == -inf && f.pan_hi == inf && f.tilt2_lo == -inf && f.tilt2_hi == inf && f.v_lo == -inf &&
-            f.v_hi == inf);
+      qd_m(qd) {}
+
+bool ForwardView::ViewRays::edged() const {
+  const float inf = FieldOfView::kInf;
+  return !(fov.pan_lo == -inf && fov.pan_hi == inf && fov.tilt2_lo == -inf && fov.tilt2_hi == inf &&
+           fov.v_lo == -inf && fov.v_hi == inf);
 }
 
 // A ray is outside when it is outside either model's field of view: the rays of a pan/tilt grid
@@ -1809,7 +1806,7 @@ bool ForwardView::ViewRays::outside(const FieldOfView& g, float u, float v) cons
 // cell. Only pixels near the mask's boundary can lie past the outermost rays: those within
 // kFovBandCells cells of an unset pixel are tested.
 std::uint32_t ForwardView::clip_to_fov(const PlaneStats& wall) {
-  if (!view_.edged || mask_.width() == 0 || !(qd_ > 0)) return 0;
+  if (!view_.edged() || mask_.width() == 0 || !(qd_ > 0)) return 0;
   const float level = wall.level_m;
   // Most walls lie inside the view: their bounding box's border does, well inside.
   const FieldOfView shrunk = shrink(view_.fov, kFovProbeMargin_px * qd_ / std::max(level, qd_));
@@ -1846,7 +1843,7 @@ std::uint32_t ForwardView::clip_to_fov(const PlaneStats& wall) {
 // Column x at the end of the wall's body (dir -1 left, +1 right): the wall goes on past the view
 // when the pixels just beyond its lowest wall pixel (a doorway's lintel) are outside the view.
 bool ForwardView::continues_past_view(std::uint32_t x, int dir) const {
-  if (!view_.edged || column_bottom_[x] == kNone) return false;
+  if (!view_.edged() || column_bottom_[x] == kNone) return false;
   const std::int64_t beyond = static_cast<std::int64_t>(x) + 2 * static_cast<std::int64_t>(dir);  // (past the half pixel)
   return view_.outside_px(beyond, column_bottom_[x]);
 }

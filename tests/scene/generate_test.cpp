@@ -404,6 +404,24 @@ double footprint_area(const Scan& s, const ScannerSpec& scanner, SurfaceKind kin
   return area;
 }
 
+/// The points of scene `r` (drawn without noise or dropouts) against its truth: area(s, scanner,
+/// surface), the footprints of one surface's points, within wall_tol of the visible wall and,
+/// but for an opening, leaf_tol of the visible leaf (shares of them). Returns the scan.
+template <class Area>
+Scan expect_footprints_cover_truth(const RandomScene& r, DoorKind kind, Area&& area, double wall_tol,
+                                   double leaf_tol) {
+  Scan s = run(r.scene, r.scanner, 1);
+  EXPECT_NEAR(area(s, r.scanner, SurfaceKind::kFrontWall), s.truth.wall_visible_area_m2,
+              wall_tol * s.truth.wall_visible_area_m2)
+      << to_string(kind);
+  if (kind != DoorKind::kOpening) {
+    EXPECT_NEAR(area(s, r.scanner, SurfaceKind::kDoorLeaf), s.truth.door_visible_area_m2,
+                leaf_tol * s.truth.door_visible_area_m2)
+        << to_string(kind);
+  }
+  return s;
+}
+
 TEST(Generate, PointsCoverTheTruthArea) {
   for (DoorKind kind : {DoorKind::kLeafFlush, DoorKind::kOpening, DoorKind::kLeafRecessed}) {
     RandomSceneOptions opt;
@@ -417,15 +435,7 @@ TEST(Generate, PointsCoverTheTruthArea) {
     opt.max_yaw_deg = 6.0;
     opt.fov_margin_deg = -4.0;  // the view cuts the wall
     const RandomScene r = draw_scene(31 + static_cast<std::uint64_t>(kind), opt);
-    const Scan s = run(r.scene, r.scanner, 1);
-    const double wall = footprint_area(s, r.scanner, SurfaceKind::kFrontWall);
-    EXPECT_NEAR(wall, s.truth.wall_visible_area_m2, 0.003 * s.truth.wall_visible_area_m2)
-        << to_string(kind);
-    if (kind != DoorKind::kOpening) {
-      const double leaf = footprint_area(s, r.scanner, SurfaceKind::kDoorLeaf);
-      EXPECT_NEAR(leaf, s.truth.door_visible_area_m2, 0.006 * s.truth.door_visible_area_m2)
-          << to_string(kind);
-    }
+    const Scan s = expect_footprints_cover_truth(r, kind, footprint_area, 0.003, 0.006);
     EXPECT_LT(s.truth.wall_visible_area_m2, s.truth.wall_full_area_m2 - 0.05);
   }
 }
@@ -611,18 +621,12 @@ TEST(Generate, PinholePointsCoverTheTruthArea) {
     opt.max_yaw_deg = 6.0;
     opt.max_roll_deg = 3.0;
     const RandomScene r = draw_scene(51 + static_cast<std::uint64_t>(kind), opt);
-    const Scan s = run(r.scene, r.scanner, 1);
-    const double wall = pinhole_footprint_area(s, r.scanner, SurfaceKind::kFrontWall);
     // The footprints agree with the truth to 1e-4 here; the pan/tilt field of view with the same
     // limits (its tilt limits are cones, not planes) would be 4-8% off on these walls and 1-2% on
     // these leaves, far beyond the half cells along the outline these tolerances allow for.
-    EXPECT_NEAR(wall, s.truth.wall_visible_area_m2, 0.003 * s.truth.wall_visible_area_m2)
-        << to_string(kind);
+    const Scan s = expect_footprints_cover_truth(r, kind, pinhole_footprint_area, 0.003, 0.004);
     if (kind != DoorKind::kOpening) {
-      const double leaf = pinhole_footprint_area(s, r.scanner, SurfaceKind::kDoorLeaf);
       EXPECT_GT(s.truth.door_visible_area_m2, 1.0);
-      EXPECT_NEAR(leaf, s.truth.door_visible_area_m2, 0.004 * s.truth.door_visible_area_m2)
-          << to_string(kind);
     }
     EXPECT_LT(s.truth.wall_visible_area_m2, s.truth.wall_full_area_m2 - 2.0);
   }

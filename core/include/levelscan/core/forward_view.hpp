@@ -10,6 +10,7 @@
 /// level merge into the wall's image as a thin strip beyond the corner; the wall is clipped at
 /// the corner line, found from that surface's points just in front of the wall.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -161,8 +162,9 @@ class ForwardView {
   /// The scanner's field of view from its points (sensor frame), as a pan/tilt grid's and as a
   /// pinhole's: the extreme y/x of the rays, the extreme signed squares of their tilts'
   /// tangents z|z| / (x^2 + y^2), and the extreme z/x; infinite where there is no edge.
-  struct FieldOfView {
-    float pan_lo = 0, pan_hi = 0, tilt2_lo = 0, tilt2_hi = 0, v_lo = 0, v_hi = 0;
+  struct FieldOfView {  // (by default without edges)
+    static constexpr float kInf = std::numeric_limits<float>::infinity();
+    float pan_lo = -kInf, pan_hi = kInf, tilt2_lo = -kInf, tilt2_hi = kInf, v_lo = -kInf, v_hi = kInf;
   };
   static FieldOfView field_of_view(const CloudView& raw);
   static FieldOfView shrink(const FieldOfView& f, float by_rad);  ///< each edge inwards by by_rad
@@ -173,8 +175,8 @@ class ForwardView {
     Eigen::Vector3f c0 = Eigen::Vector3f::Zero(), c1 = Eigen::Vector3f::Zero(), c2 = Eigen::Vector3f::Zero();
     Eigen::Vector2f origin_m = Eigen::Vector2f::Zero();  // the mask's (u, v) origin
     float qd_m = 0;
-    bool edged = false;  // some side of the view is an edge
-    ViewRays() = default;
+    ViewRays() = default;  // a view without edges
+    bool edged() const;    ///< some side of the view is an edge
     ViewRays(const FieldOfView& f, const Eigen::Matrix3f& r, const PlaneStats& wall, float qd);
     bool outside(const FieldOfView& g, float u, float v) const;
     bool outside(float u, float v) const { return outside(fov, u, v); }
