@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "levelscan/core/forward_view.hpp"
+#include "levelscan/core/level_scanner.hpp"
 #include "levelscan/sim/point_io.hpp"
 #include "support/bench_report.hpp"
 #include "support/plain_pass.hpp"
@@ -56,6 +57,36 @@ void forward(benchmark::State& state, const std::string& name, const CloudView& 
   times.publish(state, cloud.size());
 }
 
+/// The forward view's fine pass alone: one LevelScanner::scan of the points with the parameters
+/// the analysis chose (ForwardResult::used, with no self-alignment). No forward view can take
+/// less while it needs that pass; the goal's gap is measured against it.
+void fine_sweep(benchmark::State& state, const std::string& name, const CloudView& cloud) {
+  const Capacities caps = caps_for(cloud.size());
+  ForwardView fv(caps);
+  ForwardParams params;
+  params.self_align = false;
+  ForwardResult result;
+  if (fv.analyse(cloud, params, result) != Status::kOk) {
+    state.SkipWithError("ForwardView::analyse failed");
+    return;
+  }
+  LevelScanner scanner(caps);
+  if (scanner.scan(cloud, result.used) != Status::kOk) {  // warm-up, and a check
+    state.SkipWithError("LevelScanner::scan failed");
+    return;
+  }
+  IterationTimes times(name);
+  for (auto _ : state) {
+    times.start();
+    const Status s = scanner.scan(cloud, result.used);
+    benchmark::DoNotOptimize(s);
+    times.stop();
+  }
+  state.counters["qD_mm"] = static_cast<double>(result.used.qD_m) * 1e3;
+  state.counters["planes"] = static_cast<double>(scanner.planes().size());
+  times.publish(state, cloud.size());
+}
+
 /// plain/<tag>, forward/<tag> (defaults: self-alignment on) and forward_noalign/<tag>.
 void add_pair(const std::string& tag, std::function<CloudView()> cloud) {
   const std::string p = "plain/" + tag, f = "forward/" + tag, g = "forward_noalign/" + tag;
@@ -68,6 +99,9 @@ void register_all() {
   for (std::size_t n : kPointCounts) {
     add_pair("points:" + std::to_string(n), [n] { return cached_room_scan(n).view(); });
   }
+  add("fine_sweep/points:200000", "plain/points:200000", [](benchmark::State& st) {
+    fine_sweep(st, "fine_sweep/points:200000", cached_room_scan(200'000).view());
+  });
   set_goal("forward/points:200000", 2.0, 10.0);
   set_goal("forward_noalign/points:200000", 2.0, 10.0);
 
@@ -91,7 +125,8 @@ void register_all() {
   }
   add_note("forward: ForwardView::analyse with default ForwardParams (self-alignment search, "
            "auto_tune coarse pass, fine pass, wall and door); forward_noalign: the same with "
-           "self_align off; plain: one pass summing x, y, z through the same view.");
+           "self_align off; fine_sweep: the fine pass alone (LevelScanner::scan with the "
+           "parameters forward_noalign chose); plain: one pass summing x, y, z through the same view.");
 }
 
 }  // namespace

@@ -14,6 +14,8 @@ target_include_directories(levelscan_core PUBLIC
 target_link_libraries(levelscan_core PUBLIC Eigen3::Eigen)
 levelscan_warnings(levelscan_core)
 levelscan_no_exceptions(levelscan_core)
+# Nothing reads errno: sqrt then needs no domain check and its loops vectorize (IEEE, same bits).
+target_compile_options(levelscan_core PRIVATE -fno-math-errno)
 install(TARGETS levelscan_core EXPORT levelscanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/levelscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -540,6 +540,7 @@ std::size_t ForwardView::workspace_bytes() const {
 // Points::turn's r0 x + (r1 y + r2 z) exactly (float addition commutes): the scan sees the very
 // coordinates the rest of the analysis computes.
 Status ForwardView::scan(const Points& pts, const ScanParams& params) {
+  coarse_sorted_ = false;
   if (!pts.turned) return scanner_.scan(pts.cloud, params);
   const CloudView& c = pts.cloud;
   const CloudView yzx(c.channel(Axis::kY), c.channel(Axis::kZ), c.channel(Axis::kX), c.size(),
@@ -549,6 +550,14 @@ Status ForwardView::scan(const Points& pts, const ScanParams& params) {
   m.col(1) = pts.r.col(2);
   m.col(2) = pts.r.col(0);
   return scanner_.scan(yzx, params, m);
+}
+
+Status ForwardView::scan_sorted(const Points& pts, const ScanParams& params) {
+  if (coarse_sorted_) {
+    const Status s = scanner_.rescan(params);
+    if (s != Status::kInvalidArgument) return s;
+  }
+  return scan(pts, params);
 }
 
 Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params,
@@ -567,10 +576,11 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   coarse.fill_holes_max_m2 = 0;
   coarse.spacing_m = 0;
   coarse.footprint_rad = 0;
-  coarse.label_points = true;
+  coarse.label_points = false;  // (nothing reads the coarse labels: the fine pass labels)
   scanner_.keep_largest_level(mask_words_);  // the wall's image, rendered below
   const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
+  coarse_sorted_ = true;
   const PlaneStats* wall = nullptr;
   float extent_u = 0, extent_v = 0;
   for (const PlaneStats& p : scanner_.planes()) {
@@ -605,6 +615,22 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   const std::size_t room = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
   std::size_t n_staged = 0;
   double jsum = 0;
+  // J of a chunk of points at a time, in a loop the compiler vectorizes, then added in input
+  // order (the sum's latency chain in a register, not behind the staging's stores).
+  float jx[kCellChunk], jy[kCellChunk], jz[kCellChunk];
+  std::uint32_t nj = 0;
+  auto add_j = [&]() {
+    double j[kCellChunk];
+    for (std::uint32_t k = 0; k < nj; ++k) {
+      const auto x = static_cast<double>(jx[k]), y = static_cast<double>(jy[k]), z = static_cast<double>(jz[k]);
+      const double rho2 = x * x + y * y;
+      j[k] = std::sqrt(rho2) * (rho2 + z * z) / x;
+    }
+    double sum = jsum;
+    for (std::uint32_t k = 0; k < nj; ++k) sum += j[k];
+    jsum = sum;
+    nj = 0;
+  };
   // (copies of the image, its depth and the raw view, which the staging's stores cannot alias)
   const BitImage wall_img = img;
   const float level_m = wall->level_m;
@@ -613,14 +639,16 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
     float u_m = 0, v_m = 0;
     Pixel px;
     if (!ray_pixel(xf, yf, zf, grid, level_m, u_m, v_m, px) || !wall_img.get(px.x, px.y)) return;
-    const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
-    const double rho2 = x * x + y * y;
-    jsum += std::sqrt(rho2) * (rho2 + z * z) / x;
+    jx[nj] = xf;
+    jy[nj] = yf;
+    jz[nj] = zf;
+    if (++nj == kCellChunk) add_j();
     const StagedPoint r{raw_view.x(i), raw_view.y(i), raw_view.z(i)};
     if (!(r.x > 0) || !sample.has(r.x, r.y, r.z)) return;
     if (n_staged < room) std::memcpy(staged + n_staged * sizeof(StagedPoint), &r, sizeof(StagedPoint));
     ++n_staged;
   });
+  add_j();
   auto each_staged = [&](auto&& f) {
     for (std::size_t k = 0; k < n_staged; ++k) {
       float x = 0, y = 0, z = 0;
@@ -1452,7 +1480,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   out.tilt_per_pan_step = aspect;
   // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
   scanner_.keep_largest_level(mask_words_);
-  Status s = scan(cloud, sp);
+  Status s = scan_sorted(cloud, sp);
   // The coarse pass sizes the pixels from its planes' images, but a level without a plane (floor,
   // ceiling and a side wall cut at a slant) can need a larger image; its points would go
   // unscanned (counted). Coarser pixels then, a few times at most, rather than lose them.
@@ -1461,7 +1489,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
                       scanner_.summary().levels < scanner_.capacities().max_levels;
        ++retry) {
     sp.qD_m = std::min(sp.qD_m * kPixelRetryGrowth, kMaxQd_m);
-    s = scan(cloud, sp);
+    s = scan_sorted(cloud, sp);
   }
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   out.used = sp;

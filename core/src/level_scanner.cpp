@@ -750,6 +750,7 @@ LevelScanner::LabelScratch LevelScanner::label_scratch() {
 Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* rotation) {
   summary_ = ScanSummary{};
   label_count_ = 0;
+  sorted_ = false;
   kept_ = false;
   kept_area_m2_ = 0;
   if (!caps_ok_) return summary_.status = Status::kInvalidArgument;
@@ -781,6 +782,41 @@ Status LevelScanner::scan_points(const CloudView& cloud, const Eigen::Matrix3f* 
     summary_.planes = 0;
     return summary_.status = prepared;
   }
+  sorted_ = true;
+  return sweep_prepared();
+}
+
+bool LevelScanner::same_levels(const ScanParams& trial) const {
+  const ScanParams& p = params_;
+  return trial.axis == p.axis && trial.lvlS_m == p.lvlS_m && trial.lvlRS == p.lvlRS &&
+         trial.has_range == p.has_range &&
+         (!p.has_range || (trial.range_lo_m == p.range_lo_m && trial.range_hi_m == p.range_hi_m));
+}
+
+Status LevelScanner::rescan(const ScanParams& params) {
+  // Float mode both times: tick mode (and the pass-1 variant that prepares it) depends on qD.
+  if (!caps_ok_ || !sorted_ || tick_mode_ || may_tick(params_) || may_tick(params) || !same_levels(params) ||
+      validate(params) != Status::kOk) {
+    return Status::kInvalidArgument;
+  }
+  const ScanSummary last = summary_;
+  params_ = params;
+  summary_ = ScanSummary{};
+  summary_.points_in = last.points_in;
+  summary_.points_over_capacity = last.points_over_capacity;
+  summary_.points_rejected = last.points_rejected;
+  summary_.points_outside_range = last.points_outside_range;
+  summary_.range_lo_m = last.range_lo_m;
+  summary_.range_hi_m = last.range_hi_m;
+  kept_ = false;
+  kept_area_m2_ = 0;
+  std::fill(labels_.begin(), labels_.begin() + label_count_, kNoLabel);
+  labelled_ = 0;
+  labelled_hi_tick_ = -1;
+  return sweep_prepared();
+}
+
+Status LevelScanner::sweep_prepared() {
   const Status s = sweep();
   if (s != Status::kOk && s != Status::kResourceExhausted) {
     summary_.planes = 0;
@@ -810,14 +846,14 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   std::uint32_t rejected = 0, outside = 0;
   const bool ranged = params_.has_range;
   const float rlo = params_.range_lo_m, rhi = params_.range_hi_m;
-  const bool may_tick = !params_.project_from_origin && params_.footprint_rad <= 0;
+  const bool tickable = may_tick(params_);
   bool k_cached = Points::kComputed;  // scratch_ holds each point's k (NaN when invalid)
   if (ranged) {
     count_outside(points, n, rejected, outside, reach);  // the range is given: no min or max
   } else if (fast_extent(points, n, kmin, kmax, reach, scratch_.data())) {
     // clean interleaved input: nothing rejected, every k cached
     k_cached = true;
-  } else if (may_tick) {
+  } else if (tickable) {
     measure_extent<true>(points, n, rejected, kmin, kmax, reach, scratch_.data());
   } else {
     measure_extent<false>(points, n, rejected, kmin, kmax, reach, scratch_.data());
@@ -859,7 +895,7 @@ Status LevelScanner::prepare(const Points& points, std::size_t n_in) {
   inv_q_ = 1.0f / params_.qD_m;
   // Tick mode when every su = floor(fl(c * inv_q) * 2^16) fits int32 with room to spare:
   // |fl(c * inv_q)| <= fl(reach * inv_q), float products being monotonic.
-  tick_mode_ = may_tick && reach * inv_q_ < 32767.0f;
+  tick_mode_ = tickable && reach * inv_q_ < 32767.0f;
   if (all_valid && k_cached) {
     ticks_in_place(scratch_.data(), n, lo, 1.0 / tick_m_, max_tick_);
     count_ticks();
@@ -1374,11 +1410,7 @@ Status LevelScanner::sweep() {
 
 Status LevelScanner::levels_fit(const ScanParams& trial, bool& fit) {
   fit = false;
-  const ScanParams& p = params_;
-  const bool same_levels = trial.axis == p.axis && trial.lvlS_m == p.lvlS_m && trial.lvlRS == p.lvlRS &&
-                           trial.has_range == p.has_range &&
-                           (!p.has_range || (trial.range_lo_m == p.range_lo_m && trial.range_hi_m == p.range_hi_m));
-  if (tick_mode_ || !same_levels || validate(trial) != Status::kOk) return Status::kInvalidArgument;
+  if (tick_mode_ || !same_levels(trial) || validate(trial) != Status::kOk) return Status::kInvalidArgument;
   if (npoints_ == 0) {
     fit = true;
     return Status::kOk;

@@ -1,5 +1,5 @@
-// LevelScanner::scan(cloud, params, R) against scanning an explicitly rotated copy, and the
-// labelling scratch a LevelScanner lends its owner.
+// LevelScanner::scan(cloud, params, R) against scanning an explicitly rotated copy, rescan()
+// against a fresh scan, and the labelling scratch a LevelScanner lends its owner.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -161,6 +161,94 @@ TEST(RotatedScan, IdentityEqualsThePlainScan) {
   ASSERT_EQ(plain.scan(view, params_for(2)), Status::kOk);
   ASSERT_EQ(turned.scan(view, params_for(2), Eigen::Matrix3f::Identity()), Status::kOk);
   expect_same_scan(plain, turned);
+}
+
+// rescan() sweeps the last scan's sorted points with new image parameters: it must give exactly
+// what a fresh scan of the same points with them gives, plain or rotated, with non-finite points,
+// a given range and points beyond capacity counted as the first scan counted them.
+TEST(Rescan, EqualsAFreshScanOfTheSamePoints) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> angle(-0.5f, 0.5f);
+  Capacities c;
+  c.max_points = 1200;
+  std::size_t planes = 0;
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    std::vector<float> xyz = testing::random_cloud(seed, 300);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    xyz.insert(xyz.begin() + 12, {nan, 1.0f, 1.0f, 0.0f, std::numeric_limits<float>::infinity(), 0.0f});
+    const CloudView view = CloudView::interleaved(xyz.data(), xyz.size() / 3);
+    const Eigen::Matrix3f r = rotation(angle(rng), angle(rng), angle(rng));
+    const bool turned = seed % 2 == 0;
+    ScanParams first = params_for(seed);
+    first.project_from_origin = seed % 3 != 0;  // float mode: projected, or footprints
+    first.footprint_rad = first.project_from_origin ? 0.0f : 0.003f;
+    first.qD_m = 0.04f;
+    if (seed % 4 == 1) {
+      first.has_range = true;
+      first.range_lo_m = -1.0f;
+      first.range_hi_m = 1.5f;
+    }
+    LevelScanner again(c);
+    auto scan = [&](LevelScanner& s, const ScanParams& p) { return turned ? s.scan(view, p, r) : s.scan(view, p); };
+    ASSERT_NE(scan(again, first), Status::kInvalidArgument) << "seed " << seed;
+    for (int k = 0; k < 4; ++k) {  // several rescans of the one sort
+      ScanParams p = first;
+      p.qD_m = 0.006f + 0.004f * static_cast<float>(k);
+      p.close_px = k % 3;
+      p.open_px = (k + 1) % 2;
+      p.footprint_rad = k % 2 == 0 ? 0.004f : first.footprint_rad;
+      p.label_points = k != 1;
+      p.fill_holes_max_m2 = k == 2 ? 0.003f : 0.0f;
+      LevelScanner fresh(c);
+      const Status sf = scan(fresh, p);
+      ASSERT_EQ(again.rescan(p), sf) << "seed " << seed << " k " << k;
+      expect_same_scan(fresh, again);
+      EXPECT_EQ(again.summary().points_rejected, 2u);
+      planes += fresh.planes().size();
+    }
+  }
+  EXPECT_GT(planes, 48u);  // the clouds do contain planes
+}
+
+TEST(Rescan, RefusesWhatWouldSortThePointsOtherwiseAndKeepsTheLastScan) {
+  std::vector<float> xyz;
+  testing::add_wall_x(xyz, 1.0f, 0.0f, 0.0f, 0.5f, 0.5f, 0.01f);
+  const CloudView view = CloudView::interleaved(xyz.data(), xyz.size() / 3);
+  ScanParams p = params_for(1);
+  p.axis = Axis::kX;
+  p.project_from_origin = true;
+  LevelScanner s;
+  EXPECT_EQ(s.rescan(p), Status::kInvalidArgument);  // nothing scanned yet
+  ScanParams tick = p;
+  tick.project_from_origin = false;
+  ASSERT_EQ(s.scan(view, tick), Status::kOk);
+  EXPECT_EQ(s.rescan(p), Status::kInvalidArgument);  // tick mode: sorted for one qD
+  ASSERT_EQ(s.scan(view, p), Status::kOk);
+  ASSERT_EQ(s.planes().size(), 1u);
+  const float area = s.planes()[0].area_m2;
+  ScanParams other = p;
+  other.lvlS_m = 0.03f;  // other levels
+  EXPECT_EQ(s.rescan(other), Status::kInvalidArgument);
+  other = p;
+  other.axis = Axis::kY;
+  EXPECT_EQ(s.rescan(other), Status::kInvalidArgument);
+  other = p;
+  other.has_range = true;
+  other.range_lo_m = 0.5f;
+  other.range_hi_m = 2.0f;
+  EXPECT_EQ(s.rescan(other), Status::kInvalidArgument);
+  EXPECT_EQ(s.rescan(tick), Status::kInvalidArgument);  // would be tick mode from scratch
+  other = p;
+  other.qD_m = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(s.rescan(other), Status::kInvalidArgument);
+  ASSERT_EQ(s.planes().size(), 1u);  // the last scan's results stay
+  EXPECT_EQ(s.planes()[0].area_m2, area);
+  EXPECT_EQ(s.params().qD_m, p.qD_m);
+  // A scan that fails to sort (its range too long for the levels) leaves nothing to rescan.
+  std::vector<float> far = xyz;
+  far.insert(far.end(), {1.0e9f, 0.0f, 0.0f});
+  ASSERT_EQ(s.scan(CloudView::interleaved(far.data(), far.size() / 3), p), Status::kOutOfRange);
+  EXPECT_EQ(s.rescan(p), Status::kInvalidArgument);
 }
 
 TEST(LabelScratch, IsSizedForTheCapacitiesAndDoesNotLeakIntoScans) {

@@ -142,6 +142,9 @@ class ForwardView {
   };
 
   Status scan(const Points& pts, const ScanParams& params);
+  /// scan(pts, params) of the points auto_params' coarse pass scanned last: its sort into levels
+  /// is swept again when it holds (the same lvlS and range), else a full scan.
+  Status scan_sorted(const Points& pts, const ScanParams& params);
   Status analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out);
   Status align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
                Points& aligned);
@@ -245,6 +248,7 @@ class ForwardView {
   bool wall_fitted_ = false;
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0, footprint_tilt_ = 0;  // of the current analysis
+  bool coarse_sorted_ = false;  // the scanner's last scan is auto_params' coarse pass
   ViewRays view_;  // the current analysis's field of view, on its wall's level plane
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;

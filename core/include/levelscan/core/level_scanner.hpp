@@ -89,6 +89,12 @@ class LevelScanner {
   /// or when trial differs elsewhere or is invalid. Cheap: a pass over the buckets per level, no
   /// point is read.
   Status levels_fit(const ScanParams& trial, bool& fit);
+  /// Scans the points of the last scan again with `params`, which may differ from its
+  /// parameters only as levels_fit's trial may: the points' sort into levels is kept, so the
+  /// result equals scan() of the same, unchanged points with `params`, without their passes.
+  /// kInvalidArgument (nothing scanned) when params differ elsewhere or are invalid, or when the
+  /// last scan was not in float mode or did not sort its points.
+  Status rescan(const ScanParams& params);
 
  private:
   struct Bucket {
@@ -120,6 +126,8 @@ class LevelScanner {
   struct PartialSums;  // sums over consecutive points of one component
 
   Status scan_points(const CloudView& cloud, const Eigen::Matrix3f* rotation);
+  bool same_levels(const ScanParams& trial) const;
+  Status sweep_prepared();
   template <class Points>
   Status prepare(const Points& points, std::size_t n_in);
   template <class Points>
@@ -216,7 +224,11 @@ class LevelScanner {
     };
     std::uint32_t index;  // input index
   };
+  /// Points are sorted into buckets by integer sub-pixel ticks (tick mode) only when nothing is
+  /// projected and there are no footprints; float mode otherwise.
+  static bool may_tick(const ScanParams& p) { return !p.project_from_origin && p.footprint_rad <= 0; }
   bool tick_mode_ = false;
+  bool sorted_ = false;  // the last scan sorted its points (rescan() may sweep them again)
   bool label_image_ = false;  // this level's components are in a label image in scratch_
   bool point_labels_ = false;  // and its window points' candidate numbers after the image
   /// Candidates a byte label image numbers (kNoImageLabel marks the other pixels), and the
