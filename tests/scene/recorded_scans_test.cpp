@@ -143,6 +143,9 @@ TEST(SceneTool, RejectsBadInputWithNonZeroExit) {
   EXPECT_NE(run_tool("--angle-jitter 0.6 --out " + out), 0);
   EXPECT_NE(run_tool("--angle-jitter -1 --out " + out), 0);
   EXPECT_NE(run_tool("--projection fisheye --out " + out), 0);
+  EXPECT_NE(run_tool("--windows 5 --out " + out), 0);
+  EXPECT_NE(run_tool("--windows -1 --out " + out), 0);
+  EXPECT_NE(run_tool("--windows 1 --window-back-m -2 --out " + out), 0);
   EXPECT_NE(run_tool("--seed 1"), 0) << "--out is required";
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/no/such/dir/x.pcd"), 0);
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/x.unknown"), 0);
@@ -181,6 +184,26 @@ TEST(SceneTool, PinholeProjection) {
   t = truth_of(base + ".truth.json");
   EXPECT_EQ(t["scanner"]["pan_deg"], nlohmann::json::array({-40.0, 40.0}));
   EXPECT_EQ(t["scanner"]["tilt_deg"], nlohmann::json::array({-30.0, 30.0}));
+}
+
+TEST(SceneTool, Windows) {
+  const std::string base = std::string(LEVELSCAN_SCRATCH_DIR) + "/win";
+  ASSERT_EQ(run_tool("--seed 5 --spacing-mm 25 --out " + base + ".pcd"), 0);
+  const nlohmann::json closed = truth_of(base + ".truth.json");
+  EXPECT_FALSE(closed.contains("windows")) << "the default writes no key";
+  ASSERT_EQ(run_tool("--seed 5 --spacing-mm 25 --windows 2 --window-back-m 0 --out " + base + ".pcd"), 0);
+  const nlohmann::json t = truth_of(base + ".truth.json");
+  ASSERT_TRUE(t.contains("windows"));
+  ASSERT_EQ(t["windows"]["holes"].size(), 2u);
+  EXPECT_EQ(t["windows"]["back_depth_m"].get<double>(), 0.0);
+  double area = 0;
+  for (const auto& w : t["windows"]["holes"]) area += w["width_m"].get<double>() * w["height_m"].get<double>();
+  EXPECT_NEAR(t["windows"]["area_m2"].get<double>(), area, 1e-12);
+  // The same room: the windows are neither wall nor points (nothing behind them).
+  EXPECT_EQ(t["wall"]["width_m"], closed["wall"]["width_m"]);
+  EXPECT_NEAR(t["wall"]["full_area_m2"].get<double>(), closed["wall"]["full_area_m2"].get<double>() - area, 1e-9);
+  EXPECT_LT(t["wall"]["visible_area_m2"].get<double>(), closed["wall"]["visible_area_m2"].get<double>());
+  EXPECT_LT(t["counts"]["points"].get<std::size_t>(), closed["counts"]["points"].get<std::size_t>());
 }
 
 }  // namespace

@@ -111,6 +111,42 @@ void fit_to_camera_image(const RandomSceneOptions& o, ScannerSpec& sn) {
   sn.tilt_max_deg = std::clamp(sn.tilt_max_deg, sn.tilt_min_deg + 1.0, tilt);
 }
 
+// Windows drawn after everything else (a seed's other draws stay put), each tried until it keeps
+// clear of the wall's edges, the ceiling, the door's hole and the windows placed before it.
+void place_windows(detail::SplitMix64& rng, const RandomSceneOptions& o, SceneSpec& sc) {
+  const int lo = std::max(0, o.windows_min);
+  const int wanted = rng.uniform_int(lo, std::max(lo, o.windows_max));
+  const double outdoors = rng.uniform(0.0, 1.0);
+  const double depth = rng.uniform(o.window_back_min_m, std::max(o.window_back_min_m, o.window_back_max_m));
+  sc.window_back_depth_m = o.window_back_m.value_or(outdoors < o.window_outdoors_probability ? 0.0 : depth);
+  const double clear = std::max(0.0, o.window_clearance_m);
+  const double half = 0.5 * sc.wall_width_m;
+  for (int n = 0; n < wanted; ++n) {
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      WindowSpec w;
+      w.width_m = rng.uniform(0.6, 1.5);
+      w.sill_m = rng.uniform(0.6, 1.2);
+      w.height_m = std::min(rng.uniform(0.8, 1.5), sc.room_height_m - clear - w.sill_m);
+      const double c_lim = half - clear - 0.5 * w.width_m;
+      w.center_y_m = rng.uniform(-c_lim, c_lim);
+      if (!(c_lim > 0.0) || !(w.height_m >= 0.05)) continue;
+      detail::RectYZ grown = detail::window_rect(w);
+      grown.y0 -= clear;
+      grown.y1 += clear;
+      grown.z0 -= clear;
+      grown.z1 += clear;
+      bool ok = true;
+      for (const detail::RectYZ& r : detail::wall_holes(sc)) {
+        ok = ok && !(grown.y0 < r.y1 && r.y0 < grown.y1 && grown.z0 < r.z1 && r.z0 < grown.z1);
+      }
+      if (ok) {
+        sc.windows.push_back(w);
+        break;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
@@ -182,6 +218,7 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
     sn.spacing_m = pan;
     sn.tilt_per_pan_step = ratio;
   }
+  if (o.windows_max > 0) place_windows(rng, o, sc);
   return r;
 }
 

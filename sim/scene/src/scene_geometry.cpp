@@ -1,6 +1,8 @@
 // Scene description: names, validation, the surfaces the rays can hit, the sensor's pose and grid.
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "levelscan/sim/scene.hpp"
 #include "scene_internal.hpp"
@@ -74,6 +76,19 @@ bool door_hole(const SceneSpec& scene, RectYZ* hole) {
   }
   *hole = r;
   return true;
+}
+
+RectYZ window_rect(const WindowSpec& w) {
+  return RectYZ{w.center_y_m - 0.5 * w.width_m, w.center_y_m + 0.5 * w.width_m, w.sill_m,
+                w.sill_m + w.height_m};
+}
+
+std::vector<RectYZ> wall_holes(const SceneSpec& scene) {
+  std::vector<RectYZ> holes;
+  RectYZ hole;
+  if (door_hole(scene, &hole)) holes.push_back(hole);
+  for (const WindowSpec& w : scene.windows) holes.push_back(window_rect(w));
+  return holes;
 }
 
 double door_plane_x(const SceneSpec& scene) {
@@ -222,6 +237,38 @@ Status validate_door(const SceneSpec& scene) {
   return Status::kOk;
 }
 
+bool overlap(const detail::RectYZ& a, const detail::RectYZ& b) {
+  return a.y0 < b.y1 && b.y0 < a.y1 && a.z0 < b.z1 && b.z0 < a.z1;
+}
+
+// Windows lie inside the wall above the floor and below the ceiling, clear of the door's hole
+// and of each other (touching is allowed: the wall between them is then nothing).
+Status validate_windows(const SceneSpec& scene) {
+  if (!finite(scene.window_back_depth_m) || scene.window_back_depth_m < 0.0 ||
+      scene.window_back_depth_m > 1000.0) {
+    return Status::kInvalidArgument;
+  }
+  const double half = 0.5 * scene.wall_width_m;
+  const std::vector<detail::RectYZ> holes = detail::wall_holes(scene);
+  const std::size_t first = holes.size() - scene.windows.size();
+  for (std::size_t i = first; i < holes.size(); ++i) {
+    const WindowSpec& w = scene.windows[i - first];
+    if (!finite(w.center_y_m) || !finite(w.width_m) || !finite(w.sill_m) || !finite(w.height_m)) {
+      return Status::kInvalidArgument;
+    }
+    if (w.width_m < 0.05 || w.height_m < 0.05) return Status::kInvalidArgument;
+    const detail::RectYZ& r = holes[i];
+    if (r.y0 < -half + kWallMargin || r.y1 > half - kWallMargin || r.z0 < kWallMargin ||
+        r.z1 > scene.room_height_m - kWallMargin) {
+      return Status::kInvalidArgument;
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (overlap(r, holes[j])) return Status::kInvalidArgument;
+    }
+  }
+  return Status::kOk;
+}
+
 }  // namespace
 
 Status validate(const SceneSpec& scene) {
@@ -238,6 +285,7 @@ Status validate(const SceneSpec& scene) {
     return Status::kInvalidArgument;
   }
   LEVELSCAN_TRY(validate_door(scene));
+  LEVELSCAN_TRY(validate_windows(scene));
   const double half = 0.5 * scene.wall_width_m;
   for (const Box& b : scene.occluders) {
     if (!finite(b.min_m) || !finite(b.max_m)) return Status::kInvalidArgument;
@@ -334,8 +382,49 @@ Surface make_surface(SurfaceKind kind, int axis, double offset, double lo0, doub
   return s;
 }
 
+// The wall with windows: cut into columns at every hole's sides, each column into the pieces
+// between the holes that span it (holes do not overlap, so a column lies inside or beside each).
+void add_front_wall_with_windows(const SceneSpec& scene, std::vector<Surface>& out) {
+  const double half = 0.5 * scene.wall_width_m;
+  const double h = scene.room_height_m;
+  const std::vector<detail::RectYZ> holes = detail::wall_holes(scene);
+  std::vector<double> ys = {-half, half};
+  for (const detail::RectYZ& r : holes) {
+    ys.push_back(r.y0);
+    ys.push_back(r.y1);
+  }
+  std::sort(ys.begin(), ys.end());
+  ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
+  for (std::size_t i = 0; i + 1 < ys.size(); ++i) {
+    const double y0 = ys[i], y1 = ys[i + 1];
+    std::vector<std::pair<double, double>> cuts;  // the holes' z spans over this column
+    for (const detail::RectYZ& r : holes) {
+      if (r.y0 <= y0 && r.y1 >= y1) cuts.emplace_back(r.z0, r.z1);
+    }
+    std::sort(cuts.begin(), cuts.end());
+    double z = 0.0;
+    for (const auto& c : cuts) {
+      if (c.first > z) out.push_back(make_surface(SurfaceKind::kFrontWall, 0, scene.wall_x_m, y0, y1, z, c.first));
+      z = std::max(z, c.second);
+    }
+    if (h > z) out.push_back(make_surface(SurfaceKind::kFrontWall, 0, scene.wall_x_m, y0, y1, z, h));
+  }
+}
+
+// What the windows look out on: one plane behind the wall, wide enough for any ray through them.
+void add_window_back(const SceneSpec& scene, std::vector<Surface>& out) {
+  if (scene.windows.empty() || !(scene.window_back_depth_m > 0.0)) return;
+  const double reach = 0.5 * scene.wall_width_m + 1000.0;
+  out.push_back(make_surface(SurfaceKind::kBackRoom, 0, scene.wall_x_m + scene.window_back_depth_m,
+                             -reach, reach, -1000.0, scene.room_height_m + 1000.0));
+}
+
 // Axis 0 surfaces span (y, z); axis 1 span (z, x); axis 2 span (x, y).
 void add_front_wall(const SceneSpec& scene, std::vector<Surface>& out) {
+  if (!scene.windows.empty()) {
+    add_front_wall_with_windows(scene, out);
+    return;
+  }
   const double half = 0.5 * scene.wall_width_m;
   const double h = scene.room_height_m;
   const double x = scene.wall_x_m;
@@ -408,6 +497,7 @@ Status build_surfaces(const SceneSpec& scene, std::vector<Surface>& out) {
   const double x1 = scene.wall_x_m;
   add_front_wall(scene, out);
   add_door(scene, out);
+  add_window_back(scene, out);
   if (scene.floor) out.push_back(make_surface(SurfaceKind::kFloor, 2, 0.0, x0, x1, -half, half));
   if (scene.ceiling) out.push_back(make_surface(SurfaceKind::kCeiling, 2, h, x0, x1, -half, half));
   if (scene.side_walls) {

@@ -26,6 +26,10 @@ struct RectYZ {
 bool door_hole(const SceneSpec& scene, RectYZ* hole);
 /// The leaf or opening itself (width x height at the door's centre).
 RectYZ door_rect(const SceneSpec& scene);
+/// A window's hole.
+RectYZ window_rect(const WindowSpec& window);
+/// Every hole in the front wall: the door's first (when there is a door), then the windows'.
+std::vector<RectYZ> wall_holes(const SceneSpec& scene);
 /// X of the plane the door's truth lives in: the leaf plane, or the wall plane for an opening.
 double door_plane_x(const SceneSpec& scene);
 

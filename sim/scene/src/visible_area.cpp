@@ -145,8 +145,8 @@ struct LineYZ {
 struct PlaneJob {
   double x = 0.0;
   RectYZ rect;
-  bool has_hole = false;
-  RectYZ hole;
+  /// Cut from the rectangle (the wall's: the door's hole, then the windows).
+  std::vector<RectYZ> holes;
   std::vector<Polygon> shadows;
   /// A pinhole's field of view in this plane: its side planes' and the camera plane's lines.
   std::vector<LineYZ> fov_lines;
@@ -271,8 +271,8 @@ constexpr int kFovPartial = 2;
 double row_length(const PlaneJob& job, const RowSolver& solver, double z, RowScratch& w) {
   w.set.clear();
   w.set.push_back(Interval{job.rect.y0, job.rect.y1});
-  if (job.has_hole && z > job.hole.z0 && z < job.hole.z1) {
-    subtract(w.set, Interval{job.hole.y0, job.hole.y1}, w.tmp);
+  for (const RectYZ& hole : job.holes) {
+    if (z > hole.z0 && z < hole.z1) subtract(w.set, Interval{hole.y0, hole.y1}, w.tmp);
   }
   solver.fov_intervals(job.x, z, job.rect.y0, job.rect.y1, w.fov, w.cuts);
   if (w.fov.empty()) {
@@ -298,11 +298,11 @@ double row_length(const PlaneJob& job, const RowSolver& solver, double z, RowScr
 std::vector<double> breakpoints(const PlaneJob& job) {
   std::vector<double> zs = {job.rect.z0, job.rect.z1};
   std::vector<double> lines = {job.rect.y0, job.rect.y1};
-  if (job.has_hole) {
-    zs.push_back(job.hole.z0);
-    zs.push_back(job.hole.z1);
-    lines.push_back(job.hole.y0);
-    lines.push_back(job.hole.y1);
+  for (const RectYZ& hole : job.holes) {
+    zs.push_back(hole.z0);
+    zs.push_back(hole.z1);
+    lines.push_back(hole.y0);
+    lines.push_back(hole.y1);
   }
   for (std::size_t pi = 0; pi < job.shadows.size(); ++pi) {
     const Polygon& poly = job.shadows[pi];
@@ -461,6 +461,8 @@ void fill_geometry(const SceneSpec& scene, const ScannerSpec& scanner, SceneTrut
         Eigen::Vector3d(detail::door_plane_x(scene), scene.door.center_y_m, 0.5 * door.z1);
     t.door_center_sensor_m = rt * (t.door_center_room_m - s);
   }
+  for (const WindowSpec& w : scene.windows) t.window_area_m2 += detail::window_rect(w).area();
+  t.wall_full_area_m2 -= t.window_area_m2;
   const detail::RayGrid grid = detail::ray_grid(scene, scanner);
   t.columns = grid.columns;
   t.rows = grid.rows;
@@ -499,17 +501,18 @@ void plane_jobs(const SceneSpec& scene, const ScannerSpec& scanner, PlaneJob* wa
   wall->x = scene.wall_x_m;
   wall->fov_lines = pinhole_lines(scanner, wall->x);
   wall->rect = wall_rect(scene);
-  wall->has_hole = detail::door_hole(scene, &wall->hole);
+  RectYZ hole;
+  *has_door = detail::door_hole(scene, &hole);
+  wall->holes = detail::wall_holes(scene);
   for (const Box& b : scene.occluders) wall->shadows.push_back(box_shadow(b, s, wall->x));
-  *has_door = wall->has_hole;
   if (!*has_door) return;
   door->x = detail::door_plane_x(scene);
   door->fov_lines = pinhole_lines(scanner, door->x);
   if (scene.door.kind == DoorKind::kOpening) {
-    door->rect = wall->hole;
+    door->rect = hole;
   } else {
     door->rect = intersection(detail::door_rect(scene),
-                              project_hole(wall->hole, s, scene.wall_x_m, door->x));
+                              project_hole(hole, s, scene.wall_x_m, door->x));
   }
   for (const Box& b : scene.occluders) door->shadows.push_back(box_shadow(b, s, door->x));
 }
@@ -610,9 +613,14 @@ Status compute_truth_by_rays(const SceneSpec& scene, const ScannerSpec& scanner,
   LEVELSCAN_TRY(build_surfaces(scene, surfaces));
   RectYZ hole;
   const bool has_hole = detail::door_hole(scene, &hole);
+  const std::vector<RectYZ> holes = detail::wall_holes(scene);
   truth_out.wall_visible_area_m2 =
-      area_by_rays(surfaces, scanner, scene.wall_x_m, wall_rect(scene), cell_m,
-                   [&](double y, double z) { return !has_hole || !hole.contains(y, z); });
+      area_by_rays(surfaces, scanner, scene.wall_x_m, wall_rect(scene), cell_m, [&](double y, double z) {
+        for (const RectYZ& r : holes) {
+          if (r.contains(y, z)) return false;
+        }
+        return true;
+      });
   if (!has_hole) return Status::kOk;
   const RectYZ door = scene.door.kind == DoorKind::kOpening ? hole : detail::door_rect(scene);
   truth_out.door_visible_area_m2 =

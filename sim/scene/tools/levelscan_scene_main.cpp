@@ -3,6 +3,7 @@
 //   levelscan-scene --seed 7 --door leaf_flush --spacing-mm 10 --noise-mm 5 --yaw-deg 0
 //                   --pitch-deg 0 --out scan.pcd --truth scan.truth.json
 //   levelscan-scene --seed 7 --projection pinhole --out camera.pcd   (a depth camera's image grid)
+//   levelscan-scene --seed 7 --windows 2 --window-back-m 0 --out w.pcd   (two windows, outdoors)
 //
 // Everything not given on the command line is drawn from the seed (see draw_scene); giving a value
 // does not change the seed's other draws.
@@ -83,6 +84,19 @@ json truth_json(const RandomScene& r, const SceneTruth& t, std::uint64_t seed,
   if (sn.projection != levelscan::sim::Projection::kPanTilt) {
     j["scanner"]["projection"] = levelscan::sim::to_string(sn.projection);
   }
+  // (only with windows: the bundled scans' truth files predate them)
+  if (!sc.windows.empty()) {
+    json windows = json::array();
+    for (const auto& w : sc.windows) {
+      windows.push_back({{"center_y_m", w.center_y_m},
+                         {"width_m", w.width_m},
+                         {"sill_m", w.sill_m},
+                         {"height_m", w.height_m}});
+    }
+    j["windows"] = {{"holes", windows},
+                    {"area_m2", t.window_area_m2},
+                    {"back_depth_m", sc.window_back_depth_m}};
+  }
   json boxes = json::array();
   for (const auto& b : sc.occluders) boxes.push_back({{"min_m", vec(b.min_m)}, {"max_m", vec(b.max_m)}});
   j["scene"] = {{"room_height_m", sc.room_height_m},
@@ -98,6 +112,13 @@ json truth_json(const RandomScene& r, const SceneTruth& t, std::uint64_t seed,
   }
   j["points_per_surface"] = labels;
   return j;
+}
+
+std::string window_note(const levelscan::sim::SceneSpec& sc, const SceneTruth& t) {
+  if (sc.windows.empty()) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, ", %zu window(s) %.4f m2", sc.windows.size(), t.window_area_m2);
+  return buf;
 }
 
 std::string default_truth_path(const std::string& out) {
@@ -122,6 +143,8 @@ int run(int argc, char** argv) {
   std::optional<double> wall_distance_m;
   std::optional<int> boxes;
   bool boxes_may_shadow_door = false;
+  std::optional<int> windows;
+  std::optional<double> window_back_m;
   double fov_margin_deg = 5.0;
   std::string projection = "pan-tilt";
   levelscan::sim::RandomSceneOptions defaults;
@@ -150,6 +173,11 @@ int run(int argc, char** argv) {
   app.add_option("--boxes", boxes, "number of occluder boxes (0..4); default drawn 0..2");
   app.add_flag("--boxes-may-shadow-door", boxes_may_shadow_door,
                "allow boxes whose shadow falls on the door");
+  app.add_option("--windows", windows,
+                 "number of windows in the front wall (0..4; default 0), placed clear of the door");
+  app.add_option("--window-back-m", window_back_m,
+                 "with windows: distance behind the wall of the surface seen through them, m "
+                 "(0: nothing there; default drawn)");
   app.add_option("--fov-margin-deg", fov_margin_deg, "field of view beyond the wall's outline")
       ->capture_default_str();
   app.add_option("--projection", projection,
@@ -198,6 +226,19 @@ int run(int argc, char** argv) {
     opt.occluders_max = *boxes;
   }
   opt.occluders_may_shadow_door = boxes_may_shadow_door;
+  if (windows) {
+    if (*windows < 0 || *windows > 4) {
+      std::fprintf(stderr, "levelscan-scene: --windows must be 0..4\n");
+      return 2;
+    }
+    opt.windows_min = *windows;
+    opt.windows_max = *windows;
+  }
+  if (window_back_m && !(*window_back_m >= 0.0 && *window_back_m <= 1000.0)) {
+    std::fprintf(stderr, "levelscan-scene: --window-back-m must be 0..1000\n");
+    return 2;
+  }
+  opt.window_back_m = window_back_m;
   opt.fov_margin_deg = fov_margin_deg;
   if (spacing_mm) opt.spacing_m = *spacing_mm * 1e-3;
   if (noise_mm) opt.noise_m = *noise_mm * 1e-3;
@@ -248,10 +289,10 @@ int run(int argc, char** argv) {
     const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
     std::fprintf(stderr,
                  "levelscan-scene: %zu points (%zu rays) in %.1f ms; wall %.4f m2 at %.3f m, door "
-                 "%s %.4f m2 -> %s, %s\n",
+                 "%s %.4f m2%s -> %s, %s\n",
                  truth.points, truth.rays, ms, truth.wall_visible_area_m2, truth.wall_distance_m,
                  levelscan::sim::to_string(truth.door_kind), truth.door_visible_area_m2,
-                 out.c_str(), truth_path.c_str());
+                 window_note(r.scene, truth).c_str(), out.c_str(), truth_path.c_str());
   }
   return 0;
 }

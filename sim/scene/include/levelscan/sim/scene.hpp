@@ -74,6 +74,18 @@ struct DoorSpec {
   bool reveal_surfaces = true;
 };
 
+/// A window in the front wall: a rectangular hole that does not reach the floor (its sill is
+/// above it) nor the ceiling. Rays through it meet the surface behind the windows
+/// (SceneSpec::window_back_depth_m) or nothing. Like the door's hole, it is not wall.
+struct WindowSpec {
+  /// Y of the window's centre line, room frame.
+  double center_y_m = -1.0;
+  double width_m = 1.0;
+  /// Height of its lower edge above the floor.
+  double sill_m = 0.9;
+  double height_m = 1.2;
+};
+
 /// A room seen from inside: the front wall at x = wall_x_m spanning y in [-wall_width_m/2,
 /// wall_width_m/2] and z in [0, room_height_m]; floor, ceiling and side walls from x = back_x_m to
 /// the wall; behind the wall, a back room reached through the door's hole.
@@ -93,6 +105,14 @@ struct SceneSpec {
   /// Width of that room, centred on the door and clipped to the wall's width.
   double back_room_width_m = 3.0;
   std::vector<Box> occluders;
+  /// Windows in the front wall (none by default); each keeps clear of the door's hole and of the
+  /// others.
+  std::vector<WindowSpec> windows;
+  /// How far behind the wall the surface seen through the windows lies: a plane parallel to the
+  /// wall (kBackRoom), wide enough for every ray through them; 0: nothing there (outdoors), rays
+  /// through a window return no point. It stands behind the door's hole too (rays through it
+  /// meet whichever of it and the door's back room is nearer); none without windows.
+  double window_back_depth_m = 0.0;
 };
 
 /// How the rays are laid out (see the file comment): a pan/tilt head or a pinhole camera.
@@ -167,10 +187,13 @@ struct SceneTruth {
   DoorKind door_kind = DoorKind::kNone;
   /// Perpendicular distance from the sensor to the wall plane (room X).
   double wall_distance_m = 0.0;
-  /// Wall rectangle inside the field of view, not shadowed by occluders, without the door's hole.
+  /// Wall rectangle inside the field of view, not shadowed by occluders, without the door's hole
+  /// and the windows.
   double wall_visible_area_m2 = 0.0;
-  /// The wall rectangle without the hole (what an unobstructed, wide view would show).
+  /// The wall rectangle without the holes (what an unobstructed, wide view would show).
   double wall_full_area_m2 = 0.0;
+  /// The windows' holes (width x height summed; 0 without windows).
+  double window_area_m2 = 0.0;
   /// Leaf: its visible area (FOV, shadows, and for a recess the reveal's parallax). Opening: the
   /// hole's area in the wall plane inside the FOV and not shadowed. None: 0.
   double door_visible_area_m2 = 0.0;
@@ -201,7 +224,8 @@ struct SceneTruth {
 /// spacing_m at the wall's perpendicular distance.
 double requested_step_deg(const SceneSpec& scene, const ScannerSpec& scanner);
 
-/// kOk when the room, door and boxes are consistent (door inside the wall, boxes between the
+/// kOk when the room, door, windows and boxes are consistent (door and windows inside the wall,
+/// windows above the floor and clear of the door's hole and of each other, boxes between the
 /// sensor and the wall, positive sizes); kInvalidArgument otherwise.
 Status validate(const SceneSpec& scene);
 /// kOk when the scanner sits inside the room, in front of every box, with sane limits and error
@@ -211,7 +235,7 @@ Status validate(const SceneSpec& scene, const ScannerSpec& scanner);
 /// Most rays one generate() call casts (a guard against a step of 1e-9 degrees).
 inline constexpr std::size_t kMaxRays = std::size_t{1} << 24;
 
-/// Every rectangle the rays can hit, in the room frame (the front wall split around its hole,
+/// Every rectangle the rays can hit, in the room frame (the front wall split around its holes,
 /// boxes as six faces each).
 Status build_surfaces(const SceneSpec& scene, std::vector<Surface>& out);
 
@@ -284,6 +308,20 @@ struct RandomSceneOptions {
   std::optional<double> noise_m;
   std::optional<double> spacing_m;
   std::optional<double> dropout_probability;
+  /// Windows per scene, drawn in [windows_min, windows_max] after every other draw (so the 0 of
+  /// the default makes no draw and leaves every seed's scene as it was): 0.6-1.5 m wide,
+  /// 0.8-1.5 m tall (less where the ceiling is near), sill 0.6-1.2 m, each at least
+  /// window_clearance_m from the wall's edges, the ceiling, the door's hole and the other
+  /// windows; one that finds no room is left out.
+  int windows_min = 0;
+  int windows_max = 0;
+  double window_clearance_m = 0.15;
+  /// Behind the windows: nothing (outdoors) with this probability, else a plane
+  /// window_back_min_m..window_back_max_m behind the wall. window_back_m fixes it (0: nothing).
+  double window_outdoors_probability = 0.3;
+  double window_back_min_m = 0.5;
+  double window_back_max_m = 5.0;
+  std::optional<double> window_back_m;
 };
 
 /// A drawn scene and the scanner that looks at it.
