@@ -29,6 +29,11 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// when it is at least this share of the plane's height and this wide: a piece a box's shadow cut off.
 constexpr float kWallPieceHeightShare = 0.9f;
 constexpr float kMinWallPieceWidth_m = 0.2f;
+/// A part of that mask inside the plane's box is wall too when it is at least this wide and tall
+/// (a crossing of the floor or a side wall with the wall's plane is a thin strip) and less tall
+/// than a door (a flush leaf cut off by its frame gap is judged as a door): a piece of wall that
+/// windows and box shadows ring.
+constexpr float kMinWallIsland_m = 0.1f;
 /// Corner lines: the mean of the surface's points taken again this many times, each in a window
 /// about the last mean, from this many bins of the points near the side.
 constexpr int kCornerRecentrings = 2;
@@ -145,8 +150,9 @@ constexpr float kPixelRetryGrowth = 1.4f;
 constexpr double kMinLeafScore = 8.0;
 constexpr double kMinLeafSideScore = 5.0;
 constexpr double kMinLeafOffset_m = 0.0015;
-/// The largest plane seen through a nearer one (its doorway) gives way to that one as the wall
-/// when the nearer plane has at least this share of its area.
+/// The largest plane seen through a nearer one (its doorway, its windows) gives way to that one as
+/// the wall when the nearer plane has at least this share of its area (or, through windows, all
+/// of its area scaled to the nearer plane's depth: see analyse_view).
 constexpr float kMinWallShareSeenThrough = 0.5f;
 /// The wall is in front of the scanner, at least this far: a plane behind it (a 360-degree
 /// scan's back wall) is no wall, nor one nearer (the platform's own body; and projected along
@@ -1120,7 +1126,8 @@ float ForwardView::search_roll(const Points& up, const PlaneStats& pivot, float 
 // wall's points fell into the next window, and taking in a leaf just behind): drawn like the
 // scanner draws a level (pixel, sample cell, close, open, small holes filled), then the parts
 // that overlap the wall plane's own image are kept. `mask_` holds that image on entry.
-Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp) {
+Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp,
+                                     float door_height_m) {
   // The fit from every stride-th point; the mask from all.
   const std::size_t stride = std::max<std::size_t>(1, pts.size() / kWallFitPoints);
   const CloudView& c = pts.cloud;
@@ -1185,9 +1192,16 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   // than a corner's strip of side wall are kept too. (A leaf has wall above it, never that tall.)
   const auto tall_px = static_cast<std::uint32_t>(kWallPieceHeightShare * static_cast<float>(wall.px_max_v - wall.px_min_v + 1));
   const float wide_px = kMinWallPieceWidth_m / qd_;
+  // Windows and box shadows can ring a piece of wall (below a sill, between shadows) that touches
+  // none of the plane's pixels either: inside the plane's box, neither a thin strip nor door-tall.
+  const float island_px = kMinWallIsland_m / qd_, door_px = door_height_m / qd_;
   for (std::uint32_t part = 0; part < n; ++part) {
     const ComponentShape& sh = lent_.shapes[part];
-    if (sh.max_y - sh.min_y + 1u >= tall_px && static_cast<float>(sh.max_x - sh.min_x + 1u) >= wide_px) overlaps[part] = 1;
+    const auto w_px = static_cast<float>(sh.max_x - sh.min_x + 1u), h_px = static_cast<float>(sh.max_y - sh.min_y + 1u);
+    if (sh.max_y - sh.min_y + 1u >= tall_px && w_px >= wide_px) overlaps[part] = 1;
+    const bool inside = sh.min_x >= wall.px_min_u && sh.max_x <= wall.px_max_u && sh.min_y >= wall.px_min_v &&
+                        sh.max_y <= wall.px_max_v;
+    if (inside && w_px >= island_px && h_px >= island_px && h_px < door_px) overlaps[part] = 1;
   }
   mask_.clear();
   for (std::uint32_t k = 0; k < labelled_runs_; ++k) {
@@ -1477,13 +1491,19 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
     if (in_front(p) && (wall == nullptr || p.area_m2 > wall->area_m2)) wall = &p;
   }
   if (wall == nullptr) return s;
-  // A wall that occluders shadow can show less than the room behind it through its doorway: the
-  // largest plane is then one seen through a nearer plane, whose box, along the rays, holds it
-  // with that plane's pixels to its left, right and above. The nearer plane is the wall.
+  // A wall that occluders shadow can show less than the room behind it through its doorway, and
+  // a plane far behind its windows spreads over more than the windows' area: the largest plane
+  // is then one seen through a nearer plane, whose box, along the rays, holds it with that
+  // plane's pixels to its left, right and above. The nearer plane is the wall.
   const PlaneStats* around = nullptr;
   for (const PlaneStats& q : planes) {
-    if (!in_front(q) || q.mean_m.x() > wall->mean_m.x() - 2.0f * lvls_ || q.area_m2 < kMinWallShareSeenThrough * wall->area_m2) continue;
+    if (!in_front(q) || q.mean_m.x() > wall->mean_m.x() - 2.0f * lvls_) continue;
+    // Large enough: half the farther plane's area, or as the scanner sees them (the farther one
+    // scaled to the nearer's depth) at least all of it (seen through windows, a plane far behind
+    // spreads over more square metres than they have; a box's face in front of the wall covers
+    // less of the view than the wall).
     const float k = q.mean_m.x() / wall->mean_m.x();
+    if (q.area_m2 < kMinWallShareSeenThrough * wall->area_m2 && q.area_m2 < k * k * wall->area_m2) continue;
     const bool holds = k * wall->bbox_min_m.y() >= q.bbox_min_m.y() + params.door.margin_m &&
                        k * wall->bbox_max_m.y() <= q.bbox_max_m.y() - params.door.margin_m &&
                        k * wall->bbox_max_m.z() <= q.bbox_max_m.z() - params.door.margin_m;
@@ -1503,7 +1523,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, mask_words_, mask_));
   scanner_.keep_largest_level({});  // mask_words_ are the wall's mask from here on
   wall_fitted_ = false;
-  if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp));
+  if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp, params.door.min_height_m));
   clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);
   // (cloud.r is the identity for a view not turned)

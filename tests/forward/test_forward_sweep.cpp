@@ -578,5 +578,138 @@ TEST(ForwardSweep, RolledViewsNeedTheRollCorrection) {
   EXPECT_GE(bad, 6);
 }
 
+// ---- Windows: holes in the wall above the floor, through which the scanner sees a plane behind
+// the wall (0.5-5 m) or nothing. The wall is what the scan covers (a window is no wall area, as
+// in the truth) and a window is never a door (an opening reaches the wall's lower edge).
+
+sim::RandomSceneOptions with_windows(sim::RandomSceneOptions opt) {
+  opt.windows_min = 1;
+  opt.windows_max = 2;
+  return opt;
+}
+
+/// sweep() over scenes with windows, also counting found doors that are not where the true door
+/// is (a window taken for one, or for a part of one).
+SweepResult window_sweep(std::uint64_t first, int count, const sim::RandomSceneOptions& opt, int& misplaced) {
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  SweepResult r;
+  misplaced = 0;
+  int windows = 0;
+  for (std::uint64_t seed = first; seed < first + static_cast<std::uint64_t>(count); ++seed) {
+    sim::RandomScene rs;
+    sim::SceneTruth truth;
+    ForwardResult fr;
+    if (testing::analyse_scene(fv, seed, opt, ForwardParams{}, rs, truth, fr) != Status::kOk) {
+      ADD_FAILURE() << seed;
+      continue;
+    }
+    windows += static_cast<int>(rs.scene.windows.size());
+    const testing::SweepCase c = testing::case_of(seed, rs, truth, fr);
+    ++r.scenes;
+    // Windows stand at least 15 cm of wall plus half their 0.6 m width beside the door's hole.
+    const bool door_there = fr.door.kind == DoorKind::kNone || truth.door_kind == sim::DoorKind::kNone ||
+                            std::fabs(static_cast<double>(fr.door.center_m.x()) - truth.door_center_sensor_m.y()) < 0.3;
+    if (!door_there) {
+      ++misplaced;
+      std::printf("  door not where it is: seed %llu found at y %.2f m, truth %.2f m\n", static_cast<unsigned long long>(seed),
+                  static_cast<double>(fr.door.center_m.x()), truth.door_center_sensor_m.y());
+    }
+    if (!c.kind_ok()) {
+      ++r.kind_errors;
+      if (c.truth_kind == sim::DoorKind::kNone) ++r.false_doors;
+      std::printf("  kind miss: seed %llu truth %s found %s\n", static_cast<unsigned long long>(seed),
+                  sim::to_string(c.truth_kind), to_string(c.found_kind));
+      continue;
+    }
+    r.wall.add(c.wall_err());
+    if (c.door_true_m2 > 0) r.door.add(c.door_err());
+  }
+  std::printf("scenes %d (%d windows), door kind wrong %d, doors where there is none %d, doors elsewhere %d\n", r.scenes,
+              windows, r.kind_errors, r.false_doors, misplaced);
+  r.wall.print("wall");
+  r.door.print("door");
+  return r;
+}
+
+TEST(ForwardSweep, WindowsAreNeitherWallNorDoor) {
+  // Every door kind (or none), up to two boxes, a scanner within 3 deg of yaw and 2 of pitch.
+  int misplaced = 0;
+  SweepResult r = window_sweep(30000, 100, with_windows({}), misplaced);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_EQ(misplaced, 0);
+  EXPECT_LE(r.kind_errors, 1);  // x86-64: none
+  // x86-64: walls 95% within 0.5% (median 0.10%, max 1.19%), doors 99% within 1.5% (max 1.51%).
+  // A window's sides lie anywhere between two samples, so each costs up to half a spacing along
+  // its length (no corner line pins them, as it does the wall's outline): at 25 mm spacing two
+  // large windows alone put a wall up to 0.4% off.
+  EXPECT_GE(r.wall.within(0.005), 0.9);
+  EXPECT_GE(r.wall.within(0.015), 0.99);
+  EXPECT_LE(r.wall.quantile(1.0), 0.02);
+  EXPECT_LE(r.wall.quantile(0.5), 0.0016);
+  EXPECT_GE(r.door.within(0.015), 0.93);
+  EXPECT_LE(r.door.quantile(1.0), 0.03);
+  EXPECT_LE(r.door.quantile(0.5), 0.005);
+}
+
+TEST(ForwardSweep, WindowsInSquareViews) {
+  // Square to the wall the grid's columns run along a window's sides: each side's error is one
+  // draw over its whole length, which widens the spread (x86-64: walls 93% within 0.5%, median
+  // 0.12%, max 0.70%; doors 87% within 1.5%, max 2.5%; without the windows 97% and 89%).
+  int misplaced = 0;
+  SweepResult r = window_sweep(31000, 60, with_windows(square_view()), misplaced);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_EQ(misplaced, 0);
+  EXPECT_LE(r.kind_errors, 1);  // x86-64: none
+  EXPECT_GE(r.wall.within(0.005), 0.88);
+  EXPECT_LE(r.wall.quantile(1.0), 0.015);
+  EXPECT_LE(r.wall.quantile(0.5), 0.002);
+  EXPECT_GE(r.door.within(0.015), 0.8);
+  EXPECT_LE(r.door.quantile(1.0), 0.04);
+}
+
+TEST(ForwardSweep, WallPiecesThatWindowsAndShadowsRingAreWall) {
+  // Below a sill, between two box shadows: a piece of wall that touches none of the wall plane's
+  // pixels. The redrawn mask dropped it (walls -5.1%, -7.8%, -3.2%, -2.1%).
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {30129u, 30260u, 30311u, 30325u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, with_windows({}));
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed), 100 * c.wall_err(),
+                100 * c.door_err());
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.15% to +0.06%
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;
+  }
+}
+
+TEST(ForwardSweep, APlaneFarBehindTheWindowsIsNotTheWall) {
+  // Seen through windows, a plane 4.2-4.8 m behind the wall spreads over 9.4 and 12.6 m2, more
+  // than the wall (3.4 and 5.6 m2) but less than half of it in the wall's own projection: the
+  // plane was taken for the wall (walls +176%, +125%, and 30276's recessed leaf missed).
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {30276u, 30302u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, with_windows({}));
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed), 100 * c.wall_err(),
+                100 * c.door_err());
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << seed;  // x86-64: -0.07%, +0.42%
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;
+  }
+  // But a box's face 0.5 m in front of the wall, its level's plane boxed by strips of floor and
+  // side walls, covers less of the view than the wall does (2.4 m2 against 5.9 m2, 4.4 m2 at the
+  // face's depth): it is no wall seen through (wall -62% when the depths' ratio alone scaled
+  // the share).
+  sim::RandomSceneOptions back = with_windows({});
+  back.window_outdoors_probability = 0;
+  const testing::SweepCase c = testing::run_case(fv, 35114, back);
+  EXPECT_TRUE(c.kind_ok());
+  EXPECT_LE(std::fabs(c.wall_err()), 0.005);  // x86-64: +0.11%
+}
+
 }  // namespace
 }  // namespace levelscan

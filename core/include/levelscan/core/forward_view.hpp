@@ -158,7 +158,8 @@ class ForwardView {
   bool fit_roll(const Points& sub, const ScanParams& coarse, bool agree, float search_deg,
                 float& roll_deg, bool& searched);
   float search_roll(const Points& up, const PlaneStats& pivot, float lvls_m, float max_deg) const;
-  Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp);
+  /// (door_height_m: DoorLimits::min_height_m; parts that tall are left to the door search)
+  Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp, float door_height_m);
   /// The scanner's field of view from its points (sensor frame), as a pan/tilt grid's and as a
   /// pinhole's: the extreme y/x of the rays, the extreme signed squares of their tilts'
   /// tangents z|z| / (x^2 + y^2), and the extreme z/x; infinite where there is no edge.
