@@ -171,6 +171,36 @@ struct PixelGrid {
   float width = 0, height = 0;
 };
 
+// The wall among a scan's planes (nullptr for none): the largest in front, unless it is seen
+// through a nearer plane. A wall that occluders shadow can show less than the room behind it
+// through its doorway, and a plane far behind its windows spreads over more than the windows'
+// area: the largest plane is then one seen through a nearer plane, whose box, along the rays,
+// holds it with that plane's pixels to its left, right and above. The nearer plane is the wall.
+const PlaneStats* choose_wall(Span<const PlaneStats> planes, float lvls_m, float margin_m) {
+  const PlaneStats* wall = nullptr;
+  // planes() is {planes_.data(), count}: never null with a nonzero count (the analyzer cannot
+  // see that the workspace vectors are sized in the constructor).
+  for (const PlaneStats& p : planes) {  // NOLINT(clang-analyzer-core.NullDereference)
+    if (in_front(p) && (wall == nullptr || p.area_m2 > wall->area_m2)) wall = &p;
+  }
+  if (wall == nullptr) return nullptr;
+  const PlaneStats* around = nullptr;
+  for (const PlaneStats& q : planes) {
+    if (!in_front(q) || q.mean_m.x() > wall->mean_m.x() - 2.0f * lvls_m) continue;
+    // Large enough: half the farther plane's area, or as the scanner sees them (the farther one
+    // scaled to the nearer's depth) at least all of it (seen through windows, a plane far behind
+    // spreads over more square metres than they have; a box's face in front of the wall covers
+    // less of the view than the wall).
+    const float k = q.mean_m.x() / wall->mean_m.x();
+    if (q.area_m2 < kMinWallShareSeenThrough * wall->area_m2 && q.area_m2 < k * k * wall->area_m2) continue;
+    const bool holds = k * wall->bbox_min_m.y() >= q.bbox_min_m.y() + margin_m &&
+                       k * wall->bbox_max_m.y() <= q.bbox_max_m.y() - margin_m &&
+                       k * wall->bbox_max_m.z() <= q.bbox_max_m.z() - margin_m;
+    if (holds && (around == nullptr || q.area_m2 > around->area_m2)) around = &q;
+  }
+  return around != nullptr ? around : wall;
+}
+
 PixelGrid grid_of(const PlaneStats& plane, float qd_m, const BitImage& img) {
   return PixelGrid{plane.origin_m.x(), plane.origin_m.y(), 1.0f / qd_m, static_cast<float>(img.width()),
                    static_cast<float>(img.height())};
@@ -587,13 +617,14 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   coarse_sorted_ = true;
-  const PlaneStats* wall = nullptr;
   float extent_u = 0, extent_v = 0;
   for (const PlaneStats& p : scanner_.planes()) {
-    if (in_front(p) && (wall == nullptr || p.area_m2 > wall->area_m2)) wall = &p;
     extent_u = std::max(extent_u, static_cast<float>(p.image_width) * kCoarseQd_m);
     extent_v = std::max(extent_v, static_cast<float>(p.image_height) * kCoarseQd_m);
   }
+  // The wall as the fine pass will choose it: a plane seen through its windows or doorway would
+  // give the step at the wrong depth (pixels up to 3x too coarse).
+  const PlaneStats* const wall = choose_wall(scanner_.planes(), out.lvlS_m, params.door.margin_m);
   if (wall == nullptr) return Status::kOk;  // nothing plane-like: keep the given parameters
   // Each sample of a pan/tilt grid of step a covers a^2 * J on the wall, J = rho (rho^2 + z^2) / x
   // with rho^2 = x^2 + y^2: the wall's area over the sum of J is a^2. Every point near the wall
@@ -1511,33 +1542,8 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   lvls_ = sp.lvlS_m;
   footprint_ = sp.footprint_rad;
   footprint_tilt_ = footprint_tilt_step(sp);
-  const Span<const PlaneStats> planes = scanner_.planes();
-  const PlaneStats* wall = nullptr;
-  // planes() is {planes_.data(), count}: never null with a nonzero count (the analyzer cannot
-  // see that the workspace vectors are sized in the constructor).
-  for (const PlaneStats& p : planes) {  // NOLINT(clang-analyzer-core.NullDereference)
-    if (in_front(p) && (wall == nullptr || p.area_m2 > wall->area_m2)) wall = &p;
-  }
+  const PlaneStats* wall = choose_wall(scanner_.planes(), lvls_, params.door.margin_m);
   if (wall == nullptr) return s;
-  // A wall that occluders shadow can show less than the room behind it through its doorway, and
-  // a plane far behind its windows spreads over more than the windows' area: the largest plane
-  // is then one seen through a nearer plane, whose box, along the rays, holds it with that
-  // plane's pixels to its left, right and above. The nearer plane is the wall.
-  const PlaneStats* around = nullptr;
-  for (const PlaneStats& q : planes) {
-    if (!in_front(q) || q.mean_m.x() > wall->mean_m.x() - 2.0f * lvls_) continue;
-    // Large enough: half the farther plane's area, or as the scanner sees them (the farther one
-    // scaled to the nearer's depth) at least all of it (seen through windows, a plane far behind
-    // spreads over more square metres than they have; a box's face in front of the wall covers
-    // less of the view than the wall).
-    const float k = q.mean_m.x() / wall->mean_m.x();
-    if (q.area_m2 < kMinWallShareSeenThrough * wall->area_m2 && q.area_m2 < k * k * wall->area_m2) continue;
-    const bool holds = k * wall->bbox_min_m.y() >= q.bbox_min_m.y() + params.door.margin_m &&
-                       k * wall->bbox_max_m.y() <= q.bbox_max_m.y() - params.door.margin_m &&
-                       k * wall->bbox_max_m.z() <= q.bbox_max_m.z() - params.door.margin_m;
-    if (holds && (around == nullptr || q.area_m2 > around->area_m2)) around = &q;
-  }
-  if (around != nullptr) wall = around;
   out.wall.found = true;
   out.wall.plane = wall->id;
   out.wall.level_m = wall->mean_m.x();  // where the plane is; dL stays in the plane table
