@@ -150,6 +150,9 @@ constexpr float kPixelRetryGrowth = 1.4f;
 constexpr double kMinLeafScore = 8.0;
 constexpr double kMinLeafSideScore = 5.0;
 constexpr double kMinLeafOffset_m = 0.0015;
+/// The least strip of wall beside such a leaf that its depth is judged against (25 cm where
+/// there is room; less beside a door next to a corner).
+constexpr float kMinLeafStrip_m = 0.04f;
 /// The largest plane seen through a nearer one (its doorway, its windows) gives way to that one as
 /// the wall when the nearer plane has at least this share of its area (or, through windows, all
 /// of its area scaled to the nearer plane's depth: see analyse_view).
@@ -2371,10 +2374,16 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   const std::uint32_t guard = std::max(px_of(out.spacing_m), 1u), strip = std::max(px_of(0.25f), 4u);
   const std::uint32_t a = centre_edge(n, cols.a, body.min_x, body.max_x + 1u, 2u * guard + 1u);
   const std::uint32_t b = centre_edge(n, cols.b, body.min_x, body.max_x + 1u, 2u * guard + 1u);
-  // The wall beside it: strips of 25 cm past a sample's guard, both on the body (a leaf at the
-  // wall's very edge is not looked for: there the side wall's strip biases the residuals).
-  if (b <= a || a < body.min_x + guard + strip || b + guard + strip > body.max_x + 1u) return;
-  const std::uint32_t l0 = a - guard - strip, l1 = a - guard, r0 = b + guard, r1 = b + guard + strip;
+  // The wall beside it: strips of up to 25 cm past a sample's guard, both on the body and a
+  // guard clear of its edges (the side wall's strip biases the residuals there). A door next to
+  // a corner leaves a narrower strip on that side, at least kMinLeafStrip_m.
+  if (b <= a) return;
+  const std::uint32_t lo = body.min_x + guard, hi = body.max_x + 1u - std::min(guard, body.max_x + 1u);
+  const std::uint32_t l_room = a > lo + guard ? a - guard - lo : 0u, r_room = hi > b + guard ? hi - b - guard : 0u;
+  const std::uint32_t l_strip = std::min(strip, l_room), r_strip = std::min(strip, r_room);
+  const std::uint32_t min_strip = std::max(px_of(kMinLeafStrip_m), 2u);
+  if (l_strip < min_strip || r_strip < min_strip) return;
+  const std::uint32_t l0 = a - guard - l_strip, l1 = a - guard, r0 = b + guard, r1 = b + guard + r_strip;
   // Rows: within the run (0), in the left strip (1) and in the right one (2).
   const std::size_t rows = std::size_t{h} + 1u;
   double* rsum[3] = {sum, sum + rows, sum + 2u * rows};

@@ -711,5 +711,59 @@ TEST(ForwardSweep, APlaneFarBehindTheWindowsIsNotTheWall) {
   EXPECT_LE(std::fabs(c.wall_err()), 0.005);  // x86-64: +0.11%
 }
 
+// ---- Doors next to a corner: 5-15 cm of wall beside the hole (the other sweeps keep 30 cm or
+// more). A flush leaf's frame gap is then seen at a slant, its far side narrowed by the leaf's
+// own points projected along the rays onto the wall's plane, and the depth split judged a leaf
+// only with 25 cm of wall on both sides: such leaves were taken for wall (walls +16% to +23%).
+SweepResult corner_sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt) {
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  SweepResult r;
+  opt.occluders_max = 0;
+  for (std::uint64_t seed = first; seed < first + static_cast<std::uint64_t>(count); ++seed) {
+    opt.door_side_m = 0.05 + 0.10 * std::fmod(static_cast<double>(seed) * 0.618033988749895, 1.0);
+    const testing::SweepCase c = testing::run_case(fv, seed, opt);
+    ++r.scenes;
+    if (!c.kind_ok()) {
+      ++r.kind_errors;
+      if (c.truth_kind == sim::DoorKind::kNone) ++r.false_doors;
+      std::printf("  kind miss: seed %llu truth %s found %s, %.0f cm beside it, spacing %.1f mm\n",
+                  static_cast<unsigned long long>(seed), sim::to_string(c.truth_kind), to_string(c.found_kind),
+                  100 * *opt.door_side_m, 1000 * c.spacing_m);
+      continue;
+    }
+    r.wall.add(c.wall_err());
+    if (c.door_true_m2 > 0) r.door.add(c.door_err());
+  }
+  std::printf("scenes %d, door kind wrong %d, doors where there is none %d\n", r.scenes, r.kind_errors, r.false_doors);
+  r.wall.print("wall");
+  r.door.print("door");
+  return r;
+}
+
+TEST(ForwardSweep, FlushLeavesNextToACornerAreFound) {
+  sim::RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kLeafFlush;
+  const SweepResult r = corner_sweep(40000, 60, opt);
+  // x86-64: 2 of 60 taken for wall (6 before), both at over 2 cm spacing; walls all within
+  // 0.5% (max 0.40%), doors 97% within 1.5%.
+  EXPECT_LE(r.kind_errors, 3);
+  EXPECT_GE(r.wall.within(0.005), 0.95);
+  EXPECT_GE(r.door.within(0.015), 0.93);
+}
+
+TEST(ForwardSweep, DoorsNextToACornerAreFound) {
+  // Every kind, or none: no door where there is none, and the others as in the middle of a wall.
+  const SweepResult r = corner_sweep(41000, 60, {});
+  EXPECT_EQ(r.false_doors, 0);
+  // x86-64: every kind right (a flush leaf 6 cm from the side was wall before), walls all within
+  // 0.5% (max 0.37%), doors 98% within 1.5%.
+  EXPECT_LE(r.kind_errors, 1);
+  EXPECT_GE(r.wall.within(0.005), 0.95);
+  EXPECT_GE(r.door.within(0.015), 0.93);
+}
+
 }  // namespace
 }  // namespace levelscan

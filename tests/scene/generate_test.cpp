@@ -580,6 +580,28 @@ TEST(Generate, PinholeDrawsTheSameRoom) {
   EXPECT_EQ(validate(scene, bad), Status::kInvalidArgument);
 }
 
+TEST(Generate, ADoorCanStandNextToACorner) {
+  // door_side_m leaves that much wall beside the door's hole, on the side its drawn centre is
+  // nearer; everything else of the seed stays as drawn.
+  for (std::uint64_t seed = 1; seed < 40; ++seed) {
+    RandomSceneOptions opt;
+    opt.door_side_m = 0.07;
+    const RandomScene a = draw_scene(seed), b = draw_scene(seed, opt);
+    const DoorSpec& d = b.scene.door;
+    const double gap = d.kind == DoorKind::kLeafFlush ? d.frame_gap_m : 0.0;
+    const double hole_half = 0.5 * d.width_m + gap;
+    EXPECT_NEAR(0.5 * b.scene.wall_width_m - std::fabs(d.center_y_m) - hole_half, 0.07, 1e-12) << seed;
+    EXPECT_EQ(d.center_y_m < 0, a.scene.door.center_y_m < 0) << seed;
+    EXPECT_EQ(a.scene.wall_x_m, b.scene.wall_x_m);
+    EXPECT_EQ(a.scene.door.width_m, d.width_m);
+    EXPECT_EQ(a.scanner.yaw_deg, b.scanner.yaw_deg);
+    EXPECT_EQ(a.scanner.spacing_m, b.scanner.spacing_m);
+    std::vector<float> xyz;
+    SceneTruth truth;
+    ASSERT_EQ(generate(b.scene, b.scanner, seed, xyz, truth), Status::kOk) << seed;
+  }
+}
+
 // The pinhole's footprint: a pixel du x dv at (u, v) spans the solid angle
 // du dv / (1 + u^2 + v^2)^(3/2), which covers r^2 of it / cos(incidence) on the wall plane;
 // halved on the image's edges, where the truth's field of view ends.

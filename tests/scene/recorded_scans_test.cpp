@@ -146,6 +146,8 @@ TEST(SceneTool, RejectsBadInputWithNonZeroExit) {
   EXPECT_NE(run_tool("--windows 5 --out " + out), 0);
   EXPECT_NE(run_tool("--windows -1 --out " + out), 0);
   EXPECT_NE(run_tool("--windows 1 --window-back-m -2 --out " + out), 0);
+  EXPECT_NE(run_tool("--door-side-m -0.1 --out " + out), 0);
+  EXPECT_NE(run_tool("--door-side-m nan --out " + out), 0);
   EXPECT_NE(run_tool("--seed 1"), 0) << "--out is required";
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/no/such/dir/x.pcd"), 0);
   EXPECT_NE(run_tool("--out " + std::string(LEVELSCAN_SCRATCH_DIR) + "/x.unknown"), 0);
@@ -184,6 +186,15 @@ TEST(SceneTool, PinholeProjection) {
   t = truth_of(base + ".truth.json");
   EXPECT_EQ(t["scanner"]["pan_deg"], nlohmann::json::array({-40.0, 40.0}));
   EXPECT_EQ(t["scanner"]["tilt_deg"], nlohmann::json::array({-30.0, 30.0}));
+}
+
+TEST(SceneTool, DoorNextToACorner) {
+  const std::string base = std::string(LEVELSCAN_SCRATCH_DIR) + "/side";
+  ASSERT_EQ(run_tool("--seed 5 --door opening --door-side-m 0.08 --out " + base + ".pcd"), 0);
+  const nlohmann::json t = truth_of(base + ".truth.json");
+  const double half = 0.5 * t["wall"]["width_m"].get<double>();
+  const double centre = std::fabs(t["door"]["center_room_m"][1].get<double>());
+  EXPECT_NEAR(half - centre - 0.5 * t["door"]["width_m"].get<double>(), 0.08, 1e-9);
 }
 
 TEST(SceneTool, Windows) {

@@ -172,6 +172,10 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   const double hole_half = 0.5 * door.width_m + gap;
   const double c_lim = std::max(0.0, 0.5 * sc.wall_width_m - hole_half - 0.3);
   door.center_y_m = rng.uniform(-c_lim, c_lim);
+  if (o.door_side_m) {
+    const double side = door.center_y_m < 0.0 ? -1.0 : 1.0;
+    door.center_y_m = side * std::max(0.0, 0.5 * sc.wall_width_m - hole_half - *o.door_side_m);
+  }
   const double back_depth = rng.uniform(0.5, 1.5);
   const bool back_empty = rng.uniform(0.0, 1.0) < 0.2;
   const double open_depth = rng.uniform(1.5, 4.0);

@@ -145,6 +145,7 @@ int run(int argc, char** argv) {
   bool boxes_may_shadow_door = false;
   std::optional<int> windows;
   std::optional<double> window_back_m;
+  std::optional<double> door_side_m;
   double fov_margin_deg = 5.0;
   std::string projection = "pan-tilt";
   levelscan::sim::RandomSceneOptions defaults;
@@ -178,6 +179,9 @@ int run(int argc, char** argv) {
   app.add_option("--window-back-m", window_back_m,
                  "with windows: distance behind the wall of the surface seen through them, m "
                  "(0: nothing there; default drawn)");
+  app.add_option("--door-side-m", door_side_m,
+                 "wall left beside the door's hole on its nearer side, m (a door next to a corner; "
+                 "default: the door's centre as drawn, at least 0.3 m from either side)");
   app.add_option("--fov-margin-deg", fov_margin_deg, "field of view beyond the wall's outline")
       ->capture_default_str();
   app.add_option("--projection", projection,
@@ -239,6 +243,11 @@ int run(int argc, char** argv) {
     return 2;
   }
   opt.window_back_m = window_back_m;
+  if (door_side_m && !(*door_side_m >= 0.0 && *door_side_m <= 100.0)) {
+    std::fprintf(stderr, "levelscan-scene: --door-side-m must be 0..100\n");
+    return 2;
+  }
+  opt.door_side_m = door_side_m;
   opt.fov_margin_deg = fov_margin_deg;
   if (spacing_mm) opt.spacing_m = *spacing_mm * 1e-3;
   if (noise_mm) opt.noise_m = *noise_mm * 1e-3;

@@ -308,6 +308,10 @@ struct RandomSceneOptions {
   std::optional<double> noise_m;
   std::optional<double> spacing_m;
   std::optional<double> dropout_probability;
+  /// The wall left beside the door's hole on the side it stands nearer (as its centre's draw
+  /// falls): a door next to a corner. Unset: the door's centre as drawn, its hole at least 0.3 m
+  /// from either side.
+  std::optional<double> door_side_m;
   /// Windows per scene, drawn in [windows_min, windows_max] after every other draw (so the 0 of
   /// the default makes no draw and leaves every seed's scene as it was): 0.6-1.5 m wide,
   /// 0.8-1.5 m tall (less where the ceiling is near), sill 0.6-1.2 m, each at least
