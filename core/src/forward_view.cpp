@@ -150,6 +150,8 @@ constexpr float kPixelRetryGrowth = 1.4f;
 constexpr double kMinLeafScore = 8.0;
 constexpr double kMinLeafSideScore = 5.0;
 constexpr double kMinLeafOffset_m = 0.0015;
+/// A leaf's area is at least this share of its box's (a box or a chair may hide some of it).
+constexpr float kMinLeafFill = 0.3f;
 /// The least strip of wall beside such a leaf that its depth is judged against (25 cm where
 /// there is room; less beside a door next to a corner).
 constexpr float kMinLeafStrip_m = 0.04f;
@@ -2187,7 +2189,9 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     const bool inside = y0 >= body_y0 - lim.margin_m && y1 <= body_y1 + lim.margin_m && z1 <= body_z1 + lim.margin_m;
     const bool on_floor = z0 <= body_z0 + lim.floor_tolerance_m;
     const float area = region_area(g, out.spacing_m);
-    if (!inside || !on_floor) return false;
+    // A leaf fills most of its box; two strips as far apart (a wide doorway's back-room walls,
+    // its jambs) do not.
+    if (!inside || !on_floor || area < kMinLeafFill * w * h) return false;
     if (area <= best_area) return true;
     best_area = area;
     out.door.kind = DoorKind::kLeaf;
@@ -2460,11 +2464,12 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   }
   std::uint32_t pixels = 0;
   for (std::uint32_t y = floor_row; y < top; ++y) {
-    for (std::uint32_t x = a; x < b; ++x) {
-      if (!body_.get(x, y)) continue;
-      body_.reset(x, y);
-      ++pixels;
-    }
+    for (std::uint32_t x = a; x < b; ++x) pixels += body_.get(x, y) ? 1u : 0u;
+  }
+  // A leaf fills most of its box: a doorway's columns hold only the few points at its edges.
+  if (static_cast<float>(pixels) < kMinLeafFill * static_cast<float>(b - a) * static_cast<float>(top - floor_row)) return;
+  for (std::uint32_t y = floor_row; y < top; ++y) {
+    for (std::uint32_t x = a; x < b; ++x) body_.reset(x, y);
   }
   const double area_px = static_cast<double>(pixels) * qd2();
   out.wall.area_m2 -= static_cast<float>(area_px);

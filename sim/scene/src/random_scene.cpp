@@ -188,8 +188,8 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
 
   // One draw per statement: the order of a call's arguments is unspecified (gcc drew z first,
   // clang y), so the same seed gave different scenes per compiler. z first keeps gcc's scenes.
-  const double scanner_z = rng.uniform(1.0, 1.5);
-  const double scanner_y = rng.uniform(-0.3, 0.3);
+  const double scanner_z = rng.uniform(o.scanner_z_min_m, o.scanner_z_max_m);
+  const double scanner_y = rng.uniform(-o.scanner_y_max_m, o.scanner_y_max_m);
   sn.position_m = Eigen::Vector3d(0.0, scanner_y, scanner_z);
   sc.back_x_m = sn.position_m.x() - 1.0;
   sc.wall_x_m = o.wall_distance_m.value_or(d) + sn.position_m.x();

@@ -272,6 +272,10 @@ struct RandomSceneOptions {
   double wall_width_max_m = 5.0;
   double room_height_min_m = 2.5;
   double room_height_max_m = 3.0;
+  /// The scanner's height above the floor and its offset from the wall's centre line (|y|).
+  double scanner_z_min_m = 1.0;
+  double scanner_z_max_m = 1.5;
+  double scanner_y_max_m = 0.3;
   int occluders_min = 0;
   int occluders_max = 2;
   /// When false (default), boxes are placed so their shadow misses the door by >= 5 cm.
