@@ -765,5 +765,39 @@ TEST(ForwardSweep, DoorsNextToACornerAreFound) {
   EXPECT_GE(r.door.within(0.015), 0.93);
 }
 
+// ---- Door sizes beyond the usual 0.8-1.0 m: wide double doors and passages, narrow WC doors.
+// A wide doorway's edge strips were taken for a leaf of a few hundredths of a square metre (a
+// leaf must now fill 30% of its box), and doors of 0.6 m measured a little under DoorLimits'
+// least width, then 0.6 m (now 0.5 m).
+TEST(ForwardSweep, WideDoorwaysAreOpenings) {
+  sim::RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kOpening;
+  opt.door_width_min_m = 1.3;
+  opt.door_width_max_m = 1.9;
+  const SweepResult r = sweep(42000, 60, opt);
+  // x86-64: every one an opening (3 taken for a leaf before), walls 95% within 0.5%, doors all
+  // within 1.5%.
+  EXPECT_LE(r.kind_errors, 1);
+  EXPECT_GE(r.wall.within(0.005), 0.9);
+  EXPECT_GE(r.door.within(0.015), 0.95);
+}
+
+TEST(ForwardSweep, WideAndNarrowDoorsOfEveryKind) {
+  for (const auto& size : {std::pair<double, double>{1.2, 1.9}, std::pair<double, double>{0.58, 0.66}}) {
+    sim::RandomSceneOptions opt;
+    opt.door_width_min_m = size.first;
+    opt.door_width_max_m = size.second;
+    const SweepResult r = sweep(size.first > 1 ? 43000 : 44000, 60, opt);
+    EXPECT_EQ(r.false_doors, 0);
+    // x86-64: 1.2-1.9 m, one flush leaf taken for wall (2 wrong kinds before); 0.58-0.66 m,
+    // every kind right (12 wrong before). Walls 93% and 97% within 0.5%; doors 98% and 89%
+    // within 1.5% (a narrow door's edges weigh more: each is known to half a spacing).
+    EXPECT_LE(r.kind_errors, 2) << size.first;
+    EXPECT_GE(r.wall.within(0.005), 0.9) << size.first;
+    EXPECT_GE(r.door.within(0.015), 0.85) << size.first;
+  }
+}
+
 }  // namespace
 }  // namespace levelscan

@@ -162,8 +162,8 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   const DoorKind drawn_kind = kinds[rng.uniform_int(0, 3)];
   DoorSpec& door = sc.door;
   door.kind = o.random_door ? drawn_kind : o.door;
-  door.width_m = rng.uniform(0.8, 1.0);
-  door.height_m = std::min(rng.uniform(2.0, 2.1), sc.room_height_m - 0.15);
+  door.width_m = rng.uniform(o.door_width_min_m, o.door_width_max_m);
+  door.height_m = std::min(rng.uniform(o.door_height_min_m, o.door_height_max_m), sc.room_height_m - 0.15);
   const double recess = rng.uniform(0.05, 0.20);
   const double flush = rng.uniform(0.0, 0.02);
   door.leaf_offset_m = door.kind == DoorKind::kLeafRecessed ? recess : flush;

@@ -27,7 +27,7 @@ namespace levelscan {
 
 /// Plausible door sizes and placement; every limit is a parameter.
 struct DoorLimits {
-  float min_width_m = 0.6f, max_width_m = 2.6f;
+  float min_width_m = 0.5f, max_width_m = 2.6f;
   float min_height_m = 1.6f, max_height_m = 3.2f;
   float max_recess_m = 0.4f;       ///< how far behind the wall a leaf may stand
   float floor_tolerance_m = 0.2f;  ///< a door's lower edge lies this close to the wall's

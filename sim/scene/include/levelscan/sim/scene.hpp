@@ -266,6 +266,11 @@ struct RandomSceneOptions {
   /// Door kind to use; random among all four when `random_door` is true.
   DoorKind door = DoorKind::kLeafFlush;
   bool random_door = true;
+  /// The door's size (its height at most 0.15 m under the ceiling).
+  double door_width_min_m = 0.8;
+  double door_width_max_m = 1.0;
+  double door_height_min_m = 2.0;
+  double door_height_max_m = 2.1;
   double wall_distance_min_m = 2.5;
   double wall_distance_max_m = 4.0;
   double wall_width_min_m = 3.0;
