@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "levelscan/sim/scene.hpp"
+#include "scene_fixtures.hpp"
 
 namespace levelscan::sim {
 namespace {
+
+using testing::wide_scanner;
 
 constexpr double kPi = 3.14159265358979323846;
 double tan_deg(double d) { return std::tan(d * kPi / 180.0); }
@@ -19,16 +22,6 @@ SceneSpec plain_room() {
   s.wall_width_m = 4.0;
   s.room_height_m = 2.5;
   s.door.kind = DoorKind::kNone;
-  return s;
-}
-
-ScannerSpec wide_scanner() {
-  ScannerSpec s;
-  s.position_m = Eigen::Vector3d(0.0, 0.0, 1.0);
-  s.pan_min_deg = -60.0;
-  s.pan_max_deg = 60.0;
-  s.tilt_min_deg = -60.0;
-  s.tilt_max_deg = 60.0;
   return s;
 }
 

@@ -7,9 +7,12 @@
 #include <gtest/gtest.h>
 
 #include "levelscan/sim/scene.hpp"
+#include "scene_fixtures.hpp"
 
 namespace levelscan::sim {
 namespace {
+
+using testing::wide_scanner;
 
 // A 4 m x 2.5 m wall 4 m ahead of a sensor at (0, 0, 1), a flush leaf at y = 0.8, two windows.
 SceneSpec window_room() {
@@ -24,16 +27,6 @@ SceneSpec window_room() {
   s.door.frame_gap_m = 0.03;
   s.windows.push_back(WindowSpec{-0.9, 1.2, 0.9, 1.1});
   s.windows.push_back(WindowSpec{1.75, 0.3, 1.0, 0.8});
-  return s;
-}
-
-ScannerSpec wide_scanner() {
-  ScannerSpec s;
-  s.position_m = Eigen::Vector3d(0.0, 0.0, 1.0);
-  s.pan_min_deg = -60.0;
-  s.pan_max_deg = 60.0;
-  s.tilt_min_deg = -60.0;
-  s.tilt_max_deg = 60.0;
   return s;
 }
 
