@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <vector>
 
 #include "sweep.hpp"
@@ -38,13 +39,17 @@ struct SweepResult {
   int scenes = 0, kind_errors = 0, false_doors = 0;
 };
 
-SweepResult sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt) {
+/// per_seed, when given, adjusts the options for each seed before its scene is drawn.
+SweepResult sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt,
+                  const std::function<void(std::uint64_t, sim::RandomSceneOptions&)>& per_seed = {}) {
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
   SweepResult r;
   for (int i = 0; i < count; ++i) {
-    const testing::SweepCase c = testing::run_case(fv, first + static_cast<std::uint64_t>(i), opt);
+    const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
+    if (per_seed) per_seed(seed, opt);
+    const testing::SweepCase c = testing::run_case(fv, seed, opt);
     ++r.scenes;
     if (!c.kind_ok()) {
       ++r.kind_errors;
@@ -716,30 +721,10 @@ TEST(ForwardSweep, APlaneFarBehindTheWindowsIsNotTheWall) {
 // own points projected along the rays onto the wall's plane, and the depth split judged a leaf
 // only with 25 cm of wall on both sides: such leaves were taken for wall (walls +16% to +23%).
 SweepResult corner_sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt) {
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  SweepResult r;
   opt.occluders_max = 0;
-  for (std::uint64_t seed = first; seed < first + static_cast<std::uint64_t>(count); ++seed) {
-    opt.door_side_m = 0.05 + 0.10 * std::fmod(static_cast<double>(seed) * 0.618033988749895, 1.0);
-    const testing::SweepCase c = testing::run_case(fv, seed, opt);
-    ++r.scenes;
-    if (!c.kind_ok()) {
-      ++r.kind_errors;
-      if (c.truth_kind == sim::DoorKind::kNone) ++r.false_doors;
-      std::printf("  kind miss: seed %llu truth %s found %s, %.0f cm beside it, spacing %.1f mm\n",
-                  static_cast<unsigned long long>(seed), sim::to_string(c.truth_kind), to_string(c.found_kind),
-                  100 * *opt.door_side_m, 1000 * c.spacing_m);
-      continue;
-    }
-    r.wall.add(c.wall_err());
-    if (c.door_true_m2 > 0) r.door.add(c.door_err());
-  }
-  std::printf("scenes %d, door kind wrong %d, doors where there is none %d\n", r.scenes, r.kind_errors, r.false_doors);
-  r.wall.print("wall");
-  r.door.print("door");
-  return r;
+  return sweep(first, count, opt, [](std::uint64_t seed, sim::RandomSceneOptions& o) {
+    o.door_side_m = 0.05 + 0.10 * std::fmod(static_cast<double>(seed) * 0.618033988749895, 1.0);
+  });
 }
 
 TEST(ForwardSweep, FlushLeavesNextToACornerAreFound) {
