@@ -603,6 +603,9 @@ Status ForwardView::scan_sorted(const Points& pts, const ScanParams& params) {
 
 Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params,
                                 ScanParams& out, float& step_rad, float& tilt_aspect) {
+  // The fine pass may re-sweep only this call's coarse pass: an untuned call after a tuned one
+  // would otherwise sweep the earlier call's cloud again (fuzzing, session 14).
+  coarse_sorted_ = false;
   out = params.scan;
   out.axis = Axis::kX;
   step_rad = params.scan.footprint_rad;

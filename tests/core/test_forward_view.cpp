@@ -168,6 +168,41 @@ TEST(ForwardView, TheWallIsInFrontOfTheScanner) {
   EXPECT_EQ(b.door.kind, DoorKind::kNone);
 }
 
+// The fine pass re-sweeps the coarse pass's sort when their levels agree; that sort is this
+// call's only. An untuned call after a tuned one once swept the earlier cloud again and reported
+// its wall (fuzzing, session 14: fuzz/regressions/core_forward/stale-sort-*).
+TEST(ForwardView, EachAnalyseScansItsOwnCloud) {
+  Scene walled(0.01f);
+  walled.facing_x(kWallX, kY0, kY1, kZ0, kZ1);
+  walled.floor(0.5f, kWallX, kY0, kY1, kZ0);
+  Scene floor_only(0.01f);  // no wall: the analysis ends right after the fine pass
+  floor_only.floor(0.5f, kWallX, kY0, kY1, kZ0);
+  Scene second(0.01f);
+  second.facing_x(2.0f, -1.0f, 1.0f, kZ0, kZ1, [](float y, float z) { return in_door(y, z); });
+  for (const Scene* first : {&walled, &floor_only}) {
+  for (const float qd : {0.02f, 0.05f, 0.1f}) {
+    ForwardParams tuned;
+    ForwardParams untuned;
+    untuned.auto_tune = false;
+    untuned.self_align = false;  // (alignment would scan the cloud first and hide the fault)
+    untuned.scan.qD_m = qd;
+    untuned.scan.project_from_origin = true;  // as the tuned passes (the scanner's float mode)
+    ForwardView fresh(big());
+    ForwardResult want;
+    ASSERT_EQ(fresh.analyse(second.view(), untuned, want), Status::kOk);
+    ForwardView fv(big());
+    ForwardResult r;
+    ASSERT_EQ(fv.analyse(first->view(), tuned, r), Status::kOk);
+    ASSERT_EQ(fv.analyse(second.view(), untuned, r), Status::kOk);
+    EXPECT_EQ(fv.scanner().summary().points_in, second.xyz.size() / 3) << "qD " << qd;
+    EXPECT_EQ(r.wall.found, want.wall.found) << "qD " << qd;
+    EXPECT_EQ(r.wall.area_m2, want.wall.area_m2) << "qD " << qd;
+    EXPECT_EQ(r.wall.level_m, want.wall.level_m) << "qD " << qd;
+    EXPECT_EQ(r.door.kind, want.door.kind) << "qD " << qd;
+  }
+  }
+}
+
 TEST(ForwardView, EmptyCloudHasNoWall) {
   Scene s(0.01f);
   ForwardView fv;

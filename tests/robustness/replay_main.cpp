@@ -5,6 +5,7 @@
 #include <dirent.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -51,6 +52,9 @@ int main(int argc, char** argv) {
       if (e->d_name[0] != '.') names.emplace_back(e->d_name);
     }
     closedir(d);
+    // In name order: a finding that needs an earlier input's state (a target's static engine)
+    // is committed as name-ordered steps.
+    std::sort(names.begin(), names.end());
     for (const std::string& name : names) {
       ok = run_file(arg + "/" + name) && ok;
       ++files;
