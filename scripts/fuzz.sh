@@ -9,6 +9,9 @@
 #   FUZZ_JOBS        targets fuzzed at once, one process each (default nproc)
 #   FUZZ_BUILD_DIR   build dir (default <repo>/build-asan, shared with scripts/sanitize.sh)
 #   FUZZ_OUT         where new corpus entries and crash inputs go (default $FUZZ_BUILD_DIR/fuzz-out)
+#   FUZZ_SEED        libFuzzer's random seed (default 1: CI fuzzes the same inputs every run, in
+#                    the same order, so a red run is the code's doing and can be replayed; 0 lets
+#                    libFuzzer pick one, for exploring past what CI covers)
 #   FUZZ_MERGE=1     afterwards, merge what was found back into fuzz/corpus/<target> (minimised;
 #                    for growing the committed seeds, not for CI)
 #   JOBS             build jobs (default nproc)
@@ -17,6 +20,7 @@ top="$(cd "$(dirname "$0")/.." && pwd)"
 build="${FUZZ_BUILD_DIR:-$top/build-asan}"
 out="${FUZZ_OUT:-$build/fuzz-out}"
 seconds="${FUZZ_SECONDS:-20}"
+seed="${FUZZ_SEED:-1}"
 jobs="${JOBS:-$(nproc)}"
 fuzz_jobs="${FUZZ_JOBS:-$(nproc)}"
 all_targets=(pointio_pcd pointio_ply pointio_text candump_line protocol_decode scan_assembler
@@ -44,7 +48,7 @@ fuzz_one() {
   if [ ! -x "$exe" ]; then exe="$build/fuzz_$t"; fi
   # -timeout: one input running longer than 10 s is a finding too (a hang on bad input).
   # -rss_limit_mb: a parser that allocates what a lying header asks for is a finding.
-  "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+  "$exe" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
     -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
     "${dirs[@]}" >"$log" 2>&1 || rc=$?
   local execs speed cov result

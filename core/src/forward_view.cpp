@@ -1654,6 +1654,9 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   const bool shallow_leaf = out.door.kind == DoorKind::kLeaf && out.door.plane != wall->id &&
                             out.door.level_m - wall->level_m < lvls_;
   if (wall_fitted_ && (out.door.kind == DoorKind::kNone || shallow_leaf)) split_leaf_by_depth(cloud, params, body, out);
+  // A leaf's pixels leave a total whose boundary correction was the whole body's: of a wall a few
+  // pixels across, that can be less than nothing.
+  out.wall.area_m2 = std::max(out.wall.area_m2, 0.0f);
   if (out.door.kind == DoorKind::kNone) LEVELSCAN_TRY(find_opening(cloud, params, body, out));
   return s;
 }
@@ -2167,8 +2170,10 @@ Status ForwardView::label(const BitImage& img, std::uint32_t& count) {
 float ForwardView::region_area(const Region& g, float spacing_m) const {
   const double raster = (static_cast<double>(g.pixels) + g.corner_share_px) * qd2();
   if (footprint_ > 0) return static_cast<float>(raster);  // sample cells: already unbiased
-  // Point pixels: the raster overshoots the sampled surface by (qD - s)/2 along its boundary.
-  return static_cast<float>(raster - 0.5 * static_cast<double>(qd_ - spacing_m) * g.edges * static_cast<double>(qd_));
+  // Point pixels: the raster overshoots the sampled surface by (qD - s)/2 along its boundary (at
+  // least nothing is left of a strip a pixel or two across, as of a plane in the scan's table).
+  return static_cast<float>(
+      std::max(raster - 0.5 * static_cast<double>(qd_ - spacing_m) * g.edges * static_cast<double>(qd_), 0.0));
 }
 
 void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, const Region& body,

@@ -9,6 +9,7 @@ if(TARGET levelscan_socketcan)
 endif()
 add_executable(test_robustness ${robust_sources})
 target_link_libraries(test_robustness PRIVATE ${robust_libs} GTest::gtest_main)
+target_compile_definitions(test_robustness PRIVATE LEVELSCAN_ROBUST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 levelscan_warnings(test_robustness)
 gtest_discover_tests(test_robustness TEST_PREFIX "robustness." PROPERTIES LABELS robustness)
 

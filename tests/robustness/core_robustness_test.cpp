@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "levelscan/core/cloud_view.hpp"
@@ -277,6 +279,42 @@ TEST(RobustCore, EmptyVectorDataMakesAnEmptyView) {
   EXPECT_EQ(scanner.scan(v, ScanParams{}), Status::kOk);
   EXPECT_EQ(scanner.summary().points_in, 0u);
   EXPECT_EQ(scanner.planes().size(), 0u);
+}
+
+// Found by a sweep of small random clouds under odd parameters (session 14; CI's core_forward
+// fuzzing reported a negative wall area the same session, from an input not kept). The wall's
+// mask ended as a 4 x 1 pixel strip at qD 0.1 m: its boundary correction, (qD - s)/2 along 10
+// pixel edges, was more than its 4 pixels (-2.9e-7 m^2). The plane table clamps that at zero; the
+// forward view's wall now does too.
+TEST(RobustCore, FewPixelWallHasNoNegativeArea) {
+  std::ifstream in(std::string(LEVELSCAN_ROBUST_DATA) + "/four-pixel-wall.xyz");
+  ASSERT_TRUE(in.good());
+  std::string comment;
+  std::getline(in, comment);
+  std::vector<float> xyz;
+  for (float v = 0; in >> v;) xyz.push_back(v);
+  ASSERT_EQ(xyz.size(), 3u * 271u);
+  ForwardView fv(Capacities{4096, 1u << 16, 512, 16, 64, 64});
+  ForwardParams p;
+  p.scan.qD_m = 0.1f;
+  p.scan.lvlS_m = 0.2f;
+  p.scan.lvlRS = 1;
+  p.scan.min_area_m2 = 0.1f;
+  p.scan.min_points = 2;
+  p.scan.fill_holes_max_m2 = 0;
+  p.scan.footprint_tilt_rad = 0.003f;
+  p.door.min_width_m = 0.3f;
+  p.door.max_width_m = 1;
+  p.door.min_height_m = 1.6f;
+  p.door.max_height_m = 1;
+  p.door.max_recess_m = 0;
+  ForwardResult r;
+  ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), p, r), Status::kOk);
+  ASSERT_TRUE(r.wall.found);
+  EXPECT_GE(r.wall.area_m2, 0.0f);
+  EXPECT_LT(r.wall.area_m2, 0.05f);  // at most its four 10 cm pixels
+  EXPECT_NEAR(r.wall.width_m, 0.4f, 1e-5f);
+  EXPECT_NEAR(r.wall.height_m, 0.1f, 1e-5f);
 }
 
 }  // namespace
