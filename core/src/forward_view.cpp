@@ -99,9 +99,6 @@ constexpr float kRollSearchMin_deg = 2.0f;
 constexpr double kRollSearchBand_m = 0.15;
 constexpr std::uint32_t kRollSearchBinsPerLayer = 6;
 constexpr std::uint32_t kRollSearchBins = 256;
-/// The fits find a roll within +-0.025 deg (595 generated scenes rolled by 0.15-8 deg): a
-/// scanner rolled by max_roll_deg is found up to this far beyond it, still no fit gone wrong.
-constexpr float kRollLimitMargin_deg = 0.1f;
 /// A grid's rows (or columns) are found in bins of this share of its mean angular step, when at
 /// least kMinGridRows of them lie on the wall; a ratio of the two steps within kSquareGrid of 1
 /// counts as a square grid.

@@ -57,9 +57,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                  std::isfinite(out.door.height_m) && std::isfinite(out.door.level_m) &&
                  out.door.center_m.allFinite(),
              "finite door report");
-  FUZZ_CHECK(std::fabs(out.roll_deg) <= params.max_roll_deg &&
+  FUZZ_CHECK(std::fabs(out.roll_deg) <= params.max_roll_deg + kRollLimitMargin_deg &&
                  (out.roll_deg == 0 || std::fabs(out.roll_deg) >= kMinRollCorrection_deg),
-             "a corrected roll is within its limit and above the threshold");
+             "a corrected roll is within its limit (and margin) and above the threshold");
   FUZZ_CHECK(out.shadowed <= out.notches, "shadowed notches are among those examined");
   return 0;
 }

@@ -437,6 +437,33 @@ TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
   EXPECT_GE(r.door.within(0.015), 0.9);
 }
 
+// A scanner rolled by the limit itself: the fits land within a few hundredths of a degree of it,
+// on either side, and one just beyond is kept (kRollLimitMargin_deg). Fuzzing (session 14) found
+// a roll of 8.0066 deg under a limit of 8, which the fuzz invariant had held to the limit alone.
+TEST(ForwardSweep, ARollAtTheLimitIsCorrectedUpToTheMargin) {
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  sim::RandomSceneOptions opt = square_view();
+  const ForwardParams params;  // max_roll_deg 8
+  int beyond = 0;
+  for (std::uint64_t seed = 3400; seed < 3406; ++seed) {
+    for (const double roll : {-8.0, 8.0}) {
+      sim::RandomScene rs = sim::draw_scene(seed, opt);
+      rs.scanner.roll_deg = roll;
+      std::vector<float> xyz;
+      sim::SceneTruth truth;
+      ASSERT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
+      ForwardResult r;
+      ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), params, r), Status::kOk);
+      EXPECT_NEAR(r.roll_deg, roll, 0.05) << seed;
+      EXPECT_LE(std::fabs(r.roll_deg), params.max_roll_deg + kRollLimitMargin_deg) << seed;
+      beyond += std::fabs(r.roll_deg) > params.max_roll_deg ? 1 : 0;
+    }
+  }
+  std::printf("rolls found beyond the 8 deg limit: %d of 12\n", beyond);
+}
+
 TEST(ForwardSweep, FitsFromTheSquareViewSpareTheSearch) {
   // A scanner square to the wall: the fits from the square view's largest plane settle at once
   // (two scans along X, one along Z for the roll), where the search alone ran 13.

@@ -47,8 +47,10 @@ struct ForwardParams {
   float max_yaw_deg = 20.0f, max_pitch_deg = 10.0f;
   /// Then roll about the wall's normal, from the horizontal surfaces (floor, ceiling, box tops)
   /// seen in the aligned cloud, within +-this (0: none); smaller rolls than
-  /// kMinRollCorrection_deg are left alone. Part of the self-alignment: off with it, and when
-  /// the yaw and pitch limits are both 0.
+  /// kMinRollCorrection_deg are left alone. A fit up to kRollLimitMargin_deg beyond the limit is
+  /// kept (a scanner rolled by the limit itself), one further out is a fit gone wrong and none is
+  /// corrected. Part of the self-alignment: off with it, and when the yaw and pitch limits are
+  /// both 0.
   float max_roll_deg = 8.0f;
   /// The search's last step (at least 0.5); the plane fits do the rest (from 1 deg as well as
   /// from 0.5 in the generated-scene sweeps, for four coarse scans fewer).
@@ -88,6 +90,9 @@ struct ForwardResult {
 /// Rolls smaller than this are not corrected: at 0.15 deg a 5 m wall's edge moves by under a
 /// quarter of a 2 cm pixel, and leaving them keeps square scans exactly as they were.
 inline constexpr float kMinRollCorrection_deg = 0.15f;
+/// The fits find a roll within +-0.025 deg (595 generated scenes rolled by 0.15-8 deg): a scanner
+/// rolled by max_roll_deg is found up to this far beyond it, still no fit gone wrong.
+inline constexpr float kRollLimitMargin_deg = 0.1f;
 
 /// The rotation the forward view analysed the cloud in: Rx(roll) Rz(yaw) Ry(pitch), applied to
 /// the input (sensor-frame) points; its transpose takes the result's positions back.
