@@ -9,9 +9,9 @@
 #   FUZZ_JOBS        targets fuzzed at once, one process each (default nproc)
 #   FUZZ_BUILD_DIR   build dir (default <repo>/build-asan, shared with scripts/sanitize.sh)
 #   FUZZ_OUT         where new corpus entries and crash inputs go (default $FUZZ_BUILD_DIR/fuzz-out)
-#   FUZZ_SEED        libFuzzer's random seed (default 1: CI fuzzes the same inputs every run, in
-#                    the same order, so a red run is the code's doing and can be replayed; 0 lets
-#                    libFuzzer pick one, for exploring past what CI covers)
+#   FUZZ_SEED        libFuzzer's random seed (default 1: CI's runs start alike, though libFuzzer
+#                    does not replay them exactly; 0 lets libFuzzer pick one, for exploring past
+#                    what CI tries)
 #   FUZZ_MERGE=1     afterwards, merge what was found back into fuzz/corpus/<target> (minimised;
 #                    for growing the committed seeds, not for CI)
 #   JOBS             build jobs (default nproc)
