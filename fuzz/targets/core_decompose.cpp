@@ -1,6 +1,7 @@
 // Bytes -> DecomposeParams (coarse grids, so one input stays fast) and points -> Decomposer::run
 // on a small workspace. Invariants: a known status, planes <= capacity, labels in range,
-// finite plane poses and statistics, counters consistent.
+// finite plane poses and statistics, counters consistent, the same planes from a fresh
+// decomposer as from the static one.
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <cmath>
@@ -14,14 +15,15 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace levelscan;
   FuzzedDataProvider in(data, size);
-  static Decomposer dec([] {
+  static const DecomposeCapacities caps = [] {
     DecomposeCapacities c;
     c.scan = Capacities{1024, 1u << 15, 256, 16, 64, 64};
     c.max_candidates = 128;
     c.max_planes = 16;
     c.max_mask_words = 1u << 12;
     return c;
-  }());
+  }();
+  static Decomposer dec(caps);
   static std::vector<float> xyz;
   DecomposeParams p;
   p.step_h_deg = fuzz::take_float(in, {45.0f, 90.0f, 60.0f, 120.0f, 0.0f, 400.0f});
@@ -71,5 +73,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     labelled += l != kNoLabel ? 1u : 0u;
   }
   FUZZ_CHECK(labelled == m.points_in_planes, "points_in_planes counts the labels");
+  // A fresh decomposer gives the same planes: nothing carries over from the inputs before.
+  Decomposer fresh(caps);
+  FUZZ_CHECK(fresh.run(CloudView::interleaved(xyz.data(), n), p) == s, "a fresh decomposer gives the same status");
+  FUZZ_CHECK(fresh.planes().size() == planes.size(), "a fresh decomposer gives as many planes");
+  for (std::size_t i = 0; i < planes.size() && i < fresh.planes().size(); ++i) {
+    const DecomposedPlane& a = planes[i];
+    const DecomposedPlane& b = fresh.planes()[i];
+    FUZZ_CHECK(a.stats.area_m2 == b.stats.area_m2 && a.stats.points == b.stats.points && a.normal == b.normal,
+               "a fresh decomposer gives the same planes");
+  }
   return 0;
 }

@@ -1,6 +1,6 @@
 // Bytes -> ForwardParams and points -> ForwardView::analyse (auto-tuned or not). Invariants: a
-// known status, the scan's own invariants, a wall and door that refer to real planes, and finite
-// reports.
+// known status, the scan's own invariants, a wall and door that refer to real planes, finite
+// reports, and the same report from a fresh view as from the static one (no state carried over).
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <cmath>
@@ -14,7 +14,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace levelscan;
   FuzzedDataProvider in(data, size);
-  static ForwardView view(Capacities{2048, 1u << 16, 512, 16, 64, 64});
+  static const Capacities caps{2048, 1u << 16, 512, 16, 64, 64};
+  static ForwardView view(caps);
   static std::vector<float> xyz;
   ForwardParams params;
   params.scan = fuzz::take_params(in);
@@ -61,5 +62,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                  (out.roll_deg == 0 || std::fabs(out.roll_deg) >= kMinRollCorrection_deg),
              "a corrected roll is within its limit (and margin) and above the threshold");
   FUZZ_CHECK(out.shadowed <= out.notches, "shadowed notches are among those examined");
+  // A fresh view gives the same report: nothing carries over from the inputs before (the view
+  // above is static; session 14 found its fine pass sweeping the previous input's points).
+  ForwardView fresh(caps);
+  ForwardResult again;
+  FUZZ_CHECK(fresh.analyse(CloudView::interleaved(xyz.data(), n), params, again) == s,
+             "a fresh view gives the same status");
+  FUZZ_CHECK(again.wall.found == out.wall.found && again.wall.area_m2 == out.wall.area_m2 &&
+                 again.wall.level_m == out.wall.level_m && again.door.kind == out.door.kind &&
+                 again.door.area_m2 == out.door.area_m2 && again.roll_deg == out.roll_deg &&
+                 again.yaw_deg == out.yaw_deg && again.pitch_deg == out.pitch_deg,
+             "a fresh view gives the same report");
   return 0;
 }

@@ -32,5 +32,35 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Status again = scanner.scan(CloudView::interleaved(xyz.data(), n), params);
     FUZZ_CHECK(again == s && scanner.summary().planes == planes, "scans are repeatable");
   }
+  // rescan() with other pixels, kernels and limits sweeps the kept sort again: the same table as
+  // a scan of the same points with those parameters (the forward view's fine pass relies on it).
+  if (s == Status::kOk && n > 0) {
+    ScanParams q = params;
+    q.qD_m = fuzz::take_float(in, {0.01f, 0.05f, 0.003f, 0.2f});
+    q.close_px = in.ConsumeIntegralInRange<int>(0, 3);
+    q.open_px = in.ConsumeIntegralInRange<int>(0, 3);
+    q.fill_holes_max_m2 = fuzz::take_float(in, {0.0f, 0.01f});
+    q.min_area_m2 = fuzz::take_float(in, {0.0f, 0.02f});
+    q.spacing_m = fuzz::take_float(in, {0.0f, 0.01f});
+    q.label_points = in.ConsumeBool();
+    const Status r = scanner.rescan(q);
+    if (r == Status::kOk || r == Status::kResourceExhausted) {
+      static std::vector<PlaneStats> kept;
+      kept.assign(scanner.planes().begin(), scanner.planes().end());
+      const ScanSummary rs = scanner.summary();
+      const Status f = scanner.scan(CloudView::interleaved(xyz.data(), n), q);
+      const ScanSummary& fs = scanner.summary();
+      FUZZ_CHECK(f == r && fs.planes == rs.planes && fs.points_in == rs.points_in &&
+                     fs.points_unscanned == rs.points_unscanned && fs.points_in_planes == rs.points_in_planes,
+                 "rescan gives a scan's summary");
+      for (std::size_t i = 0; i < kept.size() && i < scanner.planes().size(); ++i) {
+        const PlaneStats& a = kept[i];
+        const PlaneStats& b = scanner.planes()[i];
+        FUZZ_CHECK(a.level_m == b.level_m && a.area_m2 == b.area_m2 && a.points == b.points &&
+                       a.pixels == b.pixels && a.mean_m == b.mean_m,
+                   "rescan gives a scan's planes");
+      }
+    }
+  }
   return 0;
 }
