@@ -578,7 +578,6 @@ std::size_t ForwardView::workspace_bytes() const {
 // Points::turn's r0 x + (r1 y + r2 z) exactly (float addition commutes): the scan sees the very
 // coordinates the rest of the analysis computes.
 Status ForwardView::scan(const Points& pts, const ScanParams& params) {
-  coarse_sorted_ = false;
   if (!pts.turned) return scanner_.scan(pts.cloud, params);
   const CloudView& c = pts.cloud;
   const CloudView yzx(c.channel(Axis::kY), c.channel(Axis::kZ), c.channel(Axis::kX), c.size(),
@@ -590,19 +589,20 @@ Status ForwardView::scan(const Points& pts, const ScanParams& params) {
   return scanner_.scan(yzx, params, m);
 }
 
-Status ForwardView::scan_sorted(const Points& pts, const ScanParams& params) {
-  if (coarse_sorted_) {
+Status ForwardView::scan_sorted(const Points& pts, const ScanParams& params, bool& sorted) {
+  if (sorted) {
     const Status s = scanner_.rescan(params);
     if (s != Status::kInvalidArgument) return s;
   }
+  sorted = false;
   return scan(pts, params);
 }
 
 Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params,
-                                ScanParams& out, float& step_rad, float& tilt_aspect) {
-  // The fine pass may re-sweep only this call's coarse pass: an untuned call after a tuned one
-  // would otherwise sweep the earlier call's cloud again (fuzzing, session 14).
-  coarse_sorted_ = false;
+                                ScanParams& out, float& step_rad, float& tilt_aspect, bool& sorted) {
+  // This call's coarse pass only: a flag kept across calls once let an untuned call after a tuned
+  // one sweep the earlier call's cloud again (fuzzing, session 14).
+  sorted = false;
   out = params.scan;
   out.axis = Axis::kX;
   step_rad = params.scan.footprint_rad;
@@ -621,7 +621,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   scanner_.keep_largest_level(mask_words_);  // the wall's image, rendered below
   const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
-  coarse_sorted_ = true;
+  sorted = true;
   float extent_u = 0, extent_v = 0;
   for (const PlaneStats& p : scanner_.planes()) {
     extent_u = std::max(extent_u, static_cast<float>(p.image_width) * kCoarseQd_m);
@@ -1526,11 +1526,12 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
                                  ForwardResult& out) {
   ScanParams sp;
   float aspect = 1;
-  LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad, aspect));
+  bool sorted = false;
+  LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad, aspect, sorted));
   out.tilt_per_pan_step = aspect;
   // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
   scanner_.keep_largest_level(mask_words_);
-  Status s = scan_sorted(cloud, sp);
+  Status s = scan_sorted(cloud, sp, sorted);
   // The coarse pass sizes the pixels from its planes' images, but a level without a plane (floor,
   // ceiling and a side wall cut at a slant) can need a larger image; its points would go
   // unscanned (counted). Coarser pixels then, a few times at most, rather than lose them.
@@ -1539,7 +1540,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
                       scanner_.summary().levels < scanner_.capacities().max_levels;
        ++retry) {
     sp.qD_m = std::min(sp.qD_m * kPixelRetryGrowth, kMaxQd_m);
-    s = scan_sorted(cloud, sp);
+    s = scan_sorted(cloud, sp, sorted);
   }
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   out.used = sp;

@@ -147,9 +147,10 @@ class ForwardView {
   };
 
   Status scan(const Points& pts, const ScanParams& params);
-  /// scan(pts, params) of the points auto_params' coarse pass scanned last: its sort into levels
-  /// is swept again when it holds (the same lvlS and range), else a full scan.
-  Status scan_sorted(const Points& pts, const ScanParams& params);
+  /// scan(pts, params) of the points this call's coarse pass scanned last (`sorted`, which
+  /// auto_params sets): their sort into levels is swept again when it holds (the same lvlS and
+  /// range), else a full scan, after which `sorted` is false.
+  Status scan_sorted(const Points& pts, const ScanParams& params, bool& sorted);
   Status analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out);
   Status align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
                Points& aligned);
@@ -197,8 +198,9 @@ class ForwardView {
   };
   std::uint32_t clip_to_fov(const PlaneStats& wall);
   bool continues_past_view(std::uint32_t x, int dir) const;
+  /// `sorted`: the scanner's last scan is this call's coarse pass (false when untuned).
   Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
-                     float& step_rad, float& tilt_aspect);
+                     float& step_rad, float& tilt_aspect, bool& sorted);
   void fit_image_capacity(float extent_u, float extent_v, ScanParams& sp);
   struct Corners {
     std::uint32_t sides = 0;             // CornerSide bits
@@ -254,7 +256,6 @@ class ForwardView {
   bool wall_fitted_ = false;
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0, footprint_tilt_ = 0;  // of the current analysis
-  bool coarse_sorted_ = false;  // the scanner's last scan is auto_params' coarse pass
   ViewRays view_;  // the current analysis's field of view, on its wall's level plane
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;
