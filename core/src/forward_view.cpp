@@ -149,6 +149,13 @@ constexpr double kMinLeafSideScore = 5.0;
 constexpr double kMinLeafOffset_m = 0.0015;
 /// A leaf's area is at least this share of its box's (a box or a chair may hide some of it).
 constexpr float kMinLeafFill = 0.3f;
+/// A flush leaf that ends above the floor stands on it when closer objects hide at least this
+/// share of the band below it down to the floor line (a box before its lower part), at most this
+/// share of the band is wall, and a lintel of at least this many sample spacings is left above
+/// it: its visible part is door, not wall.
+constexpr float kMinHiddenLeafShadow = 0.6f;
+constexpr float kMaxHiddenLeafWall = 0.02f;
+constexpr float kMinHiddenLeafLintel_spacings = 2.0f;
 /// The least strip of wall beside such a leaf that its depth is judged against (25 cm where
 /// there is room; less beside a door next to a corner).
 constexpr float kMinLeafStrip_m = 0.04f;
@@ -2185,19 +2192,57 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   float best_area = 0;
   Corners reveal;  // the best recessed leaf's own corner lines
   std::uint32_t flush_part = kNone;  // the best flush leaf's part of the mask labelling
+  // The floor line where there is one, else the body's lower edge.
+  const float floor_z = (out.wall_corners & kCornerBottom) ? out.corner_line_m[0] : body_z0;
+  Occluders occ;  // projected when a part first needs it
+  // Whether the band [za, zb) x [ya, yb) (metres at the wall's level) below a part is a leaf's
+  // hidden foot: mostly hidden by closer objects, and no wall in it above a floor strip (below
+  // a window's sill the box leaves wall in sight).
+  auto hidden_foot = [&](float ya, float yb, float za, float zb) {
+    if (occ.block == 0) occ = project_occluders(cloud, wall);
+    if (occ.block == 0) return false;
+    auto px = [&](float m, float m0, std::uint32_t n) {
+      return static_cast<std::uint32_t>(std::clamp((m - m0) / qd_, 0.0f, static_cast<float>(n)));
+    };
+    const std::uint32_t xa = px(ya, u0, mask_.width()), xb = px(yb, u0, mask_.width());
+    const std::uint32_t ya_px = px(za, v0, mask_.height()), yb_px = px(zb, v0, mask_.height());
+    const std::uint32_t strip_px = px(za + kFloorStripMax_m, v0, mask_.height());
+    std::uint64_t covered = 0, wall_px = 0, total = 0;
+    for (std::uint32_t y = ya_px; y < yb_px; ++y) {
+      for (std::uint32_t x = xa; x < xb; ++x) {
+        ++total;
+        covered += occ.covers(x, y) ? 1u : 0u;
+        wall_px += y >= strip_px && mask_.get(x, y) ? 1u : 0u;
+      }
+    }
+    const auto n = static_cast<float>(total);
+    return total > 0 && static_cast<float>(covered) >= kMinHiddenLeafShadow * n &&
+           static_cast<float>(wall_px) <= kMaxHiddenLeafWall * n;
+  };
   // Judges a door-sized part; true when it is a door candidate (the best one is kept in out).
   auto consider = [&](const Region& g, float gu0, float gv0, std::uint16_t plane, float level_m) {
     const float w = static_cast<float>(g.max_x - g.min_x + 1) * qd_;
     const float h = static_cast<float>(g.max_y - g.min_y + 1) * qd_;
-    if (w < lim.min_width_m || w > lim.max_width_m || h < lim.min_height_m || h > lim.max_height_m) return false;
+    if (w < lim.min_width_m || w > lim.max_width_m || h > lim.max_height_m) return false;
     const float y0 = gu0 + static_cast<float>(g.min_x) * qd_, y1 = gu0 + static_cast<float>(g.max_x + 1) * qd_;
     const float z0 = gv0 + static_cast<float>(g.min_y) * qd_, z1 = gv0 + static_cast<float>(g.max_y + 1) * qd_;
     const bool inside = y0 >= body_y0 - lim.margin_m && y1 <= body_y1 + lim.margin_m && z1 <= body_z1 + lim.margin_m;
-    const bool on_floor = z0 <= body_z0 + lim.floor_tolerance_m;
     const float area = region_area(g, out.spacing_m);
     // A leaf fills most of its box; two strips as far apart (a wide doorway's back-room walls,
     // its jambs) do not.
-    if (!inside || !on_floor || area < kMinLeafFill * w * h) return false;
+    if (!inside || area < kMinLeafFill * w * h) return false;
+    // A leaf stands on the floor. A part of the wall's own level that its frame gap rings and
+    // whose lower part a box hides reaches it behind the box, under a lintel. (A plane behind the
+    // wall does not: a niche or a window's back above a box looks just like that.)
+    float hidden_m = 0;
+    if (z0 > body_z0 + lim.floor_tolerance_m) {
+      if (plane != wall.id || z1 > body_z1 - kMinHiddenLeafLintel_spacings * out.spacing_m ||
+          z0 <= floor_z || !hidden_foot(y0, y1, floor_z, z0)) {
+        return false;
+      }
+      hidden_m = z0 - floor_z;
+    }
+    if (h + hidden_m < lim.min_height_m || h + hidden_m > lim.max_height_m) return false;
     if (area <= best_area) return true;
     best_area = area;
     out.door.kind = DoorKind::kLeaf;
@@ -2205,8 +2250,9 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     out.door.area_m2 = area;
     out.door.level_m = level_m;
     out.door.width_m = w;
-    out.door.height_m = h;
-    out.door.center_m = Eigen::Vector2f(0.5f * (y0 + y1), 0.5f * (z0 + z1));
+    out.door.height_m = h + hidden_m;
+    out.door.hidden_height_m = hidden_m;
+    out.door.center_m = Eigen::Vector2f(0.5f * (y0 + y1), 0.5f * (z0 - hidden_m + z1));
     return true;
   };
   // Flush: other parts of the wall's own clipped mask (still labelled from analyse()).
@@ -2229,6 +2275,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
       out.door.area_m2 *= k * k;
       out.door.width_m *= k;
       out.door.height_m *= k;
+      out.door.hidden_height_m *= k;
       out.door.level_m = depth;
       out.door.center_m *= k;
     }
@@ -2488,6 +2535,7 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   out.door.area_m2 = static_cast<float>(area_px) * k * k;
   out.door.width_m = wm * k;
   out.door.height_m = hm * k;
+  out.door.hidden_height_m = 0;
   out.door.level_m = depth;
   out.door.center_m = k * centre;
 }
@@ -2657,19 +2705,17 @@ std::uint32_t ForwardView::find_notches(const Region& body, float floor_px, cons
   return found;
 }
 
-float ForwardView::shadowed_fraction(const Points& cloud, const PlaneStats& wall,
-                                     const Notch& n, float floor_px) {
+ForwardView::Occluders ForwardView::project_occluders(const Points& cloud, const PlaneStats& wall) {
   // Project everything well in front of the wall centrally (the scanner is at the origin) onto
-  // the wall's level, and see how much of the notch it covers. Coverage is judged in blocks of
-  // about three sample spacings, so that an occluder sampled more sparsely than the wall (or at
-  // another distance) still covers its shadow.
+  // the wall's level. Coverage is judged in blocks of about three sample spacings, so that an
+  // occluder sampled more sparsely than the wall (or at another distance) still covers its shadow.
   const float spacing = std::max(wall.spacing_m, qd_);
   const auto block = static_cast<std::uint32_t>(
       std::max(static_cast<float>(kMinOcclusionBlock_px), std::ceil(3.0f * spacing / qd_)));
   const std::uint32_t bw = mask_.width() / block + 1, bh = mask_.height() / block + 1;
-  if (BitImage::words_for(bw, bh) > occluder_words_.size()) return 0;  // never: sized for it
-  const BitImage occ(occluder_words_.data(), bw, bh);
-  occ.clear();
+  if (BitImage::words_for(bw, bh) > occluder_words_.size()) return Occluders{};  // never: sized for it
+  const Occluders occ{BitImage(occluder_words_.data(), bw, bh), block};
+  occ.blocks.clear();
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float xw = wall.mean_m.x();
   const float front = xw - 2.0f * lvls_;
@@ -2677,14 +2723,19 @@ float ForwardView::shadowed_fraction(const Points& cloud, const PlaneStats& wall
     const float x = cloud.x(i);
     if (!(x > 0.05f && x < front)) continue;
     const std::optional<Pixel> px = pixel_along_ray(x, cloud.y(i), cloud.z(i), grid, xw);
-    if (px) occ.set(px->x / block, px->y / block);
+    if (px) occ.blocks.set(px->x / block, px->y / block);
   }
+  return occ;
+}
+
+float ForwardView::shadowed_fraction(const Occluders& occ, const Notch& n, float floor_px) const {
+  if (occ.block == 0) return 0;
   std::uint64_t covered = 0, total = 0;
   const auto y0 = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px)));
   for (std::uint32_t x = n.col0; x <= n.col1; ++x) {
     for (std::uint32_t y = y0; y < column_bottom_[x]; ++y) {
       ++total;
-      covered += occ.get(x / block, y / block) ? 1u : 0u;
+      covered += occ.covers(x, y) ? 1u : 0u;
     }
   }
   return total == 0 ? 0.0f : static_cast<float>(covered) / static_cast<float>(total);
@@ -2731,8 +2782,9 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
       if (cands[j].pixels > cands[i].pixels) std::swap(cands[i], cands[j]);
     }
   }
+  const Occluders occ = count > 0 ? project_occluders(cloud, wall) : Occluders{};
   std::uint32_t pick = 0;
-  while (pick < count && shadowed_fraction(cloud, wall, cands[pick], floor_px) > params.door.max_shadowed) {
+  while (pick < count && shadowed_fraction(occ, cands[pick], floor_px) > params.door.max_shadowed) {
     ++out.shadowed;
     ++pick;
   }

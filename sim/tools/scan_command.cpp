@@ -198,6 +198,10 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
               static_cast<double>(d.width_m), static_cast<double>(d.height_m),
               static_cast<double>(d.level_m), static_cast<double>(at.x()),
               static_cast<double>(at.y()), static_cast<double>(at.z()));
+  if (d.hidden_height_m > 0) {
+    std::printf("door: its lower %.3f m is hidden by objects in front (the area is what the scan sees)\n",
+                static_cast<double>(d.hidden_height_m));
+  }
 }
 
 json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,

@@ -269,6 +269,56 @@ TEST(ForwardSweep, AWallCutInTwoByAShadowFromFloorToCeilingIsWhole) {
   }
 }
 
+/// Scenes whose boxes may stand in front of the door.
+sim::RandomSceneOptions boxes_before_the_door() {
+  sim::RandomSceneOptions opt;
+  opt.occluders_may_shadow_door = true;
+  return opt;
+}
+
+TEST(ForwardSweep, FlushLeavesWhoseLowerPartABoxHidesAreDoors) {
+  // A box in front of the door hides the leaf's lower part, so its visible part, ringed by the
+  // frame gap, ends above the floor. It was no door and counted as wall (walls +4.7% to +19%;
+  // 50020 an opening). It stands on the floor behind the box: a leaf, with the area the scan
+  // sees and its height down to the floor.
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {50020u, 50037u, 50095u, 50099u, 50101u, 50186u, 50260u, 50356u, 50464u, 50498u}) {
+    sim::RandomScene rs;
+    sim::SceneTruth truth;
+    ForwardResult r;
+    ASSERT_EQ(testing::analyse_scene(fv, seed, boxes_before_the_door(), ForwardParams{}, rs, truth, r), Status::kOk);
+    const testing::SweepCase c = testing::case_of(seed, rs, truth, r);
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%, hidden %.3f m of %.3f m\n",
+                static_cast<unsigned long long>(seed), 100 * c.wall_err(), 100 * c.door_err(),
+                static_cast<double>(r.door.hidden_height_m), static_cast<double>(r.door.height_m));
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << seed;
+    EXPECT_LT(truth.door_visible_area_m2, 0.8 * truth.door_full_area_m2) << seed;  // really hidden
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.23% to +0.20%
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;  // x86-64: -1.38% to +0.63%
+    // Its height reaches the floor behind the box: within a few spacings of the leaf's.
+    EXPECT_GT(r.door.hidden_height_m, 0.3f) << seed;
+    EXPECT_NEAR(r.door.height_m, truth.door_height_m, 0.1) << seed;
+  }
+}
+
+TEST(ForwardSweep, RecessedLeavesWhoseLowerPartABoxHidesAreNoDoor) {
+  // A plane behind the wall whose foot a box hides looks just like a niche or a window's back
+  // above a box (ANicheAboveABoxIsNoDoor): no door, and the wall is right all the same.
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {50018u, 50149u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, boxes_before_the_door());
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafRecessed) << seed;
+    EXPECT_GT(c.door_true_m2, 0.5) << seed;
+    EXPECT_EQ(c.found_kind, DoorKind::kNone) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: +0.18%, +0.31%
+  }
+}
+
 TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   // Up to 10 degrees of yaw and 5 of pitch: unaligned, the wall smears over several levels.
   sim::RandomSceneOptions opt;
@@ -714,6 +764,24 @@ TEST(ForwardSweep, WallPiecesThatWindowsAndShadowsRingAreWall) {
     EXPECT_TRUE(c.kind_ok()) << seed;
     EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.15% to +0.06%
     EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;
+  }
+}
+
+TEST(ForwardSweep, ANicheAboveABoxIsNoDoor) {
+  // Windows with a surface 0.2 m behind them, three boxes: a box hides the wall below the sill,
+  // and the window's back is a plane a door's recess behind the wall, door-tall with the hidden
+  // part. Taken for leaves standing behind the box, these made doors in 25 of 250 such scenes.
+  sim::RandomSceneOptions opt = with_windows({});
+  opt.window_back_m = 0.2;
+  opt.occluders_min = opt.occluders_max = 3;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {36002u, 36038u, 36050u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, opt);
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kNone) << seed;
+    EXPECT_EQ(c.found_kind, DoorKind::kNone) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;
   }
 }
 

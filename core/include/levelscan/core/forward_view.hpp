@@ -234,8 +234,15 @@ class ForwardView {
   std::uint32_t clear_reveal_spill(const PlaneStats& wall, const Corners& reveal,
                                    const ForwardResult& out);
   double hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const;
-  float shadowed_fraction(const Points& cloud, const PlaneStats& wall, const Notch& n,
-                          float floor_px);
+  /// What closer objects hide of the wall: their points projected onto its level, in blocks of
+  /// `block` mask pixels (block 0: none projected).
+  struct Occluders {
+    BitImage blocks;
+    std::uint32_t block = 0;
+    bool covers(std::uint32_t x, std::uint32_t y) const { return blocks.get(x / block, y / block); }
+  };
+  Occluders project_occluders(const Points& cloud, const PlaneStats& wall);
+  float shadowed_fraction(const Occluders& occ, const Notch& n, float floor_px) const;
 
   LevelScanner scanner_;
   /// The scanner's labelling buffers and morphology scratch image, lent for the mask work
