@@ -150,12 +150,14 @@ constexpr double kMinLeafOffset_m = 0.0015;
 /// A leaf's area is at least this share of its box's (a box or a chair may hide some of it).
 constexpr float kMinLeafFill = 0.3f;
 /// A flush leaf that ends above the floor stands on it when closer objects hide at least this
-/// share of the band below it down to the floor line (a box before its lower part), at most this
-/// share of the band is wall, and a lintel of at least this many sample spacings is left above
-/// it: its visible part is door, not wall.
+/// share of the band below it down to the floor line (a box before its lower part) and at most
+/// this share of the band is wall; one narrower than a door, when they hide a band as wide as it
+/// lacks beside it. Either way its visible part is door, not wall, when it has a lintel: wall
+/// within this reach above its top along at least this share of its columns.
 constexpr float kMinHiddenLeafShadow = 0.6f;
 constexpr float kMaxHiddenLeafWall = 0.02f;
-constexpr float kMinHiddenLeafLintel_spacings = 2.0f;
+constexpr float kMaxLintelGap_m = 0.1f;
+constexpr float kMinLintelShare = 0.8f;
 /// The least strip of wall beside such a leaf that its depth is judged against (25 cm where
 /// there is room; less beside a door next to a corner).
 constexpr float kMinLeafStrip_m = 0.04f;
@@ -293,6 +295,45 @@ void set_block(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uin
   const std::uint64_t m = (~std::uint64_t{0} << (x0 & 63u)) & (~std::uint64_t{0} >> (63u - (x1 & 63u)));
   for (std::uint32_t y = y0; y <= y1; ++y) img.row(y)[w0] |= m;
 }
+
+/// Splats the sample cells of points (u, v) on the plane x = depth into an image, as the scanner
+/// does (sample_cells.hpp), a chunk of points at a time; flush() splats what is left.
+class CellSplat {
+ public:
+  CellSplat(const BitImage& img, const PixelGrid& grid, float depth, float half_u, float half_v)
+      : img_(img), grid_(grid), half_u_(half_u), half_v_(half_v),
+        wmax_(static_cast<std::int32_t>(img.width() - 1u)), hmax_(static_cast<std::int32_t>(img.height() - 1u)) {
+    std::fill(k_, k_ + kCellChunk, depth);
+  }
+  void add(float u, float v) {
+    u_[n_] = u;
+    v_[n_] = v;
+    if (++n_ == kCellChunk) flush();
+  }
+  void flush() {
+    float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
+    std::uint32_t span[4][kCellChunk];
+    cell_half_sides(u_, v_, k_, half_u_, half_v_, n_, hus, hvs);
+    for (std::uint32_t i = 0; i < n_; ++i) {
+      const float hu = hus[i], hv = hvs[i];
+      e[0][i] = bounded_edge(-((u_[i] - hu - grid_.u0) * grid_.inv_q - 0.5f));
+      e[1][i] = bounded_edge((u_[i] + hu - grid_.u0) * grid_.inv_q - 0.5f);
+      e[2][i] = bounded_edge(-((v_[i] - hv - grid_.v0) * grid_.inv_q - 0.5f));
+      e[3][i] = bounded_edge((v_[i] + hv - grid_.v0) * grid_.inv_q - 0.5f);
+    }
+    cell_spans(e, n_, wmax_, hmax_, span);
+    for (std::uint32_t i = 0; i < n_; ++i) set_block(img_, span[0][i], span[1][i], span[2][i], span[3][i]);
+    n_ = 0;
+  }
+
+ private:
+  const BitImage& img_;
+  const PixelGrid& grid_;
+  float half_u_, half_v_;
+  std::int32_t wmax_, hmax_;
+  float u_[kCellChunk], v_[kCellChunk], k_[kCellChunk];
+  std::uint32_t n_ = 0;
+};
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
@@ -1212,37 +1253,15 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const BitImage img(other_words_.data(), w, h), tmp(body_words_.data(), w, h);
   img.clear();
   const PixelGrid grid = grid_of(wall, qd_, mask_);
-  const float depth = wall.level_m, half = 0.5f * footprint_, half_v = 0.5f * footprint_tilt_;
+  const float depth = wall.level_m, half = 0.5f * footprint_;
   const auto slab = static_cast<double>(lvls_);
-  const auto wmax = static_cast<std::int32_t>(w - 1u), hmax = static_cast<std::int32_t>(h - 1u);
-  // The sample cells as the scanner splats them, on the plane x = depth, by chunks of points
-  // (sample_cells.hpp), then each cell's rows.
-  float cu[kCellChunk], cv[kCellChunk], ck[kCellChunk];
-  std::fill(ck, ck + kCellChunk, depth);
-  std::uint32_t cells = 0;
-  auto set_cells = [&]() {
-    float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
-    std::uint32_t span[4][kCellChunk];
-    cell_half_sides(cu, cv, ck, half, half_v, cells, hus, hvs);
-    for (std::uint32_t i = 0; i < cells; ++i) {
-      const float hu = hus[i], hv = hvs[i];
-      e[0][i] = bounded_edge(-((cu[i] - hu - grid.u0) * grid.inv_q - 0.5f));
-      e[1][i] = bounded_edge((cu[i] + hu - grid.u0) * grid.inv_q - 0.5f);
-      e[2][i] = bounded_edge(-((cv[i] - hv - grid.v0) * grid.inv_q - 0.5f));
-      e[3][i] = bounded_edge((cv[i] + hv - grid.v0) * grid.inv_q - 0.5f);
-    }
-    cell_spans(e, cells, wmax, hmax, span);
-    for (std::uint32_t i = 0; i < cells; ++i) set_block(img, span[0][i], span[1][i], span[2][i], span[3][i]);
-    cells = 0;
-  };
+  // The sample cells as the scanner splats them, on the plane x = depth.
+  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_);
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
     img.set(px.x, px.y);
-    if (half <= 0) return;
-    cu[cells] = u;
-    cv[cells] = v;
-    if (++cells == kCellChunk) set_cells();
+    if (half > 0) cells.add(u, v);
   });
-  set_cells();
+  cells.flush();
   close_open_image(img, tmp, sp.close_px, sp.open_px);
   if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes
     LEVELSCAN_TRY(fill_enclosed_holes(img, tmp, static_cast<double>(sp.fill_holes_max_m2) / qd2(), lent_.runs,
@@ -2219,11 +2238,27 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     return total > 0 && static_cast<float>(covered) >= kMinHiddenLeafShadow * n &&
            static_cast<float>(wall_px) <= kMaxHiddenLeafWall * n;
   };
+  // Whether wall lies just above the top z1 of columns [y0, y1) across most of them: a lintel
+  // over a frame gap, not a shadow's edge or a window.
+  auto has_lintel = [&](float ya, float yb, float z) {
+    const auto xa = static_cast<std::uint32_t>(std::clamp((ya - u0) / qd_, 0.0f, static_cast<float>(mask_.width())));
+    const auto xb = static_cast<std::uint32_t>(std::clamp((yb - u0) / qd_, 0.0f, static_cast<float>(mask_.width())));
+    const auto r0 = static_cast<std::uint32_t>(std::clamp((z - v0) / qd_, 0.0f, static_cast<float>(mask_.height())));
+    const auto r1 = static_cast<std::uint32_t>(
+        std::clamp((z + kMaxLintelGap_m - v0) / qd_, 0.0f, static_cast<float>(mask_.height())));
+    std::uint32_t with = 0;
+    for (std::uint32_t x = xa; x < xb; ++x) {
+      std::uint32_t y = r0;
+      while (y < r1 && !mask_.get(x, y)) ++y;
+      with += y < r1 ? 1u : 0u;
+    }
+    return xb > xa && static_cast<float>(with) >= kMinLintelShare * static_cast<float>(xb - xa);
+  };
   // Judges a door-sized part; true when it is a door candidate (the best one is kept in out).
   auto consider = [&](const Region& g, float gu0, float gv0, std::uint16_t plane, float level_m) {
     const float w = static_cast<float>(g.max_x - g.min_x + 1) * qd_;
     const float h = static_cast<float>(g.max_y - g.min_y + 1) * qd_;
-    if (w < lim.min_width_m || w > lim.max_width_m || h > lim.max_height_m) return false;
+    if (w > lim.max_width_m || h > lim.max_height_m) return false;
     const float y0 = gu0 + static_cast<float>(g.min_x) * qd_, y1 = gu0 + static_cast<float>(g.max_x + 1) * qd_;
     const float z0 = gv0 + static_cast<float>(g.min_y) * qd_, z1 = gv0 + static_cast<float>(g.max_y + 1) * qd_;
     const bool inside = y0 >= body_y0 - lim.margin_m && y1 <= body_y1 + lim.margin_m && z1 <= body_z1 + lim.margin_m;
@@ -2231,18 +2266,21 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     // A leaf fills most of its box; two strips as far apart (a wide doorway's back-room walls,
     // its jambs) do not.
     if (!inside || area < kMinLeafFill * w * h) return false;
-    // A leaf stands on the floor. A part of the wall's own level that its frame gap rings and
-    // whose lower part a box hides reaches it behind the box, under a lintel. (A plane behind the
-    // wall does not: a niche or a window's back above a box looks just like that.)
+    // A leaf stands on the floor and is door-sized. A part of the wall's own level that its frame
+    // gap rings above, under a lintel, may show less: where a box hides its lower part it reaches
+    // the floor behind the box, and where a box hides one side it is wider there. (A plane behind
+    // the wall may not: a niche or a window's back above a box looks just like that.)
+    const bool ringed = plane == wall.id && has_lintel(y0, y1, z1);
     float hidden_m = 0;
-    if (z0 > body_z0 + lim.floor_tolerance_m) {
-      if (plane != wall.id || z1 > body_z1 - kMinHiddenLeafLintel_spacings * out.spacing_m ||
-          z0 <= floor_z || !hidden_foot(y0, y1, floor_z, z0)) {
-        return false;
-      }
+    if (z0 > body_z0 + lim.floor_tolerance_m || h < lim.min_height_m) {
+      if (!ringed || z0 <= floor_z + lim.floor_tolerance_m || !hidden_foot(y0, y1, floor_z, z0)) return false;
       hidden_m = z0 - floor_z;
     }
-    if (h + hidden_m < lim.min_height_m || h + hidden_m > lim.max_height_m) return false;
+    if (h + hidden_m < lim.min_height_m) return false;
+    if (w < lim.min_width_m) {
+      const float missing = lim.min_width_m - w, zf = z0 - hidden_m;
+      if (!ringed || !(hidden_foot(y0 - missing, y0, zf, z1) || hidden_foot(y1, y1 + missing, zf, z1))) return false;
+    }
     if (area <= best_area) return true;
     best_area = area;
     out.door.kind = DoorKind::kLeaf;
@@ -2251,7 +2289,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     out.door.level_m = level_m;
     out.door.width_m = w;
     out.door.height_m = h + hidden_m;
-    out.door.hidden_height_m = hidden_m;
+    out.door.hidden_m2 = hidden_m > 0 ? std::max(0.0f, w * (h + hidden_m) - area) : 0.0f;  // the rest of its box
     out.door.center_m = Eigen::Vector2f(0.5f * (y0 + y1), 0.5f * (z0 - hidden_m + z1));
     return true;
   };
@@ -2275,7 +2313,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
       out.door.area_m2 *= k * k;
       out.door.width_m *= k;
       out.door.height_m *= k;
-      out.door.hidden_height_m *= k;
+      out.door.hidden_m2 *= k * k;
       out.door.level_m = depth;
       out.door.center_m *= k;
     }
@@ -2535,7 +2573,7 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   out.door.area_m2 = static_cast<float>(area_px) * k * k;
   out.door.width_m = wm * k;
   out.door.height_m = hm * k;
-  out.door.hidden_height_m = 0;
+  out.door.hidden_m2 = 0;
   out.door.level_m = depth;
   out.door.center_m = k * centre;
 }
@@ -2741,6 +2779,29 @@ float ForwardView::shadowed_fraction(const Occluders& occ, const Notch& n, float
   return total == 0 ? 0.0f : static_cast<float>(covered) / static_cast<float>(total);
 }
 
+BitImage ForwardView::hidden_image(const Points& cloud, const PlaneStats& wall, const ScanParams& sp) {
+  // Closer points along their rays at the wall's level, splatted as the wall's own sample cells:
+  // the cells of one scan's rays tile its view, so these are the pixels the wall's cells would
+  // have filled had nothing stood before it.
+  const BitImage img(other_words_.data(), mask_.width(), mask_.height());
+  img.clear();
+  const PixelGrid grid = grid_of(wall, qd_, mask_);
+  const float depth = wall.level_m, half = 0.5f * footprint_, front = wall.mean_m.x() - 2.0f * lvls_;
+  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float x = cloud.x(i);
+    if (!(x > 0.05f && x < front)) continue;
+    float u = 0, v = 0;
+    Pixel px;
+    if (!ray_pixel(x, cloud.y(i), cloud.z(i), grid, depth, u, v, px)) continue;
+    img.set(px.x, px.y);
+    if (half > 0) cells.add(u, v);
+  }
+  cells.flush();
+  close_open_image(img, BitImage(lent_.image_words.data(), img.width(), img.height()), sp.close_px, 0);
+  return img;
+}
+
 // Pixels of column x from the floor line up to row `top` that are not wall: unset, or a thin
 // run of floor seen through the doorway (the same rule as find_notch).
 double ForwardView::hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const {
@@ -2784,7 +2845,8 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
   }
   const Occluders occ = count > 0 ? project_occluders(cloud, wall) : Occluders{};
   std::uint32_t pick = 0;
-  while (pick < count && shadowed_fraction(occ, cands[pick], floor_px) > params.door.max_shadowed) {
+  float shadowed = 0;
+  while (pick < count && (shadowed = shadowed_fraction(occ, cands[pick], floor_px)) > params.door.max_shadowed) {
     ++out.shadowed;
     ++pick;
   }
@@ -2803,7 +2865,15 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
   top = std::min(top + margin, body.max_y);
   double hole_px = 0;
   for (std::uint32_t x = xa; x <= xb; ++x) hole_px += hole_pixels_in_column(x, floor_px, top);
-  n.pixels = hole_px;
+  // What closer objects hide of it (up to max_shadowed) is no part of what the scan sees.
+  std::uint64_t hidden_px = 0;
+  if (shadowed > 0) {
+    const BitImage hid = hidden_image(cloud, wall, out.used);
+    for (std::uint32_t y = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px))); y < top; ++y) {
+      for (std::uint32_t x = xa; x <= xb; ++x) hidden_px += !body_.get(x, y) && hid.get(x, y) ? 1u : 0u;
+    }
+  }
+  n.pixels = std::max(0.0, hole_px - static_cast<double>(hidden_px));
   const float height = n.height_px * qd_;
   out.door.kind = DoorKind::kOpening;
   out.door.plane = kNoPlane;
@@ -2811,6 +2881,7 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
   out.door.width_m = static_cast<float>(hole_px / static_cast<double>(std::max(n.height_px, 1.0f))) * qd_ + corr;
   out.door.height_m = height;
   out.door.area_m2 = static_cast<float>(n.pixels * qd2()) + corr * height;
+  out.door.hidden_m2 = static_cast<float>(static_cast<double>(hidden_px) * qd2());
   out.door.center_m = Eigen::Vector2f(
       wall.origin_m.x() + 0.5f * static_cast<float>(n.col0 + n.col1 + 1) * qd_,
       v0 + (floor_px + 0.5f * n.height_px) * qd_);

@@ -54,9 +54,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (out.door.kind == DoorKind::kOpening) {
     FUZZ_CHECK(out.door.plane == kNoPlane, "an opening has no plane");
   }
-  FUZZ_CHECK(out.door.hidden_height_m >= 0 && out.door.hidden_height_m <= out.door.height_m &&
-                 (out.door.kind == DoorKind::kLeaf || out.door.hidden_height_m == 0),
-             "only a leaf has a hidden part, within its height");
+  FUZZ_CHECK(out.door.hidden_m2 >= 0 && (out.door.kind != DoorKind::kNone || out.door.hidden_m2 == 0),
+             "a door's hidden area is not negative, and no door has none");
   FUZZ_CHECK(std::isfinite(out.door.area_m2) && std::isfinite(out.door.width_m) &&
                  std::isfinite(out.door.height_m) && std::isfinite(out.door.level_m) &&
                  out.door.center_m.allFinite(),

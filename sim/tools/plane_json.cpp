@@ -130,7 +130,7 @@ json door_json(const DoorReport& d) {
       {"area_m2", json_number(d.area_m2)},
       {"width_m", json_number(d.width_m)},
       {"height_m", json_number(d.height_m)},
-      {"hidden_height_m", json_number(d.hidden_height_m)},
+      {"hidden_m2", json_number(d.hidden_m2)},
       {"level_m", json_number(d.level_m)},
       {"center_m", vec2(d.center_m)},
   };

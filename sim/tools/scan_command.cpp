@@ -198,9 +198,9 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
               static_cast<double>(d.width_m), static_cast<double>(d.height_m),
               static_cast<double>(d.level_m), static_cast<double>(at.x()),
               static_cast<double>(at.y()), static_cast<double>(at.z()));
-  if (d.hidden_height_m > 0) {
-    std::printf("door: its lower %.3f m is hidden by objects in front (the area is what the scan sees)\n",
-                static_cast<double>(d.hidden_height_m));
+  if (d.hidden_m2 > 0) {
+    std::printf("door: objects in front hide %.4f m2 more of it (the area is what the scan sees)\n",
+                static_cast<double>(d.hidden_m2));
   }
 }
 

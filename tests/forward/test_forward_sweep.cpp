@@ -290,17 +290,60 @@ TEST(ForwardSweep, FlushLeavesWhoseLowerPartABoxHidesAreDoors) {
     ForwardResult r;
     ASSERT_EQ(testing::analyse_scene(fv, seed, boxes_before_the_door(), ForwardParams{}, rs, truth, r), Status::kOk);
     const testing::SweepCase c = testing::case_of(seed, rs, truth, r);
-    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%, hidden %.3f m of %.3f m\n",
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%, seen + hidden %.3f + %.3f m2 of %.3f m2, height %.3f m\n",
                 static_cast<unsigned long long>(seed), 100 * c.wall_err(), 100 * c.door_err(),
-                static_cast<double>(r.door.hidden_height_m), static_cast<double>(r.door.height_m));
+                static_cast<double>(r.door.area_m2), static_cast<double>(r.door.hidden_m2),
+                truth.door_full_area_m2, static_cast<double>(r.door.height_m));
     ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << seed;
     EXPECT_LT(truth.door_visible_area_m2, 0.8 * truth.door_full_area_m2) << seed;  // really hidden
     EXPECT_TRUE(c.kind_ok()) << seed;
     EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.23% to +0.20%
     EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;  // x86-64: -1.38% to +0.63%
-    // Its height reaches the floor behind the box: within a few spacings of the leaf's.
-    EXPECT_GT(r.door.hidden_height_m, 0.3f) << seed;
+    // Its height reaches the floor behind the box, within a few spacings of the leaf's, and what
+    // it sees and what is hidden below make up the leaf.
     EXPECT_NEAR(r.door.height_m, truth.door_height_m, 0.1) << seed;
+    EXPECT_NEAR(r.door.area_m2 + r.door.hidden_m2, truth.door_full_area_m2, 0.05 * truth.door_full_area_m2) << seed;
+  }
+}
+
+TEST(ForwardSweep, FlushLeavesABoxHidesAtTheSideAreDoors) {
+  // Less than the least door width shows of them, between the frame gap and a box's shadow: the
+  // part was no door and counted as wall (walls +14%, +18%, +9.0%).
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {50220u, 50447u, 50512u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, boxes_before_the_door());
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed),
+                100 * c.wall_err(), 100 * c.door_err());
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << seed;
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.26% to -0.07%
+    EXPECT_LE(std::fabs(c.door_err()), 0.02) << seed;   // x86-64: -1.69% to +0.32%
+  }
+}
+
+TEST(ForwardSweep, OpeningsABoxPartlyShadowsCountWhatTheScanSees) {
+  // Up to DoorLimits::max_shadowed of an opening may be shadowed; its hole counted the shadow
+  // too (doors +14% to +42%). Now the pixels the box's own sample cells cover at the wall's
+  // level are hidden_m2, not area_m2.
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {50019u, 50143u, 50163u, 50305u, 50313u, 50331u, 50401u, 50543u}) {
+    sim::RandomScene rs;
+    sim::SceneTruth truth;
+    ForwardResult r;
+    ASSERT_EQ(testing::analyse_scene(fv, seed, boxes_before_the_door(), ForwardParams{}, rs, truth, r), Status::kOk);
+    const testing::SweepCase c = testing::case_of(seed, rs, truth, r);
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%, seen + hidden %.3f + %.3f m2 of %.3f m2\n",
+                static_cast<unsigned long long>(seed), 100 * c.wall_err(), 100 * c.door_err(),
+                static_cast<double>(r.door.area_m2), static_cast<double>(r.door.hidden_m2), truth.door_full_area_m2);
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kOpening) << seed;
+    EXPECT_LT(truth.door_visible_area_m2, 0.95 * truth.door_full_area_m2) << seed;  // really shadowed
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;  // x86-64: -0.07% to +0.94%
+    EXPECT_NEAR(r.door.area_m2 + r.door.hidden_m2, truth.door_full_area_m2, 0.05 * truth.door_full_area_m2) << seed;
   }
 }
 

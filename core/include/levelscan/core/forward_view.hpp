@@ -243,6 +243,9 @@ class ForwardView {
   };
   Occluders project_occluders(const Points& cloud, const PlaneStats& wall);
   float shadowed_fraction(const Occluders& occ, const Notch& n, float floor_px) const;
+  /// The pixels of the wall's mask that closer objects hide, at the mask's resolution (in the
+  /// idle other_words_).
+  BitImage hidden_image(const Points& cloud, const PlaneStats& wall, const ScanParams& sp);
 
   LevelScanner scanner_;
   /// The scanner's labelling buffers and morphology scratch image, lent for the mask work

@@ -74,9 +74,9 @@ struct DoorReport {
   DoorKind kind = DoorKind::kNone;
   std::uint16_t plane = kNoPlane;
   float area_m2 = 0, width_m = 0, height_m = 0, level_m = 0;
-  /// A leaf whose lower part closer objects hide: how much of height_m that is (its area is
-  /// what the scan sees).
-  float hidden_height_m = 0;
+  /// What closer objects (a box) hide of the door: area_m2 is what the scan sees, this the rest
+  /// of an opening, or of the box of a leaf whose foot they hide (height_m reaches the floor).
+  float hidden_m2 = 0;
   Eigen::Vector2f center_m = Eigen::Vector2f::Zero();  ///< (u, v) of its box centre
 };
 
