@@ -2217,12 +2217,13 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   // Whether the band [za, zb) x [ya, yb) (metres at the wall's level) below a part is a leaf's
   // hidden foot: mostly hidden by closer objects, and no wall in it above a floor strip (below
   // a window's sill the box leaves wall in sight).
+  // The mask's column (m0 = u0, n its width) or row (v0, its height) of metres m, clamped to 0..n.
+  auto px = [&](float m, float m0, std::uint32_t n) {
+    return static_cast<std::uint32_t>(std::clamp((m - m0) / qd_, 0.0f, static_cast<float>(n)));
+  };
   auto hidden_foot = [&](float ya, float yb, float za, float zb) {
     if (occ.block == 0) occ = project_occluders(cloud, wall);
     if (occ.block == 0) return false;
-    auto px = [&](float m, float m0, std::uint32_t n) {
-      return static_cast<std::uint32_t>(std::clamp((m - m0) / qd_, 0.0f, static_cast<float>(n)));
-    };
     const std::uint32_t xa = px(ya, u0, mask_.width()), xb = px(yb, u0, mask_.width());
     const std::uint32_t ya_px = px(za, v0, mask_.height()), yb_px = px(zb, v0, mask_.height());
     const std::uint32_t strip_px = px(za + kFloorStripMax_m, v0, mask_.height());
@@ -2241,11 +2242,8 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   // Whether wall lies just above the top z1 of columns [y0, y1) across most of them: a lintel
   // over a frame gap, not a shadow's edge or a window.
   auto has_lintel = [&](float ya, float yb, float z) {
-    const auto xa = static_cast<std::uint32_t>(std::clamp((ya - u0) / qd_, 0.0f, static_cast<float>(mask_.width())));
-    const auto xb = static_cast<std::uint32_t>(std::clamp((yb - u0) / qd_, 0.0f, static_cast<float>(mask_.width())));
-    const auto r0 = static_cast<std::uint32_t>(std::clamp((z - v0) / qd_, 0.0f, static_cast<float>(mask_.height())));
-    const auto r1 = static_cast<std::uint32_t>(
-        std::clamp((z + kMaxLintelGap_m - v0) / qd_, 0.0f, static_cast<float>(mask_.height())));
+    const std::uint32_t xa = px(ya, u0, mask_.width()), xb = px(yb, u0, mask_.width());
+    const std::uint32_t r0 = px(z, v0, mask_.height()), r1 = px(z + kMaxLintelGap_m, v0, mask_.height());
     std::uint32_t with = 0;
     for (std::uint32_t x = xa; x < xb; ++x) {
       std::uint32_t y = r0;
@@ -2270,16 +2268,16 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     // gap rings above, under a lintel, may show less: where a box hides its lower part it reaches
     // the floor behind the box, and where a box hides one side it is wider there. (A plane behind
     // the wall may not: a niche or a window's back above a box looks just like that.)
-    const bool ringed = plane == wall.id && has_lintel(y0, y1, z1);
+    auto ringed = [&] { return plane == wall.id && has_lintel(y0, y1, z1); };
     float hidden_m = 0;
     if (z0 > body_z0 + lim.floor_tolerance_m || h < lim.min_height_m) {
-      if (!ringed || z0 <= floor_z + lim.floor_tolerance_m || !hidden_foot(y0, y1, floor_z, z0)) return false;
+      if (!ringed() || z0 <= floor_z + lim.floor_tolerance_m || !hidden_foot(y0, y1, floor_z, z0)) return false;
       hidden_m = z0 - floor_z;
     }
-    if (h + hidden_m < lim.min_height_m) return false;
+    if (h + hidden_m < lim.min_height_m || h + hidden_m > lim.max_height_m) return false;
     if (w < lim.min_width_m) {
       const float missing = lim.min_width_m - w, zf = z0 - hidden_m;
-      if (!ringed || !(hidden_foot(y0 - missing, y0, zf, z1) || hidden_foot(y1, y1 + missing, zf, z1))) return false;
+      if (!ringed() || !(hidden_foot(y0 - missing, y0, zf, z1) || hidden_foot(y1, y1 + missing, zf, z1))) return false;
     }
     if (area <= best_area) return true;
     best_area = area;
