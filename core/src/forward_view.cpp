@@ -157,6 +157,9 @@ constexpr float kMinLeafFill = 0.3f;
 constexpr float kMinHiddenLeafShadow = 0.6f;
 constexpr float kMaxHiddenLeafWall = 0.02f;
 constexpr float kMaxLintelGap_m = 0.1f;
+/// Of a leaf a box hides at its side at least this share of min_width_m shows (a strip of wall
+/// between a shadow and a corner does not make a door).
+constexpr float kMinSideHiddenLeafShare = 0.5f;
 constexpr float kMinLintelShare = 0.8f;
 /// The least strip of wall beside such a leaf that its depth is judged against (25 cm where
 /// there is room; less beside a door next to a corner).
@@ -2277,7 +2280,10 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     if (h + hidden_m < lim.min_height_m || h + hidden_m > lim.max_height_m) return false;
     if (w < lim.min_width_m) {
       const float missing = lim.min_width_m - w, zf = z0 - hidden_m;
-      if (!ringed() || !(hidden_foot(y0 - missing, y0, zf, z1) || hidden_foot(y1, y1 + missing, zf, z1))) return false;
+      if (w < kMinSideHiddenLeafShare * lim.min_width_m || !ringed() ||
+          !(hidden_foot(y0 - missing, y0, zf, z1) || hidden_foot(y1, y1 + missing, zf, z1))) {
+        return false;
+      }
     }
     if (area <= best_area) return true;
     best_area = area;

@@ -828,6 +828,21 @@ TEST(ForwardSweep, ANicheAboveABoxIsNoDoor) {
   }
 }
 
+TEST(ForwardSweep, AStripOfWallBetweenAShadowAndACornerIsNoDoor) {
+  // Three boxes before a narrow wall with a window: a 5 cm strip of wall by the side corner, wall
+  // above it and a box's shadow beside it, passed for a leaf the box hides at its side.
+  sim::RandomSceneOptions opt = with_windows({});
+  opt.occluders_may_shadow_door = true;
+  opt.occluders_min = opt.occluders_max = 3;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  const testing::SweepCase c = testing::run_case(fv, 37431, opt);
+  ASSERT_EQ(c.truth_kind, sim::DoorKind::kNone);
+  EXPECT_EQ(c.found_kind, DoorKind::kNone);
+  EXPECT_LE(std::fabs(c.wall_err()), 0.005);  // x86-64: +0.29%
+}
+
 TEST(ForwardSweep, APlaneFarBehindTheWindowsIsNotTheWall) {
   // Seen through windows, a plane 4.2-4.8 m behind the wall spreads over 9.4 and 12.6 m2, more
   // than the wall (3.4 and 5.6 m2) but less than half of it in the wall's own projection: the
