@@ -195,9 +195,10 @@ TEST_P(BundledScan, JsonHasTheKeys) {
   const std::size_t wall_plane = j["wall"]["plane"];
   ASSERT_LT(wall_plane, j["planes"].size());
   if (j["door"].is_object()) {
-    for (const char* k : {"kind", "area_m2", "width_m", "height_m", "level_m", "center_m", "position_m"}) {
+    for (const char* k : {"kind", "area_m2", "width_m", "height_m", "hidden_m2", "level_m", "center_m", "position_m"}) {
       EXPECT_TRUE(j["door"].contains(k)) << k;
     }
+    EXPECT_EQ(j["door"]["hidden_m2"], 0.0);  // nothing stands before the bundled scans' doors
   }
 }
 
@@ -260,6 +261,27 @@ TEST(ScanCommand, RolledScannerIsLevelledAndTheDoorIsPlacedInTheSensorFrame) {
   const bool worse = !k["door"].is_object() || std::fabs(k["wall"]["area_m2"].get<double>() - wall_true) > 0.005 * wall_true;
   EXPECT_TRUE(worse);
   EXPECT_NE(levelscan("scan " + pcd.string() + " --max-roll -1").rc, 0);
+}
+
+TEST(ScanCommand, ADoorABoxPartlyHidesSaysWhatIsHidden) {
+  // A flush leaf whose lower half a box hides (levelscan-scene --boxes-may-shadow-door): the
+  // door's area is what the scan sees, hidden_m2 the rest of it, and the text says so too.
+  const fs::path pcd = tmp() / "hidden-door.pcd";
+  const std::string gen = kSceneExe + " --seed 50099 --boxes-may-shadow-door --out " + pcd.string() + " --quiet";
+  ASSERT_EQ(std::system(gen.c_str()), 0);
+  const json truth = json::parse(slurp(tmp() / "hidden-door.truth.json"));
+  ASSERT_EQ(truth["door"]["kind"], "leaf_flush");
+  const json j = scan_json(pcd);
+  ASSERT_TRUE(j["door"].is_object());
+  EXPECT_EQ(j["door"]["kind"], "leaf");
+  const double seen = j["door"]["area_m2"], hidden = j["door"]["hidden_m2"];
+  EXPECT_NEAR(seen, truth["door"]["visible_area_m2"].get<double>(), 0.015 * seen);
+  EXPECT_GT(hidden, 0.3);
+  EXPECT_NEAR(seen + hidden, truth["door"]["full_area_m2"].get<double>(), 0.05 * (seen + hidden));
+  EXPECT_NEAR(j["door"]["height_m"].get<double>(), truth["door"]["height_m"].get<double>(), 0.05);
+  const CmdRun r = levelscan("scan " + pcd.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NEAR(number_after(r.out, "door: objects in front hide "), hidden, 1e-4) << r.out;
 }
 
 TEST(ScanCommand, PlainScansAlongYAndZHaveNoWallOrDoor) {
