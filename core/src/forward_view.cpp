@@ -2224,12 +2224,13 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   auto px = [&](float m, float m0, std::uint32_t n) {
     return static_cast<std::uint32_t>(std::clamp((m - m0) / qd_, 0.0f, static_cast<float>(n)));
   };
-  auto hidden_foot = [&](float ya, float yb, float za, float zb) {
+  // With own > 0 the band is a part's own box holding its own pixels, which are neither.
+  auto hidden_foot = [&](float ya, float yb, float za, float zb, std::uint32_t own = 0) {
     if (occ.block == 0) occ = project_occluders(cloud, wall);
     if (occ.block == 0) return false;
     const std::uint32_t xa = px(ya, u0, mask_.width()), xb = px(yb, u0, mask_.width());
     const std::uint32_t ya_px = px(za, v0, mask_.height()), yb_px = px(zb, v0, mask_.height());
-    const std::uint32_t strip_px = px(za + kFloorStripMax_m, v0, mask_.height());
+    const std::uint32_t strip_px = own > 0 ? ya_px : px(za + kFloorStripMax_m, v0, mask_.height());
     std::uint64_t covered = 0, wall_px = 0, total = 0;
     for (std::uint32_t y = ya_px; y < yb_px; ++y) {
       for (std::uint32_t x = xa; x < xb; ++x) {
@@ -2238,9 +2239,10 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
         wall_px += y >= strip_px && mask_.get(x, y) ? 1u : 0u;
       }
     }
-    const auto n = static_cast<float>(total);
-    return total > 0 && static_cast<float>(covered) >= kMinHiddenLeafShadow * n &&
-           static_cast<float>(wall_px) <= kMaxHiddenLeafWall * n;
+    if (total <= own || wall_px < own) return false;
+    const auto n = static_cast<float>(total - own);
+    return static_cast<float>(covered) >= kMinHiddenLeafShadow * n &&
+           static_cast<float>(wall_px - own) <= kMaxHiddenLeafWall * n;
   };
   // Whether wall lies just above the top z1 of columns [y0, y1) across most of them: a lintel
   // over a frame gap, not a shadow's edge or a window.
@@ -2264,18 +2266,24 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     const float z0 = gv0 + static_cast<float>(g.min_y) * qd_, z1 = gv0 + static_cast<float>(g.max_y + 1) * qd_;
     const bool inside = y0 >= body_y0 - lim.margin_m && y1 <= body_y1 + lim.margin_m && z1 <= body_z1 + lim.margin_m;
     const float area = region_area(g, out.spacing_m);
-    // A leaf fills most of its box; two strips as far apart (a wide doorway's back-room walls,
-    // its jambs) do not.
-    if (!inside || area < kMinLeafFill * w * h) return false;
-    // A leaf stands on the floor and is door-sized. A part of the wall's own level that its frame
-    // gap rings above, under a lintel, may show less: where a box hides its lower part it reaches
-    // the floor behind the box, and where a box hides one side it is wider there. (A plane behind
-    // the wall may not: a niche or a window's back above a box looks just like that.)
+    // A leaf stands on the floor, is door-sized and fills most of its box (two strips as far
+    // apart, a wide doorway's back-room walls or its jambs, do not). A part of the wall's own
+    // level that its frame gap rings above, under a lintel, may show less: where a box hides its
+    // middle the rest of its box is hidden, where one hides its lower part it reaches the floor
+    // behind the box, and where one hides a side it is wider there. (A plane behind the wall
+    // may not: a niche or a window's back above a box looks just like that.)
+    if (!inside) return false;
     auto ringed = [&] { return plane == wall.id && has_lintel(y0, y1, z1); };
+    bool partly_hidden = false;
+    if (area < kMinLeafFill * w * h) {
+      if (!ringed() || !hidden_foot(y0, y1, z0, z1, g.pixels)) return false;
+      partly_hidden = true;
+    }
     float hidden_m = 0;
     if (z0 > body_z0 + lim.floor_tolerance_m || h < lim.min_height_m) {
       if (!ringed() || z0 <= floor_z + lim.floor_tolerance_m || !hidden_foot(y0, y1, floor_z, z0)) return false;
       hidden_m = z0 - floor_z;
+      partly_hidden = true;
     }
     if (h + hidden_m < lim.min_height_m || h + hidden_m > lim.max_height_m) return false;
     if (w < lim.min_width_m) {
@@ -2284,6 +2292,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
           !(hidden_foot(y0 - missing, y0, zf, z1) || hidden_foot(y1, y1 + missing, zf, z1))) {
         return false;
       }
+      partly_hidden = true;
     }
     if (area <= best_area) return true;
     best_area = area;
@@ -2293,7 +2302,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     out.door.level_m = level_m;
     out.door.width_m = w;
     out.door.height_m = h + hidden_m;
-    out.door.hidden_m2 = hidden_m > 0 ? std::max(0.0f, w * (h + hidden_m) - area) : 0.0f;  // the rest of its box
+    out.door.hidden_m2 = partly_hidden ? std::max(0.0f, w * (h + hidden_m) - area) : 0.0f;  // the rest of its box
     out.door.center_m = Eigen::Vector2f(0.5f * (y0 + y1), 0.5f * (z0 - hidden_m + z1));
     return true;
   };

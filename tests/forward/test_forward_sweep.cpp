@@ -306,20 +306,21 @@ TEST(ForwardSweep, FlushLeavesWhoseLowerPartABoxHidesAreDoors) {
   }
 }
 
-TEST(ForwardSweep, FlushLeavesABoxHidesAtTheSideAreDoors) {
-  // Less than the least door width shows of them, between the frame gap and a box's shadow: the
-  // part was no door and counted as wall (walls +14%, +18%, +9.0%).
+TEST(ForwardSweep, FlushLeavesABoxHidesAtTheSideOrInTheMiddleAreDoors) {
+  // Less than the least door width shows of the first three, between the frame gap and a box's
+  // shadow; of the last two, an L along a jamb and the lintel fills a fifth of their box. The
+  // part was no door and counted as wall (walls +14%, +18%, +9.0%, +5.5%, +7.3%).
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
-  for (const std::uint64_t seed : {50220u, 50447u, 50512u}) {
+  for (const std::uint64_t seed : {50220u, 50447u, 50512u, 50162u, 50542u}) {
     const testing::SweepCase c = testing::run_case(fv, seed, boxes_before_the_door());
     std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed),
                 100 * c.wall_err(), 100 * c.door_err());
     ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << seed;
     EXPECT_TRUE(c.kind_ok()) << seed;
-    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.26% to -0.07%
-    EXPECT_LE(std::fabs(c.door_err()), 0.02) << seed;   // x86-64: -1.69% to +0.32%
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.26% to +0.12%
+    EXPECT_LE(std::fabs(c.door_err()), 0.02) << seed;   // x86-64: -1.79% to +0.32%
   }
 }
 
