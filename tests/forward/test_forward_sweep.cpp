@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <initializer_list>
 #include <vector>
 
 #include "sweep.hpp"
@@ -276,15 +277,14 @@ sim::RandomSceneOptions boxes_before_the_door() {
   return opt;
 }
 
-TEST(ForwardSweep, FlushLeavesWhoseLowerPartABoxHidesAreDoors) {
-  // A box in front of the door hides the leaf's lower part, so its visible part, ringed by the
-  // frame gap, ends above the floor. It was no door and counted as wall (walls +4.7% to +19%;
-  // 50020 an opening). It stands on the floor behind the box: a leaf, with the area the scan
-  // sees and its height down to the floor.
+/// f(case, truth, result) for each seed's scene of boxes_before_the_door(), its errors and what
+/// of the door is seen and hidden printed first.
+template <class F>
+void for_each_boxed_door(std::initializer_list<std::uint64_t> seeds, F&& f) {
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
-  for (const std::uint64_t seed : {50020u, 50037u, 50095u, 50099u, 50101u, 50186u, 50260u, 50356u, 50464u, 50498u}) {
+  for (const std::uint64_t seed : seeds) {
     sim::RandomScene rs;
     sim::SceneTruth truth;
     ForwardResult r;
@@ -294,6 +294,18 @@ TEST(ForwardSweep, FlushLeavesWhoseLowerPartABoxHidesAreDoors) {
                 static_cast<unsigned long long>(seed), 100 * c.wall_err(), 100 * c.door_err(),
                 static_cast<double>(r.door.area_m2), static_cast<double>(r.door.hidden_m2),
                 truth.door_full_area_m2, static_cast<double>(r.door.height_m));
+    f(c, truth, r);
+  }
+}
+
+TEST(ForwardSweep, FlushLeavesWhoseLowerPartABoxHidesAreDoors) {
+  // A box in front of the door hides the leaf's lower part, so its visible part, ringed by the
+  // frame gap, ends above the floor. It was no door and counted as wall (walls +4.7% to +19%;
+  // 50020 an opening). It stands on the floor behind the box: a leaf, with the area the scan
+  // sees and its height down to the floor.
+  for_each_boxed_door({50020, 50037, 50095, 50099, 50101, 50186, 50260, 50356, 50464, 50498},
+                      [](const testing::SweepCase& c, const sim::SceneTruth& truth, const ForwardResult& r) {
+    const std::uint64_t seed = c.seed;
     ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << seed;
     EXPECT_LT(truth.door_visible_area_m2, 0.8 * truth.door_full_area_m2) << seed;  // really hidden
     EXPECT_TRUE(c.kind_ok()) << seed;
@@ -303,49 +315,35 @@ TEST(ForwardSweep, FlushLeavesWhoseLowerPartABoxHidesAreDoors) {
     // it sees and what is hidden below make up the leaf.
     EXPECT_NEAR(r.door.height_m, truth.door_height_m, 0.1) << seed;
     EXPECT_NEAR(r.door.area_m2 + r.door.hidden_m2, truth.door_full_area_m2, 0.05 * truth.door_full_area_m2) << seed;
-  }
+  });
 }
 
 TEST(ForwardSweep, FlushLeavesABoxHidesAtTheSideOrInTheMiddleAreDoors) {
   // Less than the least door width shows of the first three, between the frame gap and a box's
   // shadow; of the last two, an L along a jamb and the lintel fills a fifth of their box. The
   // part was no door and counted as wall (walls +14%, +18%, +9.0%, +5.5%, +7.3%).
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  for (const std::uint64_t seed : {50220u, 50447u, 50512u, 50162u, 50542u}) {
-    const testing::SweepCase c = testing::run_case(fv, seed, boxes_before_the_door());
-    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed),
-                100 * c.wall_err(), 100 * c.door_err());
-    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << seed;
-    EXPECT_TRUE(c.kind_ok()) << seed;
-    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.26% to +0.12%
-    EXPECT_LE(std::fabs(c.door_err()), 0.02) << seed;   // x86-64: -1.79% to +0.32%
-  }
+  for_each_boxed_door({50220, 50447, 50512, 50162, 50542},
+                      [](const testing::SweepCase& c, const sim::SceneTruth&, const ForwardResult&) {
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << c.seed;
+    EXPECT_TRUE(c.kind_ok()) << c.seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << c.seed;  // x86-64: -0.26% to +0.12%
+    EXPECT_LE(std::fabs(c.door_err()), 0.02) << c.seed;   // x86-64: -1.79% to +0.32%
+  });
 }
 
 TEST(ForwardSweep, OpeningsABoxPartlyShadowsCountWhatTheScanSees) {
   // Up to DoorLimits::max_shadowed of an opening may be shadowed; its hole counted the shadow
   // too (doors +14% to +42%). Now the pixels the box's own sample cells cover at the wall's
   // level are hidden_m2, not area_m2.
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  for (const std::uint64_t seed : {50019u, 50143u, 50163u, 50305u, 50313u, 50331u, 50401u, 50543u}) {
-    sim::RandomScene rs;
-    sim::SceneTruth truth;
-    ForwardResult r;
-    ASSERT_EQ(testing::analyse_scene(fv, seed, boxes_before_the_door(), ForwardParams{}, rs, truth, r), Status::kOk);
-    const testing::SweepCase c = testing::case_of(seed, rs, truth, r);
-    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%, seen + hidden %.3f + %.3f m2 of %.3f m2\n",
-                static_cast<unsigned long long>(seed), 100 * c.wall_err(), 100 * c.door_err(),
-                static_cast<double>(r.door.area_m2), static_cast<double>(r.door.hidden_m2), truth.door_full_area_m2);
+  for_each_boxed_door({50019, 50143, 50163, 50305, 50313, 50331, 50401, 50543},
+                      [](const testing::SweepCase& c, const sim::SceneTruth& truth, const ForwardResult& r) {
+    const std::uint64_t seed = c.seed;
     ASSERT_EQ(c.truth_kind, sim::DoorKind::kOpening) << seed;
     EXPECT_LT(truth.door_visible_area_m2, 0.95 * truth.door_full_area_m2) << seed;  // really shadowed
     EXPECT_TRUE(c.kind_ok()) << seed;
     EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;  // x86-64: -0.07% to +0.94%
     EXPECT_NEAR(r.door.area_m2 + r.door.hidden_m2, truth.door_full_area_m2, 0.05 * truth.door_full_area_m2) << seed;
-  }
+  });
 }
 
 TEST(ForwardSweep, RecessedLeavesWhoseLowerPartABoxHidesAreNoDoor) {
