@@ -334,7 +334,7 @@ class CellSplat {
   const PixelGrid& grid_;
   float half_u_, half_v_;
   std::int32_t wmax_, hmax_;
-  float u_[kCellChunk], v_[kCellChunk], k_[kCellChunk];
+  float u_[kCellChunk] = {}, v_[kCellChunk] = {}, k_[kCellChunk] = {};
   std::uint32_t n_ = 0;
 };
 
