@@ -157,10 +157,10 @@ constexpr float kMinLeafFill = 0.3f;
 constexpr float kMinHiddenLeafShadow = 0.6f;
 constexpr float kMaxHiddenLeafWall = 0.02f;
 constexpr float kMaxLintelGap_m = 0.1f;
+constexpr float kMinLintelShare = 0.8f;
 /// Of a leaf a box hides at its side at least this share of min_width_m shows (a strip of wall
 /// between a shadow and a corner does not make a door).
 constexpr float kMinSideHiddenLeafShare = 0.5f;
-constexpr float kMinLintelShare = 0.8f;
 /// The least strip of wall beside such a leaf that its depth is judged against (25 cm where
 /// there is room; less beside a door next to a corner).
 constexpr float kMinLeafStrip_m = 0.04f;
@@ -337,6 +337,20 @@ class CellSplat {
   float u_[kCellChunk] = {}, v_[kCellChunk] = {}, k_[kCellChunk] = {};
   std::uint32_t n_ = 0;
 };
+
+/// f(px, u_m, v_m) for each point of `cloud` well in front of the wall (x in (5 cm, front)) whose
+/// ray from the scanner meets the plane x = depth inside `grid`: what stands before the wall,
+/// seen at its level.
+template <class Pts, class F>
+void for_points_in_front(const Pts& cloud, float front, const PixelGrid& grid, float depth, F&& f) {
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float x = cloud.x(i);
+    if (!(x > 0.05f && x < front)) continue;
+    float u = 0, v = 0;
+    Pixel px;
+    if (ray_pixel(x, cloud.y(i), cloud.z(i), grid, depth, u, v, px)) f(px, u, v);
+  }
+}
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
@@ -2216,17 +2230,21 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   std::uint32_t flush_part = kNone;  // the best flush leaf's part of the mask labelling
   // The floor line where there is one, else the body's lower edge.
   const float floor_z = (out.wall_corners & kCornerBottom) ? out.corner_line_m[0] : body_z0;
-  Occluders occ;  // projected when a part first needs it
-  // Whether the band [za, zb) x [ya, yb) (metres at the wall's level) below a part is a leaf's
-  // hidden foot: mostly hidden by closer objects, and no wall in it above a floor strip (below
-  // a window's sill the box leaves wall in sight).
   // The mask's column (m0 = u0, n its width) or row (v0, its height) of metres m, clamped to 0..n.
   auto px = [&](float m, float m0, std::uint32_t n) {
     return static_cast<std::uint32_t>(std::clamp((m - m0) / qd_, 0.0f, static_cast<float>(n)));
   };
-  // With own > 0 the band is a part's own box holding its own pixels, which are neither.
-  auto hidden_foot = [&](float ya, float yb, float za, float zb, std::uint32_t own = 0) {
-    if (occ.block == 0) occ = project_occluders(cloud, wall);
+  Occluders occ;  // projected when a part first needs it
+  bool projected = false;
+  // Whether the band [za, zb) x [ya, yb) (metres at the wall's level) beside or below a part
+  // stands for a hidden piece of a leaf: mostly hidden by closer objects, and no wall in it above
+  // a floor strip (below a window's sill the box leaves wall in sight). With own > 0 the band is
+  // the part's own box, holding its own pixels, which are neither.
+  auto hidden_band = [&](float ya, float yb, float za, float zb, std::uint32_t own = 0) {
+    if (!projected) {
+      occ = project_occluders(cloud, wall);
+      projected = true;
+    }
     if (occ.block == 0) return false;
     const std::uint32_t xa = px(ya, u0, mask_.width()), xb = px(yb, u0, mask_.width());
     const std::uint32_t ya_px = px(za, v0, mask_.height()), yb_px = px(zb, v0, mask_.height());
@@ -2273,15 +2291,19 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     // behind the box, and where one hides a side it is wider there. (A plane behind the wall
     // may not: a niche or a window's back above a box looks just like that.)
     if (!inside) return false;
-    auto ringed = [&] { return plane == wall.id && has_lintel(y0, y1, z1); };
+    int lintel = -1;  // has_lintel, worked out once when first asked
+    auto ringed = [&] {
+      if (lintel < 0) lintel = plane == wall.id && has_lintel(y0, y1, z1) ? 1 : 0;
+      return lintel == 1;
+    };
     bool partly_hidden = false;
     if (area < kMinLeafFill * w * h) {
-      if (!ringed() || !hidden_foot(y0, y1, z0, z1, g.pixels)) return false;
+      if (!ringed() || !hidden_band(y0, y1, z0, z1, g.pixels)) return false;
       partly_hidden = true;
     }
     float hidden_m = 0;
     if (z0 > body_z0 + lim.floor_tolerance_m || h < lim.min_height_m) {
-      if (!ringed() || z0 <= floor_z + lim.floor_tolerance_m || !hidden_foot(y0, y1, floor_z, z0)) return false;
+      if (!ringed() || z0 <= floor_z + lim.floor_tolerance_m || !hidden_band(y0, y1, floor_z, z0)) return false;
       hidden_m = z0 - floor_z;
       partly_hidden = true;
     }
@@ -2289,7 +2311,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     if (w < lim.min_width_m) {
       const float missing = lim.min_width_m - w, zf = z0 - hidden_m;
       if (w < kMinSideHiddenLeafShare * lim.min_width_m || !ringed() ||
-          !(hidden_foot(y0 - missing, y0, zf, z1) || hidden_foot(y1, y1 + missing, zf, z1))) {
+          !(hidden_band(y0 - missing, y0, zf, z1) || hidden_band(y1, y1 + missing, zf, z1))) {
         return false;
       }
       partly_hidden = true;
@@ -2767,15 +2789,9 @@ ForwardView::Occluders ForwardView::project_occluders(const Points& cloud, const
   if (BitImage::words_for(bw, bh) > occluder_words_.size()) return Occluders{};  // never: sized for it
   const Occluders occ{BitImage(occluder_words_.data(), bw, bh), block};
   occ.blocks.clear();
-  const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float xw = wall.mean_m.x();
-  const float front = xw - 2.0f * lvls_;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i);
-    if (!(x > 0.05f && x < front)) continue;
-    const std::optional<Pixel> px = pixel_along_ray(x, cloud.y(i), cloud.z(i), grid, xw);
-    if (px) occ.blocks.set(px->x / block, px->y / block);
-  }
+  for_points_in_front(cloud, xw - 2.0f * lvls_, grid_of(wall, qd_, mask_), xw,
+                      [&](Pixel px, float, float) { occ.blocks.set(px.x / block, px.y / block); });
   return occ;
 }
 
@@ -2799,17 +2815,12 @@ BitImage ForwardView::hidden_image(const Points& cloud, const PlaneStats& wall, 
   const BitImage img(other_words_.data(), mask_.width(), mask_.height());
   img.clear();
   const PixelGrid grid = grid_of(wall, qd_, mask_);
-  const float depth = wall.level_m, half = 0.5f * footprint_, front = wall.mean_m.x() - 2.0f * lvls_;
+  const float depth = wall.level_m, half = 0.5f * footprint_;
   CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float x = cloud.x(i);
-    if (!(x > 0.05f && x < front)) continue;
-    float u = 0, v = 0;
-    Pixel px;
-    if (!ray_pixel(x, cloud.y(i), cloud.z(i), grid, depth, u, v, px)) continue;
+  for_points_in_front(cloud, wall.mean_m.x() - 2.0f * lvls_, grid, depth, [&](Pixel px, float u, float v) {
     img.set(px.x, px.y);
     if (half > 0) cells.add(u, v);
-  }
+  });
   cells.flush();
   close_open_image(img, BitImage(lent_.image_words.data(), img.width(), img.height()), sp.close_px, 0);
   return img;
