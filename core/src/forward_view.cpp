@@ -131,6 +131,16 @@ constexpr float kMaxLeafOverWall = 0.25f;
 /// Frame-gap completion: a part counts as enclosed when slits run along this share of its left,
 /// right and top sides.
 constexpr float kMinGapSupport = 0.6f;
+/// A slit is at most this many samples thick: one sample that falls into the gap leaves a hole a
+/// sample wide. When slits are carried over breaks, also two (a gap wider than the spacing), and
+/// only holes with wall on both sides (not a strip along the image's border).
+constexpr float kMaxSlitSamples = 1.5f;
+constexpr float kMaxCarriedSlitSamples = 2.5f;
+/// Where a row or a column of samples misses the gap, the cells bridge it; at a spacing near the
+/// gap's width the rays drift in and out of it along its length, and the bridges run tens of
+/// centimetres. A slit is carried on along its line over a break up to this long to the next
+/// slit (or the floor band).
+constexpr float kMaxGapBreak_m = 0.5f;
 /// Pixels too fine for the image capacity: the finest that fit are bracketed in steps of this
 /// factor, then found within kCapacityTolerance, in at most this many tries (each a pass over the
 /// buckets of every level).
@@ -1612,6 +1622,45 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   // (cloud.r is the identity for a view not turned)
   view_ = params.auto_tune ? ViewRays(field_of_view(cloud.cloud), cloud.r, *wall, qd_) : ViewRays();
   out.fov_clipped_px = clip_to_fov(*wall);
+  Parts parts;
+  LEVELSCAN_TRY(separate_parts(*wall, wc, params.door, false, out, parts));
+  if (!parts.any) {
+    out.wall = WallReport{};
+    return s;
+  }
+  const Region body = parts.body;
+
+  // Leaves among the other parts of the wall's level (flush) are judged on the mask labelling,
+  // which find_leaf reads before anything relabels.
+  find_leaf(cloud, params, body, out);
+  // A leaf closer behind the wall than lvlS is in the wall's redrawn mask too (and a level window
+  // cut through it may show part of it as a recessed plane): found by its depth, it leaves the wall.
+  const bool shallow_leaf = out.door.kind == DoorKind::kLeaf && out.door.plane != wall->id &&
+                            out.door.level_m - wall->level_m < lvls_;
+  if (wall_fitted_ && (out.door.kind == DoorKind::kNone || shallow_leaf)) split_leaf_by_depth(cloud, params, body, out);
+  // A leaf's pixels leave a total whose boundary correction was the whole body's: of a wall a few
+  // pixels across, that can be less than nothing.
+  out.wall.area_m2 = std::max(out.wall.area_m2, 0.0f);
+  if (out.door.kind == DoorKind::kNone) LEVELSCAN_TRY(find_opening(cloud, params, body, out));
+  if (out.door.kind != DoorKind::kNone) return s;
+  // No door: a flush leaf's frame gap may be bridged over long stretches (see
+  // complete_frame_gaps). The parts are told apart once more with its slits carried over the
+  // breaks; a flush leaf found so is kept, otherwise the result stays as it was. (Doors found
+  // the first way keep their measure: a carried line splits a bridge anywhere across the gap.)
+  const ForwardResult first = out;
+  LEVELSCAN_TRY(separate_parts(*wall, wc, params.door, true, out, parts));
+  if (parts.any && parts.moat_px > 0) find_leaf(cloud, params, parts.body, out, true);
+  out.wall.area_m2 = std::max(out.wall.area_m2, 0.0f);
+  if (out.door.kind == DoorKind::kNone) out = first;
+  return s;
+}
+
+// The parts in sep (other_words_), labelled in lent_, the body's pixels in body_; the wall's
+// area, width and height from them.
+Status ForwardView::separate_parts(const PlaneStats& wall_plane, const Corners& wc, const DoorLimits& lim,
+                                   bool carry_slits, ForwardResult& out, Parts& parts) {
+  const PlaneStats* const wall = &wall_plane;
+  parts = Parts{};
   // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's
   // plane those points rise a little above the floor line and bridge the gap's foot. Parts are
   // therefore told apart above a band along the floor line, and the band's pixels are then given
@@ -1633,13 +1682,12 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
     }
     band_px_ = band1 - band0;
   }
-  const std::uint32_t moat_px = complete_frame_gaps(sep, params.door, out.spacing_m, band0);
+  const std::uint32_t moat_px = complete_frame_gaps(sep, lim, out.spacing_m, band0, carry_slits);
+  parts.moat_px = moat_px;
   std::uint32_t regions = 0;
   LEVELSCAN_TRY(label(sep, regions));
-  if (regions == 0) {
-    out.wall = WallReport{};
-    return s;
-  }
+  if (regions == 0) return Status::kOk;
+  parts.any = true;
   if (band1 > band0 && band1 < mask_.height()) {
     const Span<const Run> runs(lent_.runs.data(), lent_.row_first_run[mask_.height()]);
     const Span<const std::uint32_t> rows(lent_.row_first_run.data(), mask_.height() + 1u);
@@ -1677,8 +1725,9 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
     }
   }
   const ComponentShape& bs = lent_.shapes[body_id];
-  Region body{bs.pixels, bs.boundary_edges, bs.min_x, bs.min_y, bs.max_x, bs.max_y,
-              corner_share_px(body_, *wall, wc, wc.sides)};
+  parts.body = Region{bs.pixels, bs.boundary_edges, bs.min_x, bs.min_y, bs.max_x, bs.max_y,
+                      corner_share_px(body_, *wall, wc, wc.sides)};
+  const Region& body = parts.body;
   double wall_px = 0;
   for (std::uint32_t c = 0; c < regions; ++c) wall_px += lent_.shapes[c].pixels;
   wall_px += moat_px;
@@ -1686,20 +1735,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
                      static_cast<float>((wall_px - body.pixels) * qd2());
   out.wall.width_m = static_cast<float>(body.max_x - body.min_x + 1) * qd_;
   out.wall.height_m = static_cast<float>(body.max_y - body.min_y + 1) * qd_;
-
-  // Leaves among the other parts of the wall's level (flush) are judged on the mask labelling,
-  // which find_leaf reads before anything relabels.
-  find_leaf(cloud, params, body, out);
-  // A leaf closer behind the wall than lvlS is in the wall's redrawn mask too (and a level window
-  // cut through it may show part of it as a recessed plane): found by its depth, it leaves the wall.
-  const bool shallow_leaf = out.door.kind == DoorKind::kLeaf && out.door.plane != wall->id &&
-                            out.door.level_m - wall->level_m < lvls_;
-  if (wall_fitted_ && (out.door.kind == DoorKind::kNone || shallow_leaf)) split_leaf_by_depth(cloud, params, body, out);
-  // A leaf's pixels leave a total whose boundary correction was the whole body's: of a wall a few
-  // pixels across, that can be less than nothing.
-  out.wall.area_m2 = std::max(out.wall.area_m2, 0.0f);
-  if (out.door.kind == DoorKind::kNone) LEVELSCAN_TRY(find_opening(cloud, params, body, out));
-  return s;
+  return Status::kOk;
 }
 
 namespace {
@@ -1718,10 +1754,11 @@ std::uint32_t next_pixel(const std::uint64_t* r, std::uint32_t x, std::uint32_t 
 }
 
 /// Marks the unset pixels of `in` lying in a run of unset pixels along a row whose length is
-/// within [min_len, max_len]. Without a gate `out` is cleared first; with one, marks are added
-/// to `out` only where the gate is set.
+/// within [min_len, max_len] (and, when `bounded`, with set pixels at both ends: no run along the
+/// image's border). Without a gate `out` is cleared first; with one, marks are added to `out`
+/// only where the gate is set.
 void mark_row_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
-                        std::uint32_t max_len, const BitImage* gate) {
+                        std::uint32_t max_len, const BitImage* gate, bool bounded) {
   if (gate == nullptr) out.clear();
   const std::uint32_t w = in.width();
   for (std::uint32_t y = 0; y < in.height(); ++y) {
@@ -1729,7 +1766,7 @@ void mark_row_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t m
     std::uint32_t i = next_pixel(r, 0, w, false);
     while (i < w) {
       const std::uint32_t e = next_pixel(r, i, w, true);
-      if (e - i >= min_len && e - i <= max_len) {
+      if (e - i >= min_len && e - i <= max_len && (!bounded || (i > 0 && e < w))) {
         if (gate == nullptr) {
           out.set_span(i, e - 1u, y);
         } else {
@@ -1750,7 +1787,7 @@ void mark_row_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t m
 /// row is kept per column in `start` (one entry per column), and only qualifying runs are
 /// visited pixel by pixel.
 void mark_column_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
-                           std::uint32_t max_len, Span<std::uint32_t> start) {
+                           std::uint32_t max_len, Span<std::uint32_t> start, bool bounded) {
   out.clear();
   const std::uint32_t h = in.height();
   for (std::uint32_t i = 0; i < in.stride(); ++i) {
@@ -1761,7 +1798,7 @@ void mark_column_hole_runs(const BitImage& in, const BitImage& out, std::uint32_
       for (std::uint64_t ends = prev & ~cur; ends != 0; ends &= ends - 1u) {
         const std::uint32_t x = i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(ends));
         const std::uint32_t y0 = start[x];
-        if (y - y0 < min_len || y - y0 > max_len) continue;
+        if (y - y0 < min_len || y - y0 > max_len || (bounded && (y0 == 0 || y == h))) continue;
         for (std::uint32_t k = y0; k < y; ++k) out.set(x, k);
       }
       for (std::uint64_t begins = cur & ~prev; begins != 0; begins &= begins - 1u) {
@@ -1782,8 +1819,10 @@ void and_into(const BitImage& a, const BitImage& b) {  // a &= b
 
 // A flush leaf's frame gap narrower than the sample spacing shows in the wall's mask as thin
 // slits broken where no ray passed through it, and the breaks join leaf and wall. Slits (holes
-// at most 1.5 samples thick and at least 3 long) are widened by a sample to cut the breaks;
-// a door-sized part on the floor that they then enclose on its left, right and top is the
+// at most 2.5 samples thick and at least 3 long) are widened by a sample to cut the short
+// breaks and carried on along their lines over longer ones (up to kMaxGapBreak_m, to the next
+// slit or the floor band); a door-sized part on the floor that they then enclose, with real
+// slits along most of its left, right and top sides (kMinGapSupport), is the
 // leaf, grown back to its pixels and ringed by a one-pixel moat in `sep`. Returns the mask
 // pixels the moat took (wall area all the same).
 namespace {
@@ -1954,14 +1993,115 @@ bool ForwardView::continues_past_view(std::uint32_t x, int dir) const {
   return view_.outside_px(beyond, column_bottom_[x]);
 }
 
+namespace {
+
+/// True when one of columns [x - 2, x + 2] of row y holds a slit pixel.
+bool slit_near_column(const BitImage& slit, std::uint32_t x, std::uint32_t y) {
+  const std::uint32_t x0 = x >= 2u ? x - 2u : 0u, x1 = std::min(x + 2u, slit.width() - 1u);
+  for (std::uint32_t k = x0; k <= x1; ++k) {
+    if (slit.get(k, y)) return true;
+  }
+  return false;
+}
+
+bool slit_near_row(const BitImage& slit, std::uint32_t x, std::uint32_t y) {
+  const std::uint32_t y0 = y >= 2u ? y - 2u : 0u, y1 = std::min(y + 2u, slit.height() - 1u);
+  for (std::uint32_t k = y0; k <= y1; ++k) {
+    if (slit.get(x, k)) return true;
+  }
+  return false;
+}
+
+/// A slit carried on over a break: pixels [from, to) of column (or row) `line`.
+struct SlitCarry {
+  std::uint32_t line = 0, from = 0, to = 0;
+  bool column = true;
+};
+/// Carries one frame gap needs are a few per side; a wall riddled with slits keeps the first.
+constexpr std::uint32_t kMaxSlitCarries = 1024;
+
+// Each slit segment longer than a slit is thick (a side of the gap, not a crossing) is carried
+// on from its ends along its own line, within two pixels of it, to the first slit pixel at most
+// `max_break` pixels on; a column's lower end also to the floor band's top row `floor_top`
+// (cleared in the separation image). Returns how many carries went into `carries` (the slits
+// are read undilated; the cut they are painted into afterwards is the slits' dilation, which
+// reaches the carries' ends).
+std::uint32_t find_slit_breaks(const BitImage& slit, std::uint32_t tmax, std::uint32_t max_break,
+                               std::uint32_t floor_top, Span<std::uint32_t> start, Span<SlitCarry> carries) {
+  const std::uint32_t w = slit.width(), h = slit.height();
+  std::uint32_t n = 0;
+  auto add = [&](std::uint32_t line, std::uint32_t from, std::uint32_t to, bool column) {
+    if (from < to && n < carries.size()) carries[n++] = SlitCarry{line, from, to, column};
+  };
+  if (max_break == 0) return 0;
+  // Columns, 64 at a time (as mark_column_hole_runs): a run's first row per column in `start`.
+  auto carry_column = [&](std::uint32_t x, std::uint32_t y0, std::uint32_t y1) {  // run [y0, y1)
+    for (std::uint32_t d = 1; d <= max_break && d <= y0; ++d) {  // down, towards the floor
+      const std::uint32_t yy = y0 - d;
+      if (yy < floor_top || slit_near_column(slit, x, yy)) {
+        add(x, yy + 1u, y0, true);
+        break;
+      }
+    }
+    for (std::uint32_t d = 1; d <= max_break && y1 - 1u + d < h; ++d) {  // up
+      const std::uint32_t yy = y1 - 1u + d;
+      if (slit_near_column(slit, x, yy)) {
+        add(x, y1, yy, true);
+        break;
+      }
+    }
+  };
+  for (std::uint32_t i = 0; i < slit.stride(); ++i) {
+    const std::uint64_t valid = i + 1u == slit.stride() ? slit.last_word_mask() : ~std::uint64_t{0};
+    std::uint64_t prev = 0;
+    for (std::uint32_t y = 0; y <= h; ++y) {
+      const std::uint64_t cur = y < h ? slit.row(y)[i] & valid : 0;
+      for (std::uint64_t ends = prev & ~cur; ends != 0; ends &= ends - 1u) {
+        const std::uint32_t x = i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(ends));
+        if (y - start[x] > tmax) carry_column(x, start[x], y);
+      }
+      for (std::uint64_t begins = cur & ~prev; begins != 0; begins &= begins - 1u) {
+        start[i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(begins))] = y;
+      }
+      prev = cur;
+    }
+  }
+  // Rows, the same along x.
+  for (std::uint32_t y = 0; y < h; ++y) {
+    std::uint32_t x = 0;
+    while (x < w) {
+      x = next_pixel(slit.row(y), x, w, true);
+      if (x >= w) break;
+      const std::uint32_t x0 = x;
+      x = next_pixel(slit.row(y), x, w, false);
+      if (x - x0 <= tmax) continue;
+      for (std::uint32_t d = 1; d <= max_break && d <= x0; ++d) {
+        if (slit_near_row(slit, x0 - d, y)) {
+          add(y, x0 - d + 1u, x0, false);
+          break;
+        }
+      }
+      for (std::uint32_t d = 1; d <= max_break && x - 1u + d < w; ++d) {
+        if (slit_near_row(slit, x - 1u + d, y)) {
+          add(y, x, x - 1u + d, false);
+          break;
+        }
+      }
+    }
+  }
+  return n;
+}
+
+}  // namespace
+
 std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLimits& lim,
-                                               float spacing_m, std::uint32_t floor_row) {
+                                               float spacing_m, std::uint32_t floor_row, bool carry_slits) {
   const std::uint32_t w = sep.width(), h = sep.height();
   const float cell = spacing_m / qd_;
   // A slit is at least 3 samples long: with samples a third of the image apart there is none
   // (and the pixel counts below stay far inside uint32 whatever qD).
   if (!(cell > 0) || w == 0 || h == 0 || 3.0f * cell > static_cast<float>(std::max(w, h))) return 0;
-  const auto tmax = static_cast<std::uint32_t>(std::ceil(1.5f * cell)) + 1u;
+  const auto tmax = static_cast<std::uint32_t>(std::ceil((carry_slits ? kMaxCarriedSlitSamples : kMaxSlitSamples) * cell)) + 1u;
   const auto lmin = static_cast<std::uint32_t>(std::ceil(3.0f * cell));
   const int r = std::min(kMaxKernelRadius, static_cast<int>(std::ceil(cell)) + 1);
   // Two images: the slits in body_words_ (the body is built after this), the rest in the lent
@@ -1969,12 +2109,25 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
   const BitImage slit(body_words_.data(), w, h), tmp(lent_.image_words.data(), w, h);
   // Vertical slits: thin along the rows, long down the columns; horizontal ones the other way.
   const Span<std::uint32_t> starts(heights_.data(), w);  // free until find_notches
-  mark_row_hole_runs(sep, slit, 1, tmax, nullptr);
-  mark_column_hole_runs(sep, tmp, lmin, h, starts);
+  mark_row_hole_runs(sep, slit, 1, tmax, nullptr, carry_slits);
+  mark_column_hole_runs(sep, tmp, lmin, h, starts, false);
   and_into(slit, tmp);
-  mark_column_hole_runs(sep, tmp, 1, tmax, starts);
-  mark_row_hole_runs(sep, slit, lmin, w, &tmp);
-  dilate(slit, tmp, r);
+  mark_column_hole_runs(sep, tmp, 1, tmax, starts, carry_slits);
+  mark_row_hole_runs(sep, slit, lmin, w, &tmp, false);
+  const auto max_break = static_cast<std::uint32_t>(std::min(kMaxGapBreak_m / qd_, static_cast<float>(w + h)));
+  SlitCarry carries[kMaxSlitCarries];
+  const std::uint32_t ncarries = carry_slits ? find_slit_breaks(slit, tmax, max_break, floor_row + band_px_, starts,
+                                                                 Span<SlitCarry>(carries, kMaxSlitCarries))
+                                            : 0u;
+  dilate(slit, tmp, r);  // (slit keeps only its row pass: dilated along the rows)
+  for (std::uint32_t k = 0; k < ncarries; ++k) {
+    const SlitCarry& c = carries[k];
+    if (!c.column) {
+      tmp.set_span(c.from, c.to - 1u, c.line);
+      continue;
+    }
+    for (std::uint32_t y = c.from; y < c.to; ++y) tmp.set(c.line, y);
+  }
   for (std::uint32_t y = 0; y < h; ++y) {
     for (std::uint32_t i = 0; i < sep.stride(); ++i) tmp.row(y)[i] = sep.row(y)[i] & ~tmp.row(y)[i];
   }
@@ -2218,7 +2371,7 @@ float ForwardView::region_area(const Region& g, float spacing_m) const {
 }
 
 void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, const Region& body,
-                            ForwardResult& out) {
+                            ForwardResult& out, bool flush_only) {
   const DoorLimits& lim = params.door;
   const Span<const PlaneStats> planes = scanner_.planes();
   const PlaneStats& wall = planes[out.wall.plane];
@@ -2353,6 +2506,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
       out.door.center_m *= k;
     }
   }
+  if (flush_only) return;
   // Recessed: planes a little behind the wall, clipped at the floor line like the wall.
   for (const PlaneStats& p : planes) {
     if (p.id == wall.id) continue;

@@ -629,6 +629,57 @@ TEST(ForwardSweep, PixelsAsFineAsTheCapacityAllowsKeepAFlushLeafsFrameGap) {
   EXPECT_EQ(n, 1);
 }
 
+TEST(ForwardSweep, FlushLeavesWhoseFrameGapIsBridgedForLongStretchesAreFound) {
+  // At a spacing near the frame gap's width (2-4 cm) the rays drift into and out of the gap
+  // along its length, and where none passes through it the cells of the wall and the leaf abut:
+  // the slits break for 10-50 cm, at the foot too, more than their widening cuts. Leaf and wall
+  // were one part: no door, walls +12% to +57%. With no door found, the slits are carried on
+  // along their lines over the breaks and the parts told apart again.
+  struct Case {
+    std::uint64_t seed;
+    sim::RandomSceneOptions opt;
+  };
+  sim::RandomSceneOptions near, wide, turned, narrow;
+  near.wall_distance_min_m = 1.5;
+  near.wall_distance_max_m = 2.5;
+  wide.wall_width_min_m = 5.0;
+  wide.wall_width_max_m = 8.0;
+  turned.max_yaw_deg = 15;
+  turned.max_pitch_deg = 8;
+  turned.max_roll_deg = 3;
+  narrow.wall_width_min_m = 1.8;
+  narrow.wall_width_max_m = 3.0;
+  const Case cases[] = {{84056, near}, {84176, near}, {20161, near},  {88029, wide},   {88040, wide},
+                        {88155, wide}, {80372, {}},   {4096, {}},     {20161, {}},     {82109, turned},
+                        {9176, turned}, {20321, turned}, {20041, narrow}};
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const Case& k : cases) {
+    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
+    std::printf("seed %llu: %.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
+                1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
+    EXPECT_TRUE(c.kind_ok()) << k.seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << k.seed;  // x86-64: -0.36% to +0.07%
+    EXPECT_LE(std::fabs(c.door_err()), 0.02) << k.seed;   // x86-64: -0.31% to +1.65%
+  }
+}
+
+TEST(ForwardSweep, CoarseBlankWallsBehindBoxesNeverHaveADoor) {
+  // Where no door is found the slits are carried over breaks and looked at again: at 15-25 mm
+  // spacing the cells of box shadows' edges and of the wall's border leave thin holes too.
+  sim::RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kNone;
+  opt.spacing_min_m = 0.015;
+  opt.spacing_max_m = 0.025;
+  opt.occluders_max = 3;
+  const SweepResult r = sweep(91000, 60, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_GE(r.wall.within(0.005), 0.9);  // x86-64: 98%
+}
+
 sim::RandomSceneOptions rolled_view() {
   // A scanner mounted with up to 5 degrees of roll (and the usual small yaw and pitch).
   sim::RandomSceneOptions opt;

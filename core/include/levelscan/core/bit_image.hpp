@@ -56,6 +56,7 @@ class BitImage {
 
 /// Dilation and erosion with a (2r+1) x (2r+1) square; pixels outside the image count as unset.
 /// `out` must have the same size as `in` and may not alias it. r is at most kMaxKernelRadius.
+/// For r > 1 `in` is scratch: it is left holding the row pass (dilated or eroded along x only).
 inline constexpr int kMaxKernelRadius = 31;
 void dilate(const BitImage& in, const BitImage& out, int radius_px);
 void erode(const BitImage& in, const BitImage& out, int radius_px);

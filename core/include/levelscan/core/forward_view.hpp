@@ -220,7 +220,7 @@ class ForwardView {
   Status label(const BitImage& img, std::uint32_t& count);
   float region_area(const Region& g, float spacing_m) const;
   void find_leaf(const Points& cloud, const ForwardParams& params, const Region& body,
-                 ForwardResult& out);
+                 ForwardResult& out, bool flush_only = false);
   void split_leaf_by_depth(const Points& cloud, const ForwardParams& params, const Region& body,
                            ForwardResult& out);
   Status find_opening(const Points& cloud, const ForwardParams& params, const Region& body,
@@ -228,7 +228,16 @@ class ForwardView {
   std::uint32_t find_notches(const Region& body, float floor_px, const DoorLimits& lim,
                              float spacing_m, Span<Notch> best);
   std::uint32_t complete_frame_gaps(const BitImage& sep, const DoorLimits& lim, float spacing_m,
-                                    std::uint32_t floor_row);
+                                    std::uint32_t floor_row, bool carry_slits);
+  /// The wall's mask told apart into parts: the body (largest), whether there are parts at all,
+  /// and the pixels of the moat complete_frame_gaps cut round a leaf (0: it cut none).
+  struct Parts {
+    Region body;
+    bool any = false;
+    std::uint32_t moat_px = 0;
+  };
+  Status separate_parts(const PlaneStats& wall, const Corners& wc, const DoorLimits& lim, bool carry_slits,
+                        ForwardResult& out, Parts& parts);
   float part_depth(const Points& cloud, const PlaneStats& wall, std::uint32_t c) const;
   float covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const;
   std::uint32_t clear_reveal_spill(const PlaneStats& wall, const Corners& reveal,
