@@ -2378,6 +2378,20 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
   const float u0 = wall.origin_m.x(), v0 = wall.origin_m.y();
   const float body_y0 = u0 + static_cast<float>(body.min_x) * qd_, body_y1 = u0 + static_cast<float>(body.max_x + 1) * qd_;
   const float body_z0 = v0 + static_cast<float>(body.min_y) * qd_, body_z1 = v0 + static_cast<float>(body.max_y + 1) * qd_;
+  // A recessed leaf stands within the wall: the box of all its mask's parts, not the body's
+  // alone (a shadow from the floor to the ceiling cuts the wall in two, and the door may be in
+  // the smaller part). A part of the wall's own level (of its mask, or a plane of its image) or
+  // a plane at about its depth must lie within the body's box: beside it, it is a piece of the
+  // wall.
+  Region extent = body;
+  for (std::uint32_t c = 0; c < mask_regions_; ++c) {
+    const ComponentShape& sh = lent_.shapes[c];
+    extent.min_x = std::min(extent.min_x, sh.min_x);
+    extent.max_x = std::max(extent.max_x, sh.max_x);
+    extent.max_y = std::max(extent.max_y, sh.max_y);
+  }
+  const float wall_y0 = u0 + static_cast<float>(extent.min_x) * qd_, wall_y1 = u0 + static_cast<float>(extent.max_x + 1) * qd_;
+  const float wall_z1 = v0 + static_cast<float>(extent.max_y + 1) * qd_;
   float best_area = 0;
   Corners reveal;  // the best recessed leaf's own corner lines
   std::uint32_t flush_part = kNone;  // the best flush leaf's part of the mask labelling
@@ -2435,7 +2449,10 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     if (w > lim.max_width_m || h > lim.max_height_m) return false;
     const float y0 = gu0 + static_cast<float>(g.min_x) * qd_, y1 = gu0 + static_cast<float>(g.max_x + 1) * qd_;
     const float z0 = gv0 + static_cast<float>(g.min_y) * qd_, z1 = gv0 + static_cast<float>(g.max_y + 1) * qd_;
-    const bool inside = y0 >= body_y0 - lim.margin_m && y1 <= body_y1 + lim.margin_m && z1 <= body_z1 + lim.margin_m;
+    // (a part of the wall's own image, or a plane at about its depth in the next level window)
+    const bool own = planes[plane].level_index == wall.level_index || level_m - wall.mean_m.x() < 0.5f * lvls_;
+    const bool inside = y0 >= (own ? body_y0 : wall_y0) - lim.margin_m && y1 <= (own ? body_y1 : wall_y1) + lim.margin_m &&
+                        z1 <= (own ? body_z1 : wall_z1) + lim.margin_m;
     const float area = region_area(g, out.spacing_m);
     // A leaf stands on the floor, is door-sized and fills most of its box (two strips as far
     // apart, a wide doorway's back-room walls or its jambs, do not). A part of the wall's own

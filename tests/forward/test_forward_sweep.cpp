@@ -270,6 +270,44 @@ TEST(ForwardSweep, AWallCutInTwoByAShadowFromFloorToCeilingIsWhole) {
   }
 }
 
+TEST(ForwardSweep, ARecessedLeafInThePieceAShadowCutsOffIsTheDoor) {
+  // A box near the scanner shadows the wall from the floor to the ceiling, and the recessed
+  // leaf stands in the smaller piece: a leaf had to lie within the body's box (the larger
+  // piece), so there was no door. It must lie within the box of all the wall's parts now. A part
+  // of the wall's own level, or a plane at about its depth, beside the body is still wall: taken
+  // for leaves with that box, they made doors of wall pieces in 60138 and 85034 (below).
+  sim::RandomSceneOptions uneven, wide;
+  uneven.max_tilt_per_pan_step = 2.0;
+  wide.wall_width_min_m = 5.0;
+  wide.wall_width_max_m = 8.0;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const auto& [seed, opt] : {std::pair<std::uint64_t, sim::RandomSceneOptions>{83182, uneven}, {88055, wide}}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, opt);
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed), 100 * c.wall_err(),
+                100 * c.door_err());
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafRecessed) << seed;
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;  // x86-64: -0.01%, +0.02%
+    // x86-64: +2.3% and +0.7%: the reveal's strips are cleared from the body alone, and the
+    // corner lines are looked for along the wall plane's box.
+    EXPECT_LE(std::fabs(c.wall_err()), 0.03) << seed;
+  }
+  sim::RandomSceneOptions blank_boxed, far;
+  blank_boxed.random_door = false;
+  blank_boxed.door = sim::DoorKind::kNone;
+  blank_boxed.occluders_min = 2;
+  blank_boxed.occluders_max = 4;
+  far.wall_distance_min_m = 5.0;
+  far.wall_distance_max_m = 8.0;
+  for (const auto& [seed, opt] : {std::pair<std::uint64_t, sim::RandomSceneOptions>{60138, blank_boxed}, {85034, far}}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, opt);
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kNone) << seed;
+    EXPECT_TRUE(c.kind_ok()) << seed;  // no door
+  }
+}
+
 /// Scenes whose boxes may stand in front of the door.
 sim::RandomSceneOptions boxes_before_the_door() {
   sim::RandomSceneOptions opt;
