@@ -2114,6 +2114,8 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
   and_into(slit, tmp);
   mark_column_hole_runs(sep, tmp, 1, tmax, starts, carry_slits);
   mark_row_hole_runs(sep, slit, lmin, w, &tmp, false);
+  // No slit, no support: no part can be ringed (and labelling would find sep's own parts).
+  if (slit.count() == 0) return 0;
   const auto max_break = static_cast<std::uint32_t>(std::min(kMaxGapBreak_m / qd_, static_cast<float>(w + h)));
   SlitCarry carries[kMaxSlitCarries];
   const std::uint32_t ncarries = carry_slits ? find_slit_breaks(slit, tmax, max_break, floor_row + band_px_, starts,
