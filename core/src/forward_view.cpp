@@ -1649,7 +1649,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   // the first way keep their measure: a carried line splits a bridge anywhere across the gap.)
   const ForwardResult first = out;
   LEVELSCAN_TRY(separate_parts(*wall, wc, params.door, true, out, parts));
-  if (parts.any && parts.moat_px > 0) find_leaf(cloud, params, parts.body, out, true);
+  if (parts.moat_px > 0) find_leaf(cloud, params, parts.body, out, true);  // (a moat: a leaf cut, so parts)
   out.wall.area_m2 = std::max(out.wall.area_m2, 0.0f);
   if (out.door.kind == DoorKind::kNone) out = first;
   return s;
@@ -1657,9 +1657,8 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
 
 // The parts in sep (other_words_), labelled in lent_, the body's pixels in body_; the wall's
 // area, width and height from them.
-Status ForwardView::separate_parts(const PlaneStats& wall_plane, const Corners& wc, const DoorLimits& lim,
+Status ForwardView::separate_parts(const PlaneStats& wall, const Corners& wc, const DoorLimits& lim,
                                    bool carry_slits, ForwardResult& out, Parts& parts) {
-  const PlaneStats* const wall = &wall_plane;
   parts = Parts{};
   // Rays through a door's frame gap meet the floor behind the wall; projected onto the wall's
   // plane those points rise a little above the floor line and bridge the gap's foot. Parts are
@@ -1672,9 +1671,9 @@ Status ForwardView::separate_parts(const PlaneStats& wall_plane, const Corners& 
   std::uint32_t band0 = 0, band1 = 0;  // rows [band0, band1) cleared in sep
   band_px_ = 0;
   if (out.wall_corners & kCornerBottom) {
-    const float rise_m = std::fabs(out.corner_line_m[0]) * 1.5f * lvls_ / std::max(wall->mean_m.x(), lvls_) +
+    const float rise_m = std::fabs(out.corner_line_m[0]) * 1.5f * lvls_ / std::max(wall.mean_m.x(), lvls_) +
                          out.spacing_m;
-    const float line_px = (out.corner_line_m[0] - wall->origin_m.y()) / qd_;
+    const float line_px = (out.corner_line_m[0] - wall.origin_m.y()) / qd_;
     band0 = static_cast<std::uint32_t>(std::clamp(line_px, 0.0f, static_cast<float>(mask_.height())));
     band1 = static_cast<std::uint32_t>(std::clamp(line_px + rise_m / qd_ + 1.0f, 0.0f, static_cast<float>(mask_.height())));
     for (std::uint32_t y = band0; y < band1; ++y) {
@@ -1726,7 +1725,7 @@ Status ForwardView::separate_parts(const PlaneStats& wall_plane, const Corners& 
   }
   const ComponentShape& bs = lent_.shapes[body_id];
   parts.body = Region{bs.pixels, bs.boundary_edges, bs.min_x, bs.min_y, bs.max_x, bs.max_y,
-                      corner_share_px(body_, *wall, wc, wc.sides)};
+                      corner_share_px(body_, wall, wc, wc.sides)};
   const Region& body = parts.body;
   double wall_px = 0;
   for (std::uint32_t c = 0; c < regions; ++c) wall_px += lent_.shapes[c].pixels;
@@ -1783,23 +1782,19 @@ void mark_row_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t m
   }
 }
 
-/// The same down the columns (no gate; `out` is cleared first), 64 columns a word: a run's start
-/// row is kept per column in `start` (one entry per column), and only qualifying runs are
-/// visited pixel by pixel.
-void mark_column_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
-                           std::uint32_t max_len, Span<std::uint32_t> start, bool bounded) {
-  out.clear();
-  const std::uint32_t h = in.height();
-  for (std::uint32_t i = 0; i < in.stride(); ++i) {
-    const std::uint64_t valid = i + 1u == in.stride() ? in.last_word_mask() : ~std::uint64_t{0};
-    std::uint64_t prev = 0;  // columns inside an unset run
+/// f(x, y0, y1) for every run [y0, y1) of pixels of value `set` down each column of `img`, 64
+/// columns a word: a run's first row is kept per column in `start` (one entry per column).
+template <class F>
+void for_column_runs(const BitImage& img, bool set, Span<std::uint32_t> start, F&& f) {
+  const std::uint32_t h = img.height();
+  for (std::uint32_t i = 0; i < img.stride(); ++i) {
+    const std::uint64_t valid = i + 1u == img.stride() ? img.last_word_mask() : ~std::uint64_t{0};
+    std::uint64_t prev = 0;  // columns inside a run
     for (std::uint32_t y = 0; y <= h; ++y) {
-      const std::uint64_t cur = y < h ? ~in.row(y)[i] & valid : 0;
+      const std::uint64_t cur = y < h ? (set ? img.row(y)[i] : ~img.row(y)[i]) & valid : 0;
       for (std::uint64_t ends = prev & ~cur; ends != 0; ends &= ends - 1u) {
         const std::uint32_t x = i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(ends));
-        const std::uint32_t y0 = start[x];
-        if (y - y0 < min_len || y - y0 > max_len || (bounded && (y0 == 0 || y == h))) continue;
-        for (std::uint32_t k = y0; k < y; ++k) out.set(x, k);
+        f(x, start[x], y);
       }
       for (std::uint64_t begins = cur & ~prev; begins != 0; begins &= begins - 1u) {
         start[i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(begins))] = y;
@@ -1807,6 +1802,18 @@ void mark_column_hole_runs(const BitImage& in, const BitImage& out, std::uint32_
       prev = cur;
     }
   }
+}
+
+/// The same down the columns (no gate; `out` is cleared first); only qualifying runs are visited
+/// pixel by pixel.
+void mark_column_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
+                           std::uint32_t max_len, Span<std::uint32_t> start, bool bounded) {
+  out.clear();
+  const std::uint32_t h = in.height();
+  for_column_runs(in, false, start, [&](std::uint32_t x, std::uint32_t y0, std::uint32_t y) {
+    if (y - y0 < min_len || y - y0 > max_len || (bounded && (y0 == 0 || y == h))) return;
+    for (std::uint32_t k = y0; k < y; ++k) out.set(x, k);
+  });
 }
 
 void and_into(const BitImage& a, const BitImage& b) {  // a &= b
@@ -2013,9 +2020,9 @@ bool slit_near_row(const BitImage& slit, std::uint32_t x, std::uint32_t y) {
 }
 
 /// A slit carried on over a break: pixels [from, to) of column (or row) `line`.
-struct SlitCarry {
-  std::uint32_t line = 0, from = 0, to = 0;
-  bool column = true;
+struct SlitCarry {  // (no initialisers: a call's buffer is filled only as far as it is used)
+  std::uint32_t line, from, to;
+  bool column;
 };
 /// Carries one frame gap needs are a few per side; a wall riddled with slits keeps the first.
 constexpr std::uint32_t kMaxSlitCarries = 1024;
@@ -2034,7 +2041,7 @@ std::uint32_t find_slit_breaks(const BitImage& slit, std::uint32_t tmax, std::ui
     if (from < to && n < carries.size()) carries[n++] = SlitCarry{line, from, to, column};
   };
   if (max_break == 0) return 0;
-  // Columns, 64 at a time (as mark_column_hole_runs): a run's first row per column in `start`.
+  // Columns (a run's first row per column in `start`), then rows.
   auto carry_column = [&](std::uint32_t x, std::uint32_t y0, std::uint32_t y1) {  // run [y0, y1)
     for (std::uint32_t d = 1; d <= max_break && d <= y0; ++d) {  // down, towards the floor
       const std::uint32_t yy = y0 - d;
@@ -2051,21 +2058,9 @@ std::uint32_t find_slit_breaks(const BitImage& slit, std::uint32_t tmax, std::ui
       }
     }
   };
-  for (std::uint32_t i = 0; i < slit.stride(); ++i) {
-    const std::uint64_t valid = i + 1u == slit.stride() ? slit.last_word_mask() : ~std::uint64_t{0};
-    std::uint64_t prev = 0;
-    for (std::uint32_t y = 0; y <= h; ++y) {
-      const std::uint64_t cur = y < h ? slit.row(y)[i] & valid : 0;
-      for (std::uint64_t ends = prev & ~cur; ends != 0; ends &= ends - 1u) {
-        const std::uint32_t x = i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(ends));
-        if (y - start[x] > tmax) carry_column(x, start[x], y);
-      }
-      for (std::uint64_t begins = cur & ~prev; begins != 0; begins &= begins - 1u) {
-        start[i * 64u + static_cast<std::uint32_t>(__builtin_ctzll(begins))] = y;
-      }
-      prev = cur;
-    }
-  }
+  for_column_runs(slit, true, start, [&](std::uint32_t x, std::uint32_t y0, std::uint32_t y1) {
+    if (y1 - y0 > tmax) carry_column(x, y0, y1);
+  });
   // Rows, the same along x.
   for (std::uint32_t y = 0; y < h; ++y) {
     std::uint32_t x = 0;

@@ -95,6 +95,28 @@ sim::RandomSceneOptions square_view() {
   return opt;
 }
 
+/// Wide rooms (5-8 m walls), near walls (1.5-2.5 m) and strongly turned scanners (yaw 15, pitch 8,
+/// roll 3 degrees), each with the other draws as by default.
+sim::RandomSceneOptions wide_rooms() {
+  sim::RandomSceneOptions opt;
+  opt.wall_width_min_m = 5.0;
+  opt.wall_width_max_m = 8.0;
+  return opt;
+}
+sim::RandomSceneOptions near_walls() {
+  sim::RandomSceneOptions opt;
+  opt.wall_distance_min_m = 1.5;
+  opt.wall_distance_max_m = 2.5;
+  return opt;
+}
+sim::RandomSceneOptions turned_scanners() {
+  sim::RandomSceneOptions opt;
+  opt.max_yaw_deg = 15;
+  opt.max_pitch_deg = 8;
+  opt.max_roll_deg = 3;
+  return opt;
+}
+
 /// A square view of a blank wall, nothing in front of it, at this range noise and spacing.
 sim::RandomSceneOptions blank_square_view(double noise_m, double spacing_min_m, double spacing_max_m) {
   sim::RandomSceneOptions opt = square_view();
@@ -254,9 +276,7 @@ TEST(ForwardSweep, AWallCutInTwoByAShadowFromFloorToCeilingIsWhole) {
   // Wide rooms (5-8 m walls), 20186 and 20346: a box near the scanner shadows the wall from the
   // floor to the ceiling, and the piece beside it, a plane of its own at the wall's level, touched
   // none of the wall plane's pixels; the wall's mask dropped it (wall -39% and -16%).
-  sim::RandomSceneOptions opt;
-  opt.wall_width_min_m = 5.0;
-  opt.wall_width_max_m = 8.0;
+  const sim::RandomSceneOptions opt = wide_rooms();
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
@@ -276,10 +296,9 @@ TEST(ForwardSweep, ARecessedLeafInThePieceAShadowCutsOffIsTheDoor) {
   // piece), so there was no door. It must lie within the box of all the wall's parts now. A part
   // of the wall's own level, or a plane at about its depth, beside the body is still wall: taken
   // for leaves with that box, they made doors of wall pieces in 60138 and 85034 (below).
-  sim::RandomSceneOptions uneven, wide;
+  sim::RandomSceneOptions uneven;
   uneven.max_tilt_per_pan_step = 2.0;
-  wide.wall_width_min_m = 5.0;
-  wide.wall_width_max_m = 8.0;
+  const sim::RandomSceneOptions wide = wide_rooms();
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
@@ -462,9 +481,7 @@ TEST(ForwardSweep, JitteredScanGridsKeepTheAccuracy) {
 /// them: scene `seed` generated and analysed (the result in `r`).
 testing::SweepCase near_scene_cut_by_the_view(ForwardView& fv, std::uint64_t seed, sim::Projection projection,
                                               ForwardResult& r) {
-  sim::RandomSceneOptions opt;
-  opt.wall_distance_min_m = 1.5;
-  opt.wall_distance_max_m = 2.5;
+  sim::RandomSceneOptions opt = near_walls();
   opt.projection = projection;
   sim::RandomScene rs = sim::draw_scene(seed, opt);
   rs.scanner.pan_min_deg = std::max(rs.scanner.pan_min_deg, -45.0);  // (a pinhole's already are)
@@ -542,10 +559,7 @@ TEST(ForwardSweep, UnalignedViewsNeedTheAlignment) {
 TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
   // Up to 15 degrees of yaw, 8 of pitch and 3 of roll: beyond a first step of 4 degrees, within
   // the default limits of 20 and 10.
-  sim::RandomSceneOptions opt;
-  opt.max_yaw_deg = 15;
-  opt.max_pitch_deg = 8;
-  opt.max_roll_deg = 3;
+  const sim::RandomSceneOptions opt = turned_scanners();
   // With roll, yaw and pitch depend on the order of the rotations: compare the wall's normal
   // instead, which the found rotation turns onto +X.
   int normal_ok = 0, n = 0;
@@ -606,10 +620,7 @@ TEST(ForwardSweep, FitsFromTheSquareViewSpareTheSearch) {
   // Up to 15 degrees of yaw and 8 of pitch: the fits turn the view onto the wall in a few scans
   // too (the search took 20 or more), and the scenes where they do not settle tightly fall back
   // to it (StronglyTurnedScannersAreStillAligned checks the normals of the same scenes).
-  sim::RandomSceneOptions opt;
-  opt.max_yaw_deg = 15;
-  opt.max_pitch_deg = 8;
-  opt.max_roll_deg = 3;
+  const sim::RandomSceneOptions opt = turned_scanners();
   int turned_few = 0, n_turned = 0;
   for_each_scene(3200, 20, opt, [&](const sim::RandomScene&, const sim::SceneTruth&, const ForwardResult& r) {
     turned_few += r.align_scans <= 10 ? 1 : 0;
@@ -649,10 +660,7 @@ TEST(ForwardSweep, PixelsAsFineAsTheCapacityAllowsKeepAFlushLeafsFrameGap) {
   // out at 0.39 of the spacing, the one-sample frame gap left a slit of 2 to 3 pixels, and the
   // 3 x 3 close bridged it: no door, wall +15%. Tried on the coarse pass's levels, the frames fit
   // at a third of the spacing, the pixel size of every scan the capacity does not limit.
-  sim::RandomSceneOptions opt;
-  opt.max_yaw_deg = 15;
-  opt.max_pitch_deg = 8;
-  opt.max_roll_deg = 3;
+  const sim::RandomSceneOptions opt = turned_scanners();
   int n = 0;
   for_each_scene(9262, 1, opt, [&](const sim::RandomScene&, const sim::SceneTruth& truth, const ForwardResult& r) {
     const double spacing_m = static_cast<double>(r.step_rad) * static_cast<double>(r.wall.level_m);
@@ -677,14 +685,8 @@ TEST(ForwardSweep, FlushLeavesWhoseFrameGapIsBridgedForLongStretchesAreFound) {
     std::uint64_t seed;
     sim::RandomSceneOptions opt;
   };
-  sim::RandomSceneOptions near, wide, turned, narrow;
-  near.wall_distance_min_m = 1.5;
-  near.wall_distance_max_m = 2.5;
-  wide.wall_width_min_m = 5.0;
-  wide.wall_width_max_m = 8.0;
-  turned.max_yaw_deg = 15;
-  turned.max_pitch_deg = 8;
-  turned.max_roll_deg = 3;
+  const sim::RandomSceneOptions near = near_walls(), wide = wide_rooms(), turned = turned_scanners();
+  sim::RandomSceneOptions narrow;
   narrow.wall_width_min_m = 1.8;
   narrow.wall_width_max_m = 3.0;
   const Case cases[] = {{84056, near}, {84176, near}, {20161, near},  {88029, wide},   {88040, wide},
