@@ -2087,6 +2087,179 @@ std::uint32_t find_slit_breaks(const BitImage& slit, std::uint32_t tmax, std::ui
   return n;
 }
 
+/// A flush leaf's top gap can be bridged from end to end (the scan's rows run along it and miss
+/// it, at a spacing near its width), and a side's for most of its length or all of it; the
+/// slits that show still outline the frame. A side is a band of columns holding vertical slit
+/// runs, up to kMaxFrameBandCells samples across (a side's slit steps sideways where the rays
+/// drift across the gap), from its lowest run up to a break of more than kMaxFrameBreaks
+/// carries; a lintel is a band of rows holding horizontal runs. A frame is two sides a door's
+/// width apart, or a side and a lintel from its top (the far side then lies at the lintel's far
+/// end); one side reaches down to within a carry of the floor band, the lintel lies at the
+/// higher side's top, and slits run along kMinFrameSupport of its outline and
+/// kMinFrameSideSupport of each side found. (No generated scene without a door, blank or with
+/// boxes, windows or shadows, shows even a door-sized pair of sides.)
+constexpr std::uint32_t kMaxFrameBands = 64;
+constexpr float kMaxFrameBandCells = 4.0f;
+constexpr std::uint32_t kMaxFrameBreaks = 4;
+constexpr float kMinFrameSupport = 0.5f;
+constexpr float kMinFrameSideSupport = 0.25f;
+
+/// A door frame in pixels: side columns `left` < `right`, lintel row `top` (found false: none).
+struct Frame {
+  std::uint32_t left, right, top;
+  bool found;
+};
+
+/// True when row y of `img` has a set pixel in columns [x0, x1].
+bool any_in_span(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint32_t y) {
+  const std::uint64_t* r = img.row(y);
+  for (std::uint32_t k = x0 >> 6; k <= x1 >> 6; ++k) {
+    const std::uint64_t lo = k == (x0 >> 6) ? ~std::uint64_t{0} << (x0 & 63u) : ~std::uint64_t{0};
+    const std::uint64_t hi = k == (x1 >> 6) ? ~std::uint64_t{0} >> (63u - (x1 & 63u)) : ~std::uint64_t{0};
+    if ((r[k] & lo & hi) != 0) return true;
+  }
+  return false;
+}
+
+/// Bands of entries of `mass` that are set (a single unset entry joins), at most `max_band`
+/// entries across: f(first, last, mass-weighted centre) for each.
+template <class F>
+void for_mass_bands(Span<const std::uint32_t> mass, std::uint32_t max_band, F&& f) {
+  const auto n = static_cast<std::uint32_t>(mass.size());
+  std::uint32_t x = 0;
+  while (x < n) {
+    if (mass[x] == 0) {
+      ++x;
+      continue;
+    }
+    const std::uint32_t x0 = x;
+    std::uint32_t x1 = x;
+    double m = 0, mx = 0;
+    for (; x < n && (mass[x] > 0 || (x + 1u < n && mass[x + 1u] > 0)); ++x) {
+      m += mass[x];
+      mx += static_cast<double>(mass[x]) * x;
+      if (mass[x] > 0) x1 = x;
+    }
+    if (x1 - x0 + 1u <= max_band) f(x0, x1, static_cast<std::uint32_t>(mx / m + 0.5));
+  }
+}
+
+// The best-supported frame of the (undilated) slits above the floor band's top row `floor_top`;
+// `mass` (one entry per column and one per row) and `start` are scratch. A lintel's support is
+// read within `reach` rows of it.
+Frame find_door_frame(const BitImage& slit, const BitImage& vertical, std::uint32_t tmax, std::uint32_t floor_top,
+                      std::uint32_t max_break, std::uint32_t reach, float cell_px, float qd, const DoorLimits& lim,
+                      Span<std::uint32_t> start,
+                      Span<std::uint32_t> mass) {
+  const std::uint32_t w = slit.width(), h = slit.height();
+  Frame best{0, 0, 0, false};
+  if (floor_top >= h) return best;
+  const auto max_band = static_cast<std::uint32_t>(std::ceil(kMaxFrameBandCells * cell_px)) + 2u;
+  // Sides: vertical slit runs per column.
+  for (std::uint32_t x = 0; x < w + h; ++x) mass[x] = 0;
+  vertical.clear();
+  for_column_runs(slit, true, start, [&](std::uint32_t x, std::uint32_t y0, std::uint32_t y1) {
+    if (y1 - y0 <= tmax || y1 <= floor_top) return;
+    mass[x] += y1 - std::max(y0, floor_top);
+    for (std::uint32_t y = std::max(y0, floor_top); y < y1; ++y) vertical.set(x, y);
+  });
+  struct Side {
+    std::uint32_t centre, top, covered;
+    bool floor;  // reaches down to within a break of the floor band
+  };
+  Side sides[kMaxFrameBands];
+  std::uint32_t ns = 0;
+  const Span<const std::uint32_t> column_mass(mass.data(), w);
+  for_mass_bands(column_mass, max_band, [&](std::uint32_t x0, std::uint32_t x1, std::uint32_t c) {
+    // Its extent from its vertical runs (a stray hole along the wall's top edge is none); its
+    // support: the rows there with any slit.
+    std::uint32_t bottom = kNone, top = 0, covered = 0;
+    for (std::uint32_t y = floor_top; y < h; ++y) {
+      if (!any_in_span(vertical, x0, x1, y)) continue;
+      if (bottom != kNone && y - top > kMaxFrameBreaks * max_break) break;
+      bottom = std::min(bottom, y);
+      top = y;
+    }
+    for (std::uint32_t y = bottom; y <= top && bottom != kNone; ++y) covered += any_in_span(slit, x0, x1, y) ? 1u : 0u;
+    if (bottom != kNone && ns < kMaxFrameBands) sides[ns++] = Side{c, top, covered, bottom - floor_top <= max_break};
+  });
+  // Lintels: horizontal slit runs per row (mass from entry w on, by row).
+  for (std::uint32_t y = floor_top; y < h; ++y) {
+    std::uint32_t x = 0;
+    while (x < w) {
+      x = next_pixel(slit.row(y), x, w, true);
+      if (x >= w) break;
+      const std::uint32_t x0 = x;
+      x = next_pixel(slit.row(y), x, w, false);
+      if (x - x0 > tmax) mass[w + y] += x - x0;
+    }
+  }
+  struct Lintel {
+    std::uint32_t row, y0, y1;  // its centre row and its rows [y0, y1]
+  };
+  Lintel lintels[kMaxFrameBands];
+  std::uint32_t nl = 0;
+  const Span<const std::uint32_t> row_mass(mass.data() + w, h);
+  for_mass_bands(row_mass, max_band, [&](std::uint32_t y0, std::uint32_t y1, std::uint32_t c) {
+    if (nl < kMaxFrameBands) lintels[nl++] = Lintel{c, y0, y1};
+  });
+  // How far a lintel's slits go on from column x (dir +1 right, -1 left) over breaks of at most
+  // a carry: its last column with a slit.
+  auto lintel_end = [&](const Lintel& l, std::uint32_t x, int dir) {
+    std::uint32_t end = x, gap = 0;
+    const auto wi = static_cast<std::int64_t>(w);
+    for (std::int64_t c = static_cast<std::int64_t>(x) + dir; c >= 0 && c < wi && gap <= max_break; c += dir) {
+      bool t = false;
+      for (std::uint32_t y = l.y0; y <= l.y1 && !t; ++y) t = slit.get(static_cast<std::uint32_t>(c), y);
+      gap = t ? 0u : gap + 1u;
+      if (t) end = static_cast<std::uint32_t>(c);
+    }
+    return end;
+  };
+  // A frame's support: its sides' covered rows (`covered_l`, `covered_r`; 0 for a side inferred
+  // from a lintel's end) and its lintel's columns with a slit within `reach` rows of it.
+  float best_score = 0;
+  auto consider = [&](std::uint32_t left, std::uint32_t right, std::uint32_t top, std::uint32_t covered_l,
+                      std::uint32_t covered_r, bool inferred) {
+    if (right <= left + 1u || top < floor_top) return;
+    const float width_m = static_cast<float>(right - left) * qd, height_m = static_cast<float>(top + 1u - floor_top) * qd;
+    if (width_m < lim.min_width_m || width_m > lim.max_width_m || height_m < lim.min_height_m ||
+        height_m > lim.max_height_m) {
+      return;
+    }
+    std::uint32_t lintel = 0;
+    const std::uint32_t y0 = top >= reach ? top - reach : 0u, y1 = std::min(top + reach, h - 1u);
+    for (std::uint32_t c = left + 1u; c < right; ++c) {
+      bool t = false;
+      for (std::uint32_t y = y0; y <= y1 && !t; ++y) t = slit.get(c, y);
+      lintel += t ? 1u : 0u;
+    }
+    const auto rows = static_cast<float>(top + 1u - floor_top), cols = static_cast<float>(right - left - 1u);
+    const std::uint32_t weaker = inferred ? std::max(covered_l, covered_r) : std::min(covered_l, covered_r);
+    const float side = static_cast<float>(weaker) / rows;
+    const float score = static_cast<float>(covered_l + covered_r + lintel) / (2.0f * rows + cols);
+    if (side < kMinFrameSideSupport || score < kMinFrameSupport || score <= best_score) return;
+    best_score = score;
+    best = Frame{left, right, top, true};
+  };
+  for (std::uint32_t i = 0; i < ns; ++i) {
+    const Side& a = sides[i];
+    for (std::uint32_t j = i + 1u; j < ns; ++j) {
+      const Side& b = sides[j];
+      if (a.floor || b.floor) consider(a.centre, b.centre, std::max(a.top, b.top), a.covered, b.covered, false);
+    }
+    if (!a.floor) continue;
+    for (std::uint32_t k = 0; k < nl; ++k) {  // a lintel from the side's top on, either way
+      const Lintel& l = lintels[k];
+      if (l.row + reach < a.top || l.row > a.top + reach) continue;
+      const std::uint32_t top = std::max(a.top, l.row);
+      consider(a.centre, lintel_end(l, a.centre, 1), top, a.covered, 0, true);
+      consider(lintel_end(l, a.centre, -1), a.centre, top, 0, a.covered, true);
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLimits& lim,
@@ -2116,6 +2289,11 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
   const std::uint32_t ncarries = carry_slits ? find_slit_breaks(slit, tmax, max_break, floor_row + band_px_, starts,
                                                                  Span<SlitCarry>(carries, kMaxSlitCarries))
                                             : 0u;
+  // (Read before the dilation below, which leaves slit dilated along its rows.)
+  const auto reach = static_cast<std::uint32_t>(r) + tmax + 2u;
+  const Frame frame = carry_slits ? find_door_frame(slit, tmp, tmax, floor_row + band_px_, max_break, reach, cell, qd_, lim,
+                                                    starts, Span<std::uint32_t>(profile_n_.data(), w + h))
+                                  : Frame{0, 0, 0, false};
   dilate(slit, tmp, r);  // (slit keeps only its row pass: dilated along the rows)
   for (std::uint32_t k = 0; k < ncarries; ++k) {
     const SlitCarry& c = carries[k];
@@ -2128,14 +2306,18 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
   for (std::uint32_t y = 0; y < h; ++y) {
     for (std::uint32_t i = 0; i < sep.stride(); ++i) tmp.row(y)[i] = sep.row(y)[i] & ~tmp.row(y)[i];
   }
-  std::uint32_t n = 0;
-  if (label(tmp, n) != Status::kOk || n < 2) return 0;
-  std::uint32_t body = 0;
-  for (std::uint32_t c = 1; c < n; ++c) {
-    if (lent_.shapes[c].pixels > lent_.shapes[body].pixels) body = c;
-  }
+  std::uint32_t n = 0, body = 0;
+  auto label_parts = [&] {
+    if (label(tmp, n) != Status::kOk || n < 2) return false;
+    body = 0;
+    for (std::uint32_t c = 1; c < n; ++c) {
+      if (lent_.shapes[c].pixels > lent_.shapes[body].pixels) body = c;
+    }
+    return true;
+  };
+  const bool parts = label_parts();
+  if (!parts && !frame.found) return 0;
   // The slits must lie along the part's left, right and top sides, just beyond the cut.
-  const auto reach = static_cast<std::uint32_t>(r) + tmax + 2u;
   auto support = [&](const ComponentShape& sh) {
     std::uint32_t left = 0, right = 0, top = 0;
     for (std::uint32_t y = sh.min_y; y <= sh.max_y; ++y) {
@@ -2155,17 +2337,39 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
     const float rows = static_cast<float>(sh.max_y - sh.min_y + 1), cols = static_cast<float>(sh.max_x - sh.min_x + 1);
     return std::min({static_cast<float>(left) / rows, static_cast<float>(right) / rows, static_cast<float>(top) / cols});
   };
+  // The largest door-sized part on the floor, ringed by slits or (`framed`) inside the frame.
   const float grow_m = static_cast<float>(2 * r) * qd_;
-  std::uint32_t best = kNone;
-  for (std::uint32_t c = 0; c < n; ++c) {
-    const ComponentShape& sh = lent_.shapes[c];
-    if (c == body) continue;
-    const float wm = static_cast<float>(sh.max_x - sh.min_x + 1) * qd_ + grow_m;
-    const float hm = static_cast<float>(sh.max_y - sh.min_y + 1) * qd_ + grow_m;
-    if (wm < lim.min_width_m || wm > lim.max_width_m || hm < lim.min_height_m || hm > lim.max_height_m) continue;
-    if (static_cast<float>(sh.min_y) * qd_ > static_cast<float>(floor_row) * qd_ + lim.floor_tolerance_m + grow_m) continue;
-    if (support(sh) < kMinGapSupport) continue;
-    if (best == kNone || sh.pixels > lent_.shapes[best].pixels) best = c;
+  auto pick = [&](bool framed) {
+    std::uint32_t best = kNone;
+    for (std::uint32_t c = 0; c < n; ++c) {
+      const ComponentShape& sh = lent_.shapes[c];
+      if (c == body) continue;
+      const float wm = static_cast<float>(sh.max_x - sh.min_x + 1) * qd_ + grow_m;
+      const float hm = static_cast<float>(sh.max_y - sh.min_y + 1) * qd_ + grow_m;
+      if (wm < lim.min_width_m || wm > lim.max_width_m || hm < lim.min_height_m || hm > lim.max_height_m) continue;
+      if (static_cast<float>(sh.min_y) * qd_ > static_cast<float>(floor_row) * qd_ + lim.floor_tolerance_m + grow_m) continue;
+      if (framed ? sh.min_x < frame.left || sh.max_x > frame.right || sh.max_y > frame.top
+                 : support(sh) < kMinGapSupport) {
+        continue;
+      }
+      if (best == kNone || sh.pixels > lent_.shapes[best].pixels) best = c;
+    }
+    return best;
+  };
+  std::uint32_t best = parts ? pick(false) : kNone;
+  if (best == kNone && frame.found) {
+    // The frame's lines cut too, as wide as the slits' cut, so that the leaf grown back ends on them.
+    const auto ru = static_cast<std::uint32_t>(r);
+    const std::uint32_t x0 = frame.left >= ru ? frame.left - ru : 0u, x1 = std::min(frame.right + ru, w - 1u);
+    const std::uint32_t y0 = frame.top >= ru ? frame.top - ru : 0u, y1 = std::min(frame.top + ru, h - 1u);
+    for (std::uint32_t y = floor_row + band_px_; y <= y1; ++y) {
+      const bool lintel = y >= y0;
+      for (std::uint32_t x = x0; x <= x1; ++x) {
+        if (lintel || x <= frame.left + ru || x + ru >= frame.right) tmp.reset(x, y);
+      }
+    }
+    if (!label_parts()) return 0;
+    best = pick(true);
   }
   if (best == kNone) return 0;
   // The leaf: the part grown back by the cut's width within `sep`; the moat: sep's pixels

@@ -706,6 +706,41 @@ TEST(ForwardSweep, FlushLeavesWhoseFrameGapIsBridgedForLongStretchesAreFound) {
   }
 }
 
+TEST(ForwardSweep, FlushLeavesWhoseTopGapOrASideIsBridgedAreFoundByTheirFrame) {
+  // Where the scan's rows run along the top gap and miss it, at a spacing near its width, the
+  // top is bridged from end to end, and one side often for most of its length or all of it:
+  // no carry rings the leaf (no door, walls +19% to +29%). The frame is drawn from the slits
+  // that show: two sides, or one side and the lintel from its top.
+  struct Case {
+    std::uint64_t seed;
+    sim::RandomSceneOptions opt;
+  };
+  sim::RandomSceneOptions flush;  // flush leaves only, coarse
+  flush.random_door = false;
+  flush.door = sim::DoorKind::kLeafFlush;
+  flush.spacing_min_m = 0.015;
+  flush.spacing_max_m = 0.025;
+  sim::RandomSceneOptions flush_near = flush;
+  flush_near.wall_distance_min_m = 1.5;
+  flush_near.wall_distance_max_m = 2.5;
+  const sim::RandomSceneOptions near = near_walls();
+  const Case cases[] = {{84024, near},       {84120, near},       {91024, flush_near}, {91084, flush_near},
+                        {91196, flush_near}, {91273, flush_near}, {91298, flush_near}, {84024, flush_near},
+                        {91196, flush},      {91298, flush}};
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const Case& k : cases) {
+    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
+    std::printf("seed %llu: %.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
+                1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
+    EXPECT_TRUE(c.kind_ok()) << k.seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;  // x86-64: -0.42% to +0.78%
+    EXPECT_LE(std::fabs(c.door_err()), 0.02) << k.seed;  // x86-64: -1.66% to +1.61%
+  }
+}
+
 TEST(ForwardSweep, CoarseBlankWallsBehindBoxesNeverHaveADoor) {
   // Where no door is found the slits are carried over breaks and looked at again: at 15-25 mm
   // spacing the cells of box shadows' edges and of the wall's border leave thin holes too.
