@@ -1655,6 +1655,34 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   return s;
 }
 
+namespace {
+
+/// A part holding another within its box on the left, right and top is the wall around a leaf
+/// when it has at least this share of the other's pixels.
+constexpr float kMinEnclosingShare = 0.1f;
+
+/// The wall's body among labelled parts: the largest, unless others hold it within their boxes
+/// (kMinEnclosingShare), then the largest of those. A flush leaf in a narrow wall can be larger
+/// than what a box's shadow leaves of the wall around it.
+std::uint32_t body_part(Span<const ComponentShape> shapes) {
+  const auto n = static_cast<std::uint32_t>(shapes.size());
+  std::uint32_t largest = 0;
+  for (std::uint32_t c = 1; c < n; ++c) {
+    if (shapes[c].pixels > shapes[largest].pixels) largest = c;
+  }
+  const ComponentShape& l = shapes[largest];
+  std::uint32_t body = largest;
+  for (std::uint32_t c = 0; c < n; ++c) {
+    const ComponentShape& sh = shapes[c];
+    if (c == largest || static_cast<float>(sh.pixels) < kMinEnclosingShare * static_cast<float>(l.pixels)) continue;
+    if (sh.min_x >= l.min_x || sh.max_x <= l.max_x || sh.max_y <= l.max_y) continue;
+    if (body == largest || sh.pixels > shapes[body].pixels) body = c;
+  }
+  return body;
+}
+
+}  // namespace
+
 // The parts in sep (other_words_), labelled in lent_, the body's pixels in body_; the wall's
 // area, width and height from them.
 Status ForwardView::separate_parts(const PlaneStats& wall, const Corners& wc, const DoorLimits& lim,
@@ -1703,10 +1731,7 @@ Status ForwardView::separate_parts(const PlaneStats& wall, const Corners& wc, co
   }
   // The body is the largest part; the rest (a flush leaf cut off by its frame gap, wall pieces
   // split off by shadows) are leaf candidates first and wall otherwise.
-  std::uint32_t body_id = 0;
-  for (std::uint32_t c = 1; c < regions; ++c) {
-    if (lent_.shapes[c].pixels > lent_.shapes[body_id].pixels) body_id = c;
-  }
+  const std::uint32_t body_id = body_part(Span<const ComponentShape>(lent_.shapes.data(), regions));
   body_ = BitImage(body_words_.data(), mask_.width(), mask_.height());
   body_.clear();
   mask_regions_ = regions;
@@ -2309,10 +2334,7 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
   std::uint32_t n = 0, body = 0;
   auto label_parts = [&] {
     if (label(tmp, n) != Status::kOk || n < 2) return false;
-    body = 0;
-    for (std::uint32_t c = 1; c < n; ++c) {
-      if (lent_.shapes[c].pixels > lent_.shapes[body].pixels) body = c;
-    }
+    body = body_part(Span<const ComponentShape>(lent_.shapes.data(), n));
     return true;
   };
   const bool parts = label_parts();

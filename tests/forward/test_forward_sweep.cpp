@@ -741,6 +741,29 @@ TEST(ForwardSweep, FlushLeavesWhoseTopGapOrASideIsBridgedAreFoundByTheirFrame) {
   }
 }
 
+TEST(ForwardSweep, AFlushLeafLargerThanWhatAShadowLeavesOfANarrowWallIsTheDoor) {
+  // A 0.98 x 2.10 m leaf in a wall 1.97 m wide, a 1.7 m box's shadow beside it: the leaf has
+  // more pixels than the wall around it, and was taken for the wall's body (the largest part),
+  // its frame's wall for a part beside it: no door, wall +82%. A part that others hold within
+  // their boxes on the left, right and top is not the body.
+  sim::RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kLeafFlush;
+  opt.wall_width_min_m = 1.8;
+  opt.wall_width_max_m = 3.0;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  const testing::SweepCase c = testing::run_case(fv, 96013, opt);
+  std::printf("%.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", 1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
+  ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush);
+  EXPECT_TRUE(c.kind_ok());
+  EXPECT_LE(std::fabs(c.door_err()), 0.025);  // x86-64: +1.87%
+  // Left: the wall misses 0.22 m2 beside the box's shadow that its mask never holds (the whole
+  // mask lacked them before too): x86-64 -9.9%.
+  EXPECT_LE(std::fabs(c.wall_err()), 0.12);
+}
+
 TEST(ForwardSweep, CoarseBlankWallsBehindBoxesNeverHaveADoor) {
   // Where no door is found the slits are carried over breaks and looked at again: at 15-25 mm
   // spacing the cells of box shadows' edges and of the wall's border leave thin holes too.
