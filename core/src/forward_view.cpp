@@ -1829,6 +1829,20 @@ void for_column_runs(const BitImage& img, bool set, Span<std::uint32_t> start, F
   }
 }
 
+/// f(y, x0, x1) for every run [x0, x1) of set pixels along each row of `img` from row `y0` up.
+template <class F>
+void for_row_runs(const BitImage& img, std::uint32_t y0, F&& f) {
+  const std::uint32_t w = img.width();
+  for (std::uint32_t y = y0; y < img.height(); ++y) {
+    std::uint32_t x = next_pixel(img.row(y), 0, w, true);
+    while (x < w) {
+      const std::uint32_t e = next_pixel(img.row(y), x, w, false);
+      f(y, x, e);
+      x = next_pixel(img.row(y), e, w, true);
+    }
+  }
+}
+
 /// The same down the columns (no gate; `out` is cleared first); only qualifying runs are visited
 /// pixel by pixel.
 void mark_column_hole_runs(const BitImage& in, const BitImage& out, std::uint32_t min_len,
@@ -2087,28 +2101,21 @@ std::uint32_t find_slit_breaks(const BitImage& slit, std::uint32_t tmax, std::ui
     if (y1 - y0 > tmax) carry_column(x, y0, y1);
   });
   // Rows, the same along x.
-  for (std::uint32_t y = 0; y < h; ++y) {
-    std::uint32_t x = 0;
-    while (x < w) {
-      x = next_pixel(slit.row(y), x, w, true);
-      if (x >= w) break;
-      const std::uint32_t x0 = x;
-      x = next_pixel(slit.row(y), x, w, false);
-      if (x - x0 <= tmax) continue;
-      for (std::uint32_t d = 1; d <= max_break && d <= x0; ++d) {
-        if (slit_near_row(slit, x0 - d, y)) {
-          add(y, x0 - d + 1u, x0, false);
-          break;
-        }
-      }
-      for (std::uint32_t d = 1; d <= max_break && x - 1u + d < w; ++d) {
-        if (slit_near_row(slit, x - 1u + d, y)) {
-          add(y, x, x - 1u + d, false);
-          break;
-        }
+  for_row_runs(slit, 0, [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x) {
+    if (x - x0 <= tmax) return;
+    for (std::uint32_t d = 1; d <= max_break && d <= x0; ++d) {
+      if (slit_near_row(slit, x0 - d, y)) {
+        add(y, x0 - d + 1u, x0, false);
+        break;
       }
     }
-  }
+    for (std::uint32_t d = 1; d <= max_break && x - 1u + d < w; ++d) {
+      if (slit_near_row(slit, x - 1u + d, y)) {
+        add(y, x, x - 1u + d, false);
+        break;
+      }
+    }
+  });
   return n;
 }
 
@@ -2209,16 +2216,9 @@ Frame find_door_frame(const BitImage& slit, const BitImage& vertical, std::uint3
     if (bottom != kNone && ns < kMaxFrameBands) sides[ns++] = Side{c, top, covered, bottom - floor_top <= max_break};
   });
   // Lintels: horizontal slit runs per row (mass from entry w on, by row).
-  for (std::uint32_t y = floor_top; y < h; ++y) {
-    std::uint32_t x = 0;
-    while (x < w) {
-      x = next_pixel(slit.row(y), x, w, true);
-      if (x >= w) break;
-      const std::uint32_t x0 = x;
-      x = next_pixel(slit.row(y), x, w, false);
-      if (x - x0 > tmax) mass[w + y] += x - x0;
-    }
-  }
+  for_row_runs(slit, floor_top, [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) {
+    if (x1 - x0 > tmax) mass[w + y] += x1 - x0;
+  });
   struct Lintel {
     std::uint32_t row, y0, y1;  // its centre row and its rows [y0, y1]
   };

@@ -675,35 +675,50 @@ TEST(ForwardSweep, PixelsAsFineAsTheCapacityAllowsKeepAFlushLeafsFrameGap) {
   EXPECT_EQ(n, 1);
 }
 
+/// Scenes with a door of this kind only.
+sim::RandomSceneOptions only_door(sim::DoorKind kind) {
+  sim::RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = kind;
+  return opt;
+}
+
+struct SeedCase {
+  std::uint64_t seed;
+  sim::RandomSceneOptions opt;
+};
+
+// Each scene's flush leaf is found, its wall and door within max_wall and max_door.
+template <std::size_t N>
+void expect_flush_leaves(const SeedCase (&cases)[N], double max_wall, double max_door) {
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const SeedCase& k : cases) {
+    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
+    std::printf("seed %llu: %.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
+                1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
+    EXPECT_TRUE(c.kind_ok()) << k.seed;
+    EXPECT_LE(std::fabs(c.wall_err()), max_wall) << k.seed;
+    EXPECT_LE(std::fabs(c.door_err()), max_door) << k.seed;
+  }
+}
+
 TEST(ForwardSweep, FlushLeavesWhoseFrameGapIsBridgedForLongStretchesAreFound) {
   // At a spacing near the frame gap's width (2-4 cm) the rays drift into and out of the gap
   // along its length, and where none passes through it the cells of the wall and the leaf abut:
   // the slits break for 10-50 cm, at the foot too, more than their widening cuts. Leaf and wall
   // were one part: no door, walls +12% to +57%. With no door found, the slits are carried on
   // along their lines over the breaks and the parts told apart again.
-  struct Case {
-    std::uint64_t seed;
-    sim::RandomSceneOptions opt;
-  };
   const sim::RandomSceneOptions near = near_walls(), wide = wide_rooms(), turned = turned_scanners();
   sim::RandomSceneOptions narrow;
   narrow.wall_width_min_m = 1.8;
   narrow.wall_width_max_m = 3.0;
-  const Case cases[] = {{84056, near}, {84176, near}, {20161, near},  {88029, wide},   {88040, wide},
+  const SeedCase cases[] = {{84056, near}, {84176, near}, {20161, near},  {88029, wide},   {88040, wide},
                         {88155, wide}, {80372, {}},   {4096, {}},     {20161, {}},     {82109, turned},
                         {9176, turned}, {20321, turned}, {20041, narrow}};
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  for (const Case& k : cases) {
-    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
-    std::printf("seed %llu: %.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
-                1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
-    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
-    EXPECT_TRUE(c.kind_ok()) << k.seed;
-    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << k.seed;  // x86-64: -0.36% to +0.07%
-    EXPECT_LE(std::fabs(c.door_err()), 0.02) << k.seed;   // x86-64: -0.31% to +1.65%
-  }
+  expect_flush_leaves(cases, 0.005, 0.02);  // x86-64: walls -0.36% to +0.07%, doors -0.31% to +1.65%
 }
 
 TEST(ForwardSweep, FlushLeavesWhoseTopGapOrASideIsBridgedAreFoundByTheirFrame) {
@@ -711,34 +726,17 @@ TEST(ForwardSweep, FlushLeavesWhoseTopGapOrASideIsBridgedAreFoundByTheirFrame) {
   // top is bridged from end to end, and one side often for most of its length or all of it:
   // no carry rings the leaf (no door, walls +19% to +29%). The frame is drawn from the slits
   // that show: two sides, or one side and the lintel from its top.
-  struct Case {
-    std::uint64_t seed;
-    sim::RandomSceneOptions opt;
-  };
-  sim::RandomSceneOptions flush;  // flush leaves only, coarse
-  flush.random_door = false;
-  flush.door = sim::DoorKind::kLeafFlush;
+  sim::RandomSceneOptions flush = only_door(sim::DoorKind::kLeafFlush);  // coarse
   flush.spacing_min_m = 0.015;
   flush.spacing_max_m = 0.025;
   sim::RandomSceneOptions flush_near = flush;
   flush_near.wall_distance_min_m = 1.5;
   flush_near.wall_distance_max_m = 2.5;
   const sim::RandomSceneOptions near = near_walls();
-  const Case cases[] = {{84024, near},       {84120, near},       {91024, flush_near}, {91084, flush_near},
+  const SeedCase cases[] = {{84024, near},       {84120, near},       {91024, flush_near}, {91084, flush_near},
                         {91196, flush_near}, {91273, flush_near}, {91298, flush_near}, {84024, flush_near},
                         {91196, flush},      {91298, flush}};
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  for (const Case& k : cases) {
-    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
-    std::printf("seed %llu: %.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
-                1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
-    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
-    EXPECT_TRUE(c.kind_ok()) << k.seed;
-    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;  // x86-64: -0.42% to +0.78%
-    EXPECT_LE(std::fabs(c.door_err()), 0.02) << k.seed;  // x86-64: -1.66% to +1.61%
-  }
+  expect_flush_leaves(cases, 0.01, 0.02);  // x86-64: walls -0.42% to +0.78%, doors -1.66% to +1.61%
 }
 
 TEST(ForwardSweep, AFlushLeafLargerThanWhatAShadowLeavesOfANarrowWallIsTheDoor) {
@@ -746,30 +744,19 @@ TEST(ForwardSweep, AFlushLeafLargerThanWhatAShadowLeavesOfANarrowWallIsTheDoor) 
   // more pixels than the wall around it, and was taken for the wall's body (the largest part),
   // its frame's wall for a part beside it: no door, wall +82%. A part that others hold within
   // their boxes on the left, right and top is not the body.
-  sim::RandomSceneOptions opt;
-  opt.random_door = false;
-  opt.door = sim::DoorKind::kLeafFlush;
-  opt.wall_width_min_m = 1.8;
-  opt.wall_width_max_m = 3.0;
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  const testing::SweepCase c = testing::run_case(fv, 96013, opt);
-  std::printf("%.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", 1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
-  ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush);
-  EXPECT_TRUE(c.kind_ok());
-  EXPECT_LE(std::fabs(c.door_err()), 0.025);  // x86-64: +1.87%
-  // Left: the wall misses 0.22 m2 beside the box's shadow that its mask never holds (the whole
-  // mask lacked them before too): x86-64 -9.9%.
-  EXPECT_LE(std::fabs(c.wall_err()), 0.12);
+  sim::RandomSceneOptions narrow = only_door(sim::DoorKind::kLeafFlush);
+  narrow.wall_width_min_m = 1.8;
+  narrow.wall_width_max_m = 3.0;
+  const SeedCase cases[] = {{96013, narrow}};
+  // x86-64: door +1.87%; the wall still misses 0.22 m2 beside the box's shadow that its mask
+  // never holds (the whole mask lacked them before too): -9.9%.
+  expect_flush_leaves(cases, 0.12, 0.025);
 }
 
 TEST(ForwardSweep, CoarseBlankWallsBehindBoxesNeverHaveADoor) {
   // Where no door is found the slits are carried over breaks and looked at again: at 15-25 mm
   // spacing the cells of box shadows' edges and of the wall's border leave thin holes too.
-  sim::RandomSceneOptions opt;
-  opt.random_door = false;
-  opt.door = sim::DoorKind::kNone;
+  sim::RandomSceneOptions opt = only_door(sim::DoorKind::kNone);
   opt.spacing_min_m = 0.015;
   opt.spacing_max_m = 0.025;
   opt.occluders_max = 3;
