@@ -2172,7 +2172,7 @@ void for_mass_bands(Span<const std::uint32_t> mass, std::uint32_t max_band, F&& 
       mx += static_cast<double>(mass[x]) * x;
       if (mass[x] > 0) x1 = x;
     }
-    if (x1 - x0 + 1u <= max_band) f(x0, x1, static_cast<std::uint32_t>(mx / m + 0.5));
+    if (x1 - x0 + 1u <= max_band) f(x0, x1, static_cast<std::uint32_t>(std::lround(mx / m)));
   }
 }
 
