@@ -2142,17 +2142,6 @@ struct Frame {
   bool found;
 };
 
-/// True when row y of `img` has a set pixel in columns [x0, x1].
-bool any_in_span(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uint32_t y) {
-  const std::uint64_t* r = img.row(y);
-  for (std::uint32_t k = x0 >> 6; k <= x1 >> 6; ++k) {
-    const std::uint64_t lo = k == (x0 >> 6) ? ~std::uint64_t{0} << (x0 & 63u) : ~std::uint64_t{0};
-    const std::uint64_t hi = k == (x1 >> 6) ? ~std::uint64_t{0} >> (63u - (x1 & 63u)) : ~std::uint64_t{0};
-    if ((r[k] & lo & hi) != 0) return true;
-  }
-  return false;
-}
-
 /// Bands of entries of `mass` that are set (a single unset entry joins), at most `max_band`
 /// entries across: f(first, last, mass-weighted centre) for each.
 template <class F>
@@ -2207,12 +2196,12 @@ Frame find_door_frame(const BitImage& slit, const BitImage& vertical, std::uint3
     // support: the rows there with any slit.
     std::uint32_t bottom = kNone, top = 0, covered = 0;
     for (std::uint32_t y = floor_top; y < h; ++y) {
-      if (!any_in_span(vertical, x0, x1, y)) continue;
+      if (!span_any(vertical, x0, x1, y)) continue;
       if (bottom != kNone && y - top > kMaxFrameBreaks * max_break) break;
       bottom = std::min(bottom, y);
       top = y;
     }
-    for (std::uint32_t y = bottom; y <= top && bottom != kNone; ++y) covered += any_in_span(slit, x0, x1, y) ? 1u : 0u;
+    for (std::uint32_t y = bottom; y <= top && bottom != kNone; ++y) covered += span_any(slit, x0, x1, y) ? 1u : 0u;
     if (bottom != kNone && ns < kMaxFrameBands) sides[ns++] = Side{c, top, covered, bottom - floor_top <= max_break};
   });
   // Lintels: horizontal slit runs per row (mass from entry w on, by row).
