@@ -2299,13 +2299,14 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
   // No slit, no support: no part can be ringed (and labelling would find sep's own parts).
   if (slit.count() == 0) return 0;
   const auto max_break = static_cast<std::uint32_t>(std::min(kMaxGapBreak_m / qd_, static_cast<float>(w + h)));
+  const std::uint32_t floor_top = floor_row + band_px_;  // the floor band's top row, cleared in sep
   SlitCarry carries[kMaxSlitCarries];
-  const std::uint32_t ncarries = carry_slits ? find_slit_breaks(slit, tmax, max_break, floor_row + band_px_, starts,
+  const std::uint32_t ncarries = carry_slits ? find_slit_breaks(slit, tmax, max_break, floor_top, starts,
                                                                  Span<SlitCarry>(carries, kMaxSlitCarries))
                                             : 0u;
   // (Read before the dilation below, which leaves slit dilated along its rows.)
   const auto reach = static_cast<std::uint32_t>(r) + tmax + 2u;
-  const Frame frame = carry_slits ? find_door_frame(slit, tmp, tmax, floor_row + band_px_, max_break, reach, cell, qd_, lim,
+  const Frame frame = carry_slits ? find_door_frame(slit, tmp, tmax, floor_top, max_break, reach, cell, qd_, lim,
                                                     starts, Span<std::uint32_t>(profile_n_.data(), w + h))
                                   : Frame{0, 0, 0, false};
   dilate(slit, tmp, r);  // (slit keeps only its row pass: dilated along the rows)
@@ -2373,11 +2374,14 @@ std::uint32_t ForwardView::complete_frame_gaps(const BitImage& sep, const DoorLi
     const auto ru = static_cast<std::uint32_t>(r);
     const std::uint32_t x0 = frame.left >= ru ? frame.left - ru : 0u, x1 = std::min(frame.right + ru, w - 1u);
     const std::uint32_t y0 = frame.top >= ru ? frame.top - ru : 0u, y1 = std::min(frame.top + ru, h - 1u);
-    for (std::uint32_t y = floor_row + band_px_; y <= y1; ++y) {
-      const bool lintel = y >= y0;
-      for (std::uint32_t x = x0; x <= x1; ++x) {
-        if (lintel || x <= frame.left + ru || x + ru >= frame.right) tmp.reset(x, y);
+    const std::uint32_t left_end = std::min(frame.left + ru, x1), right_begin = std::max(frame.right, ru) - ru;
+    for (std::uint32_t y = floor_top; y <= y1; ++y) {
+      if (y >= y0) {  // the lintel's rows
+        reset_span(tmp, x0, x1, y);
+        continue;
       }
+      reset_span(tmp, x0, left_end, y);
+      reset_span(tmp, std::max(right_begin, x0), x1, y);
     }
     if (!label_parts()) return 0;
     best = pick(true);

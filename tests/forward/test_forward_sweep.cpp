@@ -95,16 +95,20 @@ sim::RandomSceneOptions square_view() {
   return opt;
 }
 
-/// Wide rooms (5-8 m walls), near walls (1.5-2.5 m) and strongly turned scanners (yaw 15, pitch 8,
-/// roll 3 degrees), each with the other draws as by default.
+/// Wide rooms (5-8 m walls), narrow ones (1.8-3 m), near walls (1.5-2.5 m) and strongly turned
+/// scanners (yaw 15, pitch 8, roll 3 degrees), each from `opt` (the other draws by default).
 sim::RandomSceneOptions wide_rooms() {
   sim::RandomSceneOptions opt;
   opt.wall_width_min_m = 5.0;
   opt.wall_width_max_m = 8.0;
   return opt;
 }
-sim::RandomSceneOptions near_walls() {
-  sim::RandomSceneOptions opt;
+sim::RandomSceneOptions narrow_rooms(sim::RandomSceneOptions opt = {}) {
+  opt.wall_width_min_m = 1.8;
+  opt.wall_width_max_m = 3.0;
+  return opt;
+}
+sim::RandomSceneOptions near_walls(sim::RandomSceneOptions opt = {}) {
   opt.wall_distance_min_m = 1.5;
   opt.wall_distance_max_m = 2.5;
   return opt;
@@ -114,6 +118,14 @@ sim::RandomSceneOptions turned_scanners() {
   opt.max_yaw_deg = 15;
   opt.max_pitch_deg = 8;
   opt.max_roll_deg = 3;
+  return opt;
+}
+
+/// Scenes with a door of this kind only.
+sim::RandomSceneOptions only_door(sim::DoorKind kind) {
+  sim::RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = kind;
   return opt;
 }
 
@@ -675,14 +687,6 @@ TEST(ForwardSweep, PixelsAsFineAsTheCapacityAllowsKeepAFlushLeafsFrameGap) {
   EXPECT_EQ(n, 1);
 }
 
-/// Scenes with a door of this kind only.
-sim::RandomSceneOptions only_door(sim::DoorKind kind) {
-  sim::RandomSceneOptions opt;
-  opt.random_door = false;
-  opt.door = kind;
-  return opt;
-}
-
 struct SeedCase {
   std::uint64_t seed;
   sim::RandomSceneOptions opt;
@@ -712,9 +716,7 @@ TEST(ForwardSweep, FlushLeavesWhoseFrameGapIsBridgedForLongStretchesAreFound) {
   // were one part: no door, walls +12% to +57%. With no door found, the slits are carried on
   // along their lines over the breaks and the parts told apart again.
   const sim::RandomSceneOptions near = near_walls(), wide = wide_rooms(), turned = turned_scanners();
-  sim::RandomSceneOptions narrow;
-  narrow.wall_width_min_m = 1.8;
-  narrow.wall_width_max_m = 3.0;
+  const sim::RandomSceneOptions narrow = narrow_rooms();
   const SeedCase cases[] = {{84056, near}, {84176, near}, {20161, near},  {88029, wide},   {88040, wide},
                         {88155, wide}, {80372, {}},   {4096, {}},     {20161, {}},     {82109, turned},
                         {9176, turned}, {20321, turned}, {20041, narrow}};
@@ -729,9 +731,7 @@ TEST(ForwardSweep, FlushLeavesWhoseTopGapOrASideIsBridgedAreFoundByTheirFrame) {
   sim::RandomSceneOptions flush = only_door(sim::DoorKind::kLeafFlush);  // coarse
   flush.spacing_min_m = 0.015;
   flush.spacing_max_m = 0.025;
-  sim::RandomSceneOptions flush_near = flush;
-  flush_near.wall_distance_min_m = 1.5;
-  flush_near.wall_distance_max_m = 2.5;
+  const sim::RandomSceneOptions flush_near = near_walls(flush);
   const sim::RandomSceneOptions near = near_walls();
   const SeedCase cases[] = {{84024, near},       {84120, near},       {91024, flush_near}, {91084, flush_near},
                         {91196, flush_near}, {91273, flush_near}, {91298, flush_near}, {84024, flush_near},
@@ -744,9 +744,7 @@ TEST(ForwardSweep, AFlushLeafLargerThanWhatAShadowLeavesOfANarrowWallIsTheDoor) 
   // more pixels than the wall around it, and was taken for the wall's body (the largest part),
   // its frame's wall for a part beside it: no door, wall +82%. A part that others hold within
   // their boxes on the left, right and top is not the body.
-  sim::RandomSceneOptions narrow = only_door(sim::DoorKind::kLeafFlush);
-  narrow.wall_width_min_m = 1.8;
-  narrow.wall_width_max_m = 3.0;
+  const sim::RandomSceneOptions narrow = narrow_rooms(only_door(sim::DoorKind::kLeafFlush));
   const SeedCase cases[] = {{96013, narrow}};
   // x86-64: door +1.87%; the wall still misses 0.22 m2 beside the box's shadow that its mask
   // never holds (the whole mask lacked them before too): -9.9%.
