@@ -171,6 +171,21 @@ constexpr float kMinLintelShare = 0.8f;
 /// Of a leaf a box hides at its side at least this share of min_width_m shows (a strip of wall
 /// between a shadow and a corner does not make a door).
 constexpr float kMinSideHiddenLeafShare = 0.5f;
+/// A notch that closer objects hide more of than max_shadowed is still a doorway where the scan
+/// sees through it from the floor line up to its top (nothing closer, no wall along at least
+/// this share of each column) over columns at least kMinSideHiddenLeafShare of min_width_m
+/// wide: a box hides a side of it. (One that hides its lower part leaves what a window above a
+/// box shows too, and stays a shadow.)
+constexpr float kMinSeenThroughShare = 0.9f;
+/// Such a run is a doorway when the rays through it meet points beyond the wall for at least
+/// kMinSeenBeyond of the samples in each of its halves (lower, upper), and a recessed leaf's
+/// hole when points within max_recess_m behind the wall fill kMaxLeafBehindOpening of its
+/// samples. (Doorways 88-115% of the wall's density beside them, one the view cuts 61%; a
+/// window over a box's shadow 18% in its lower half, one that looks outdoors 0%.)
+constexpr double kMinSeenBeyond = 0.5;
+constexpr double kMaxLeafBehindOpening = 0.3;
+/// The wall's pixels beside a notch that its rays' density is taken from (else the spacing's).
+constexpr std::uint64_t kMinDensityBand_px = 2000;
 /// The least strip of wall beside such a leaf that its depth is judged against (25 cm where
 /// there is room; less beside a door next to a corner).
 constexpr float kMinLeafStrip_m = 0.04f;
@@ -3195,6 +3210,88 @@ float ForwardView::shadowed_fraction(const Occluders& occ, const Notch& n, float
   return total == 0 ? 0.0f : static_cast<float>(covered) / static_cast<float>(total);
 }
 
+bool ForwardView::seen_through(const BitImage& hid, const Notch& n, float floor_px, const DoorLimits& lim,
+                               Notch& seen) {
+  const auto y0 = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px)));
+  // Thin wall runs at the foot are floor seen through the doorway (find_notches' rule).
+  const std::uint32_t strip_top = static_cast<std::uint32_t>(std::max(0.0f, std::floor(floor_px))) + band_px_ + 1 +
+                                  static_cast<std::uint32_t>(kFloorStripMax_m / qd_);
+  const auto min_cols = static_cast<std::uint32_t>(std::ceil(kMinSideHiddenLeafShare * lim.min_width_m / qd_));
+  std::uint32_t best0 = 0, best_len = 0, run0 = n.col0;
+  for (std::uint32_t x = n.col0; x <= n.col1 + 1; ++x) {
+    bool through = false;
+    if (x <= n.col1 && column_bottom_[x] > y0) {
+      const std::uint32_t top = column_bottom_[x];
+      std::uint32_t open = 0;
+      for (std::uint32_t y = y0; y < top; ++y) open += !hid.get(x, y) && (!body_.get(x, y) || y < strip_top) ? 1u : 0u;
+      through = static_cast<float>(open) >= kMinSeenThroughShare * static_cast<float>(top - y0);
+    }
+    if (through) continue;
+    if (x - run0 > best_len) {
+      best0 = run0;
+      best_len = x - run0;
+    }
+    run0 = x + 1;
+  }
+  if (best_len < std::max(min_cols, 1u)) return false;
+  for (std::uint32_t c = 0; c < best_len; ++c) heights_[c] = column_bottom_[best0 + c];
+  std::nth_element(heights_.begin(), heights_.begin() + best_len / 2, heights_.begin() + best_len);
+  seen = Notch{best0, best0 + best_len - 1, static_cast<float>(heights_[best_len / 2]) - floor_px, 0};
+  return seen.height_px * qd_ >= lim.min_height_m;
+}
+
+bool ForwardView::seen_beyond(const Points& cloud, const PlaneStats& wall, const BitImage& hid, const Notch& n,
+                              float floor_px, float spacing_m, const DoorLimits& lim) const {
+  // The rays through a doorway that nothing closer stops meet the room beyond it, in its lower
+  // half as in its upper one (where they meet nothing in one half, that half may be a window's
+  // over a box's shadow); through a recessed leaf's hole they meet the leaf.
+  const PixelGrid grid = grid_of(wall, qd_, mask_);
+  const auto y0 = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px)));
+  const auto y1 = std::min(static_cast<std::uint32_t>(std::max(0.0f, floor_px + n.height_px)), mask_.height());
+  if (y1 <= y0 + 1) return false;
+  const std::uint32_t ymid = y0 + (y1 - y0) / 2;
+  // (pixels beyond the field of view, where the view cuts the doorway, hold no rays)
+  const bool edged = view_.edged();
+  std::uint64_t open_lower = 0, open_upper = 0;
+  for (std::uint32_t y = y0; y < y1; ++y) {
+    std::uint64_t& open = y < ymid ? open_lower : open_upper;
+    for (std::uint32_t x = n.col0; x <= n.col1; ++x) {
+      open += !hid.get(x, y) && !body_.get(x, y) && !(edged && view_.outside_px(x, y)) ? 1u : 0u;
+    }
+  }
+  // The wall beside it, the same rows, gives the rays' density there (a pan/tilt grid's spreads
+  // out towards the view's edges): its points per pixel of its mask.
+  const std::uint32_t band = std::max(8u, (n.col1 - n.col0 + 1) / 4);
+  const std::uint32_t l0 = n.col0 > band ? n.col0 - band : 0, r1 = std::min(n.col1 + band, mask_.width() - 1);
+  std::uint64_t band_px = 0;
+  for (std::uint32_t y = y0; y < y1; ++y) {
+    for (std::uint32_t x = l0; x < n.col0; ++x) band_px += body_.get(x, y) ? 1u : 0u;
+    for (std::uint32_t x = n.col1 + 1; x <= r1; ++x) band_px += body_.get(x, y) ? 1u : 0u;
+  }
+  std::uint64_t leaf = 0, lower = 0, upper = 0, band_pts = 0;
+  const float xw = wall.mean_m.x(), near = xw + 2.0f * lvls_, recess = xw + lim.max_recess_m;
+  for_points_in_depth(cloud, xw - lvls_, std::numeric_limits<float>::max(), [&](std::size_t, float x, float y, float z) {
+    float u = 0, v = 0;
+    Pixel px;
+    if (!ray_pixel(x, y, z, grid, wall.level_m, u, v, px) || px.y < y0 || px.y >= y1 || px.x < l0 || px.x > r1) return;
+    if (px.x < n.col0 || px.x > n.col1) {
+      band_pts += x <= xw + lvls_ && body_.get(px.x, px.y) ? 1u : 0u;
+      return;
+    }
+    if (x < near) return;
+    leaf += x <= recess ? 1u : 0u;
+    (px.y < ymid ? lower : upper) += 1;
+  });
+  const double s = std::max(spacing_m, 1e-4f);
+  const double per_px = band_px >= kMinDensityBand_px ? static_cast<double>(band_pts) / static_cast<double>(band_px)
+                                                      : qd2() / (s * s);
+  const auto share = [&](std::uint64_t hits, std::uint64_t open) {
+    return static_cast<double>(hits) >= kMinSeenBeyond * per_px * static_cast<double>(open);
+  };
+  return static_cast<double>(leaf) < kMaxLeafBehindOpening * per_px * static_cast<double>(open_lower + open_upper) &&
+         share(lower, open_lower) && share(upper, open_upper);
+}
+
 BitImage ForwardView::hidden_image(const Points& cloud, const PlaneStats& wall, const ScanParams& sp) {
   // Closer points along their rays at the wall's level, splatted as the wall's own sample cells:
   // the cells of one scan's rays tile its view, so these are the pixels the wall's cells would
@@ -3255,14 +3352,29 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
     }
   }
   const Occluders occ = count > 0 ? project_occluders(cloud, wall) : Occluders{};
+  BitImage hid;  // drawn when first needed
+  auto hidden = [&]() -> const BitImage& {
+    if (hid.width() == 0) hid = hidden_image(cloud, wall, out.used);
+    return hid;
+  };
   std::uint32_t pick = 0;
   float shadowed = 0;
-  while (pick < count && (shadowed = shadowed_fraction(occ, cands[pick], floor_px)) > params.door.max_shadowed) {
+  Notch seen;  // the part of a mostly hidden notch that the scan sees through
+  for (; pick < count; ++pick) {
+    shadowed = shadowed_fraction(occ, cands[pick], floor_px);
+    // Where closer objects hide some of it, what shows must be seen through to the room beyond.
+    if (shadowed <= 0) break;
+    if (shadowed <= params.door.max_shadowed) {
+      if (seen_beyond(cloud, wall, hidden(), cands[pick], floor_px, out.spacing_m, params.door)) break;
+    } else if (seen_through(hidden(), cands[pick], floor_px, params.door, seen) &&
+               seen_beyond(cloud, wall, hidden(), seen, floor_px, out.spacing_m, params.door)) {
+      break;
+    }
     ++out.shadowed;
-    ++pick;
   }
   if (pick == count) return Status::kOk;
   Notch n = cands[pick];
+  const bool side_hidden = shadowed > params.door.max_shadowed;
   // Sample cells reach half a spacing into the hole from its sides and top, so the hole's pixels
   // are its area; with point pixels, the sides sit (qD - s)/2 further out than the pixels.
   // The hole is counted pixel by pixel over the notch's columns and a few beyond: a scan whose
@@ -3276,20 +3388,27 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
   top = std::min(top + margin, body.max_y);
   double hole_px = 0;
   for (std::uint32_t x = xa; x <= xb; ++x) hole_px += hole_pixels_in_column(x, floor_px, top);
-  // What closer objects hide of it (up to max_shadowed) is no part of what the scan sees.
+  // What closer objects hide of it is no part of what the scan sees.
   std::uint64_t hidden_px = 0;
   if (shadowed > 0) {
-    const BitImage hid = hidden_image(cloud, wall, out.used);
+    const BitImage& h = hidden();
     for (std::uint32_t y = static_cast<std::uint32_t>(std::max(0.0f, std::ceil(floor_px))); y < top; ++y) {
-      for (std::uint32_t x = xa; x <= xb; ++x) hidden_px += !body_.get(x, y) && hid.get(x, y) ? 1u : 0u;
+      for (std::uint32_t x = xa; x <= xb; ++x) hidden_px += !body_.get(x, y) && h.get(x, y) ? 1u : 0u;
     }
   }
   n.pixels = std::max(0.0, hole_px - static_cast<double>(hidden_px));
+  // Beside a box that hides a side of it, the doorway's size and place are those of what shows.
+  if (side_hidden) {
+    n.col0 = seen.col0;
+    n.col1 = seen.col1;
+    n.height_px = seen.height_px;
+  }
   const float height = n.height_px * qd_;
   out.door.kind = DoorKind::kOpening;
   out.door.plane = kNoPlane;
   out.door.level_m = wall.mean_m.x();
-  out.door.width_m = static_cast<float>(hole_px / static_cast<double>(std::max(n.height_px, 1.0f))) * qd_ + corr;
+  const double width_px = side_hidden ? n.pixels : hole_px;
+  out.door.width_m = static_cast<float>(width_px / static_cast<double>(std::max(n.height_px, 1.0f))) * qd_ + corr;
   out.door.height_m = height;
   out.door.area_m2 = static_cast<float>(n.pixels * qd2()) + corr * height;
   out.door.hidden_m2 = static_cast<float>(static_cast<double>(hidden_px) * qd2());

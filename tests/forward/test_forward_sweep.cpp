@@ -339,17 +339,18 @@ TEST(ForwardSweep, ARecessedLeafInThePieceAShadowCutsOffIsTheDoor) {
   }
 }
 
-/// Scenes whose boxes may stand in front of the door.
-sim::RandomSceneOptions boxes_before_the_door() {
+/// Scenes whose boxes (at least min_boxes) may stand in front of the door.
+sim::RandomSceneOptions boxes_before_the_door(int min_boxes = 0) {
   sim::RandomSceneOptions opt;
   opt.occluders_may_shadow_door = true;
+  opt.occluders_min = min_boxes;
   return opt;
 }
 
-/// f(case, truth, result) for each seed's scene of boxes_before_the_door(), its errors and what
-/// of the door is seen and hidden printed first.
+/// f(case, truth, result) for each seed's scene of boxes_before_the_door(min_boxes), its errors
+/// and what of the door is seen and hidden printed first.
 template <class F>
-void for_each_boxed_door(std::initializer_list<std::uint64_t> seeds, F&& f) {
+void for_each_boxed_door(std::initializer_list<std::uint64_t> seeds, F&& f, int min_boxes = 0) {
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
@@ -357,7 +358,8 @@ void for_each_boxed_door(std::initializer_list<std::uint64_t> seeds, F&& f) {
     sim::RandomScene rs;
     sim::SceneTruth truth;
     ForwardResult r;
-    ASSERT_EQ(testing::analyse_scene(fv, seed, boxes_before_the_door(), ForwardParams{}, rs, truth, r), Status::kOk);
+    ASSERT_EQ(testing::analyse_scene(fv, seed, boxes_before_the_door(min_boxes), ForwardParams{}, rs, truth, r),
+              Status::kOk);
     const testing::SweepCase c = testing::case_of(seed, rs, truth, r);
     std::printf("seed %llu: wall %+.2f%%, door %+.2f%%, seen + hidden %.3f + %.3f m2 of %.3f m2, height %.3f m\n",
                 static_cast<unsigned long long>(seed), 100 * c.wall_err(), 100 * c.door_err(),
@@ -413,6 +415,49 @@ TEST(ForwardSweep, OpeningsABoxPartlyShadowsCountWhatTheScanSees) {
     EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;  // x86-64: -0.07% to +0.94%
     EXPECT_NEAR(r.door.area_m2 + r.door.hidden_m2, truth.door_full_area_m2, 0.05 * truth.door_full_area_m2) << seed;
   });
+}
+
+TEST(ForwardSweep, OpeningsABoxHidesAtTheSideAreOpenings) {
+  // More than max_shadowed of the notch is hidden, by a box's shadow beside the doorway and up
+  // to its top: it was taken for a shadow (no door). What shows is seen through from the floor
+  // to the lintel, over at least half a door's least width, and the rays through it meet the
+  // room beyond: a doorway, with the area the scan sees.
+  for_each_boxed_door({112043, 112052, 112075, 112112, 112166, 112193, 112304, 112396},
+                      [](const testing::SweepCase& c, const sim::SceneTruth& truth, const ForwardResult& r) {
+    const std::uint64_t seed = c.seed;
+    ASSERT_EQ(c.truth_kind, sim::DoorKind::kOpening) << seed;
+    EXPECT_LT(truth.door_visible_area_m2, 0.9 * truth.door_full_area_m2) << seed;  // really hidden
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.22% to +0.27%
+    // x86-64: -2.2% to +5.4%; the shadow's edge lies within half a spacing of the truth along
+    // the whole height, and as little as 0.38 m of width shows.
+    EXPECT_LE(std::fabs(c.door_err()), 0.06) << seed;
+    EXPECT_NEAR(r.door.height_m, truth.door_height_m, 0.05) << seed;
+    EXPECT_LE(r.door.width_m, truth.door_width_m + 0.05) << seed;  // the part that shows
+  }, 1);
+}
+
+TEST(ForwardSweep, AWindowOverABoxsShadowIsNoDoorway) {
+  // A window whose sill and the wall below it a box's shadow hides (and, in 109081, the box's
+  // side near the wall) leaves a hole from the floor up to the window's top, partly shadowed.
+  // The rays through its lower part meet the box or nothing beyond the wall: no doorway.
+  // 121258 was an opening before (1.76 m2).
+  sim::RandomSceneOptions opt = only_door(sim::DoorKind::kNone);
+  opt.windows_min = 1;
+  opt.windows_max = 3;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {121258u, 109081u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, opt);
+    EXPECT_EQ(c.found_kind, DoorKind::kNone) << seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: +0.35%, -0.05%
+  }
+  // And no doorway in door-less rooms whose boxes shadow the wall anywhere.
+  sim::RandomSceneOptions boxed = boxes_before_the_door(1);
+  boxed.random_door = false;
+  boxed.door = sim::DoorKind::kNone;
+  EXPECT_EQ(sweep(120000, 100, boxed).false_doors, 0);
 }
 
 TEST(ForwardSweep, RecessedLeavesWhoseLowerPartABoxHidesAreNoDoor) {

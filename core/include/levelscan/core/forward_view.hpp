@@ -252,6 +252,13 @@ class ForwardView {
   };
   Occluders project_occluders(const Points& cloud, const PlaneStats& wall);
   float shadowed_fraction(const Occluders& occ, const Notch& n, float floor_px) const;
+  /// The widest run of n's columns that the scan sees through (kMinSeenThroughShare), as a notch,
+  /// when it is wide and tall enough for a doorway a box hides beside it.
+  bool seen_through(const BitImage& hid, const Notch& n, float floor_px, const DoorLimits& lim, Notch& seen);
+  /// Whether the rays through the notch n meet the room beyond a doorway (kMinSeenBeyond), not a
+  /// recessed leaf (kMaxLeafBehindOpening).
+  bool seen_beyond(const Points& cloud, const PlaneStats& wall, const BitImage& hid, const Notch& n, float floor_px,
+                   float spacing_m, const DoorLimits& lim) const;
   /// The pixels of the wall's mask that closer objects hide, at the mask's resolution (in the
   /// idle other_words_).
   BitImage hidden_image(const Points& cloud, const PlaneStats& wall, const ScanParams& sp);

@@ -76,6 +76,8 @@ struct DoorReport {
   float area_m2 = 0, width_m = 0, height_m = 0, level_m = 0;
   /// What closer objects (a box) hide of the door: area_m2 is what the scan sees, this the rest
   /// of an opening, or of the box of a leaf whose foot they hide (height_m reaches the floor).
+  /// Of an opening a box hides at its side, what they hide of the notch it shows in (the
+  /// doorway's extent behind the box is not known).
   float hidden_m2 = 0;
   Eigen::Vector2f center_m = Eigen::Vector2f::Zero();  ///< (u, v) of its box centre
 };
