@@ -171,6 +171,9 @@ constexpr float kMinLintelShare = 0.8f;
 /// Of a leaf a box hides at its side at least this share of min_width_m shows (a strip of wall
 /// between a shadow and a corner does not make a door).
 constexpr float kMinSideHiddenLeafShare = 0.5f;
+/// A recessed leaf's pixel lies on the wall's body (clear_over_body) when the body holds the
+/// pixel it meets along its ray and those this far on every side.
+constexpr std::uint32_t kLeafOverBodyDepth_px = 2;
 /// A notch that closer objects hide more of than max_shadowed is still a doorway where the scan
 /// sees through it from the floor line up to its top (nothing closer, no wall along at least
 /// this share of each column) over columns at least kMinSideHiddenLeafShare of min_width_m
@@ -2785,6 +2788,17 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     // rays, lies over the wall's body is the wall itself again (a neighbouring level window holds
     // it too).
     if (p.mean_m.x() - wall.mean_m.x() < 0.5f * lvls_ && covers_body(p, big, wall) > kMaxLeafOverWall) continue;
+    // The wall's range noise reaches into a shallow recess's level window: its points there,
+    // seen along the rays, lie on the wall's body, and join the leaf in tendrils. Cleared, they
+    // fall away from it.
+    if (clear_over_body(img, p, big, wall) > 0) {
+      open_image(img, BitImage(lent_.image_words.data(), img.width(), img.height()), 1);
+      if (label(img, n) != Status::kOk || n == 0) continue;
+      big = 0;
+      for (std::uint32_t c = 1; c < n; ++c) {
+        if (lent_.shapes[c].pixels > lent_.shapes[big].pixels) big = c;
+      }
+    }
     const ComponentShape& sh = lent_.shapes[big];
     const float before = best_area;
     (void)consider(Region{sh.pixels, sh.boundary_edges, sh.min_x, sh.min_y, sh.max_x, sh.max_y,
@@ -3076,6 +3090,33 @@ float ForwardView::covers_body(const PlaneStats& p, std::uint32_t c, const Plane
 // and the part of them within the wall's level window is projected into the doorway, as a strip
 // along each visible side, |line| * lvlS / x_wall wide. Those strips are cut from the wall's body
 // like the corners (pixels whose centres lie inside the doorway); returns the pixels cut.
+std::uint32_t ForwardView::clear_over_body(const BitImage& img, const PlaneStats& p, std::uint32_t c,
+                                           const PlaneStats& wall) const {
+  const PixelGrid grid = grid_of(wall, qd_, body_);
+  const float depth = std::max(p.mean_m.x(), lvls_), wall_depth = std::max(wall.mean_m.x(), lvls_);
+  // Deep in it: the body's closed edge reaches a pixel or so into the hole, the leaf's own cells
+  // no further.
+  const std::uint32_t d = kLeafOverBodyDepth_px;
+  auto deep = [&](const Pixel& q) {
+    return q.x >= d && q.y >= d && q.x + d < body_.width() && q.y + d < body_.height() && body_.get(q.x, q.y) &&
+           body_.get(q.x - d, q.y) && body_.get(q.x + d, q.y) && body_.get(q.x, q.y - d) && body_.get(q.x, q.y + d);
+  };
+  std::uint32_t cleared = 0;
+  for (std::uint32_t r = 0; r < labelled_runs_; ++r) {
+    const Run& run = lent_.runs[r];
+    if (run.label != c) continue;
+    const float zc = p.origin_m.y() + (static_cast<float>(run.row) + 0.5f) * qd_;
+    for (std::uint32_t x = run.begin; x < run.end; ++x) {
+      const float yc = p.origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_;
+      const std::optional<Pixel> px = pixel_along_ray(depth, yc, zc, grid, wall_depth);
+      if (!px || !deep(*px)) continue;
+      img.reset(x, run.row);
+      ++cleared;
+    }
+  }
+  return cleared;
+}
+
 std::uint32_t ForwardView::clear_reveal_spill(const PlaneStats& wall, const Corners& reveal,
                                               const ForwardResult& out) {
   const std::uint32_t sides = reveal.sides & (kCornerTop | kCornerLeft | kCornerRight);

@@ -754,6 +754,32 @@ void expect_flush_leaves(const SeedCase (&cases)[N], double max_wall, double max
   }
 }
 
+TEST(ForwardSweep, ALeafJustBehindANoisyWallLeavesTheWallsNoiseBehind) {
+  // A leaf 1-6 cm behind the wall, with up to 1 cm of range noise: the wall's points that the
+  // noise carries into the leaf's level window lie on the wall's body along the rays and joined
+  // the leaf in tendrils, which widened its box by up to 0.56 m (doors +13.6%, +6.8%, +4.6%).
+  sim::RandomSceneOptions pinhole, fov1;
+  pinhole.projection = sim::Projection::kPinhole;
+  fov1.fov_margin_deg = 1.0;
+  const SeedCase cases[] = {{130291, pinhole}, {133296, fov1}, {100121, {}}};
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const SeedCase& k : cases) {
+    sim::RandomScene rs;
+    sim::SceneTruth truth;
+    ForwardResult r;
+    ASSERT_EQ(testing::analyse_scene(fv, k.seed, k.opt, ForwardParams{}, rs, truth, r), Status::kOk);
+    const testing::SweepCase c = testing::case_of(k.seed, rs, truth, r);
+    std::printf("seed %llu: door %+.2f%%, width %.3f of %.3f m\n", static_cast<unsigned long long>(k.seed),
+                100 * c.door_err(), static_cast<double>(r.door.width_m), truth.door_width_m);
+    ASSERT_TRUE(c.kind_ok()) << k.seed;
+    EXPECT_LE(std::fabs(c.door_err()), 0.025) << k.seed;  // x86-64: +0.54%, +1.97%, +2.06%
+    EXPECT_NEAR(r.door.width_m, truth.door_width_m, 0.05) << k.seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << k.seed;
+  }
+}
+
 TEST(ForwardSweep, FlushLeavesWhoseFrameGapIsBridgedForLongStretchesAreFound) {
   // At a spacing near the frame gap's width (2-4 cm) the rays drift into and out of the gap
   // along its length, and where none passes through it the cells of the wall and the leaf abut:

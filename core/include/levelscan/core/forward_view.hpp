@@ -240,6 +240,9 @@ class ForwardView {
                         ForwardResult& out, Parts& parts);
   float part_depth(const Points& cloud, const PlaneStats& wall, std::uint32_t c) const;
   float covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const;
+  /// Clears the pixels of part c of p's image that lie on the wall's body along the rays
+  /// (kLeafOverBodyDepth_px within it); how many.
+  std::uint32_t clear_over_body(const BitImage& img, const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const;
   std::uint32_t clear_reveal_spill(const PlaneStats& wall, const Corners& reveal,
                                    const ForwardResult& out);
   double hole_pixels_in_column(std::uint32_t x, float floor_px, std::uint32_t top) const;
