@@ -3261,7 +3261,7 @@ bool ForwardView::seen_through(const BitImage& hid, const Notch& n, float floor_
   std::uint32_t best0 = 0, best_len = 0, run0 = n.col0;
   for (std::uint32_t x = n.col0; x <= n.col1 + 1; ++x) {
     bool through = false;
-    if (x <= n.col1 && column_bottom_[x] > y0) {
+    if (x <= n.col1 && column_bottom_[x] != kNone && column_bottom_[x] > y0) {
       const std::uint32_t top = column_bottom_[x];
       std::uint32_t open = 0;
       for (std::uint32_t y = y0; y < top; ++y) open += !hid.get(x, y) && (!body_.get(x, y) || y < strip_top) ? 1u : 0u;
