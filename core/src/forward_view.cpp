@@ -3016,8 +3016,11 @@ void ForwardView::split_leaf_by_depth(const Points& cloud, const ForwardParams& 
   const double area_px = static_cast<double>(pixels) * qd2();
   out.wall.area_m2 -= static_cast<float>(area_px);
   // Its image is the projection onto the wall's level plane along the rays: scaled back to the
-  // leaf's own depth.
-  const float depth = wall.level_m + static_cast<float>(offset);
+  // leaf's own depth, the offset behind the wall's fitted plane there (the level lies up to half a
+  // level step off that plane).
+  const float plane_x = static_cast<float>(c.x() + c.y() * static_cast<double>(centre.x()) +
+                                           c.z() * static_cast<double>(centre.y()));
+  const float depth = plane_x + static_cast<float>(offset);
   const float k = depth / wall.level_m;
   out.door.kind = DoorKind::kLeaf;
   out.door.plane = wall.id;

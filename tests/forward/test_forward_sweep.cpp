@@ -780,6 +780,32 @@ TEST(ForwardSweep, ALeafJustBehindANoisyWallLeavesTheWallsNoiseBehind) {
   }
 }
 
+TEST(ForwardSweep, ALeafSplitOffByItsDepthStandsItsOffsetBehindTheWallsPlane) {
+  // A flush leaf whose frame gap the cells bridge is told from the wall by its residuals against
+  // the wall's fitted plane. Its depth was the wall's level plus that offset, but the level lies
+  // up to half a level step off the plane: 104219's leaf at 1.590 m, 2.2 cm behind where it
+  // stands (door +2.6%), 111018's 1.8 cm before it.
+  sim::RandomSceneOptions jittered;
+  jittered.angle_jitter = 0.3;
+  const SeedCase cases[] = {{104219, near_walls()}, {111018, jittered}, {111012, jittered}, {100010, {}},
+                            {105094, {}}};
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const SeedCase& k : cases) {
+    sim::RandomScene rs;
+    sim::SceneTruth truth;
+    ForwardResult r;
+    ASSERT_EQ(testing::analyse_scene(fv, k.seed, k.opt, ForwardParams{}, rs, truth, r), Status::kOk);
+    const testing::SweepCase c = testing::case_of(k.seed, rs, truth, r);
+    std::printf("seed %llu: leaf at %.4f m, truly %.4f m; door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
+                static_cast<double>(r.door.level_m), truth.door_distance_m, 100 * c.door_err());
+    ASSERT_TRUE(c.kind_ok()) << k.seed;
+    ASSERT_EQ(r.door.plane, r.wall.plane) << k.seed;  // split off the wall's own image
+    EXPECT_NEAR(r.door.level_m, truth.door_distance_m, 0.005) << k.seed;
+  }
+}
+
 TEST(ForwardSweep, FlushLeavesWhoseFrameGapIsBridgedForLongStretchesAreFound) {
   // At a spacing near the frame gap's width (2-4 cm) the rays drift into and out of the gap
   // along its length, and where none passes through it the cells of the wall and the leaf abut:
