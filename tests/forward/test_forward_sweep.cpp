@@ -402,6 +402,13 @@ TEST(ForwardSweep, FlushLeavesABoxHidesAtTheSideOrInTheMiddleAreDoors) {
   });
 }
 
+/// An opening that closer objects really hide in part (less than max_seen of it shows), found.
+void expect_hidden_opening(const testing::SweepCase& c, const sim::SceneTruth& truth, double max_seen) {
+  ASSERT_EQ(c.truth_kind, sim::DoorKind::kOpening) << c.seed;
+  EXPECT_LT(truth.door_visible_area_m2, max_seen * truth.door_full_area_m2) << c.seed;
+  EXPECT_TRUE(c.kind_ok()) << c.seed;
+}
+
 TEST(ForwardSweep, OpeningsABoxPartlyShadowsCountWhatTheScanSees) {
   // Up to DoorLimits::max_shadowed of an opening may be shadowed; its hole counted the shadow
   // too (doors +14% to +42%). Now the pixels the box's own sample cells cover at the wall's
@@ -409,9 +416,7 @@ TEST(ForwardSweep, OpeningsABoxPartlyShadowsCountWhatTheScanSees) {
   for_each_boxed_door({50019, 50143, 50163, 50305, 50313, 50331, 50401, 50543},
                       [](const testing::SweepCase& c, const sim::SceneTruth& truth, const ForwardResult& r) {
     const std::uint64_t seed = c.seed;
-    ASSERT_EQ(c.truth_kind, sim::DoorKind::kOpening) << seed;
-    EXPECT_LT(truth.door_visible_area_m2, 0.95 * truth.door_full_area_m2) << seed;  // really shadowed
-    EXPECT_TRUE(c.kind_ok()) << seed;
+    expect_hidden_opening(c, truth, 0.95);
     EXPECT_LE(std::fabs(c.door_err()), 0.015) << seed;  // x86-64: -0.07% to +0.94%
     EXPECT_NEAR(r.door.area_m2 + r.door.hidden_m2, truth.door_full_area_m2, 0.05 * truth.door_full_area_m2) << seed;
   });
@@ -425,9 +430,7 @@ TEST(ForwardSweep, OpeningsABoxHidesAtTheSideAreOpenings) {
   for_each_boxed_door({112043, 112052, 112075, 112112, 112166, 112193, 112304, 112396},
                       [](const testing::SweepCase& c, const sim::SceneTruth& truth, const ForwardResult& r) {
     const std::uint64_t seed = c.seed;
-    ASSERT_EQ(c.truth_kind, sim::DoorKind::kOpening) << seed;
-    EXPECT_LT(truth.door_visible_area_m2, 0.9 * truth.door_full_area_m2) << seed;  // really hidden
-    EXPECT_TRUE(c.kind_ok()) << seed;
+    expect_hidden_opening(c, truth, 0.9);
     EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;  // x86-64: -0.22% to +0.27%
     // x86-64: -2.2% to +5.4%; the shadow's edge lies within half a spacing of the truth along
     // the whole height, and as little as 0.38 m of width shows.
