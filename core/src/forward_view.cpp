@@ -3070,33 +3070,33 @@ float ForwardView::part_depth(const Points& cloud, const PlaneStats& wall, std::
 
 // The fraction of component `c` of the last labelling (in plane p's frame) whose pixel centres,
 // projected along the rays onto the wall's plane, fall on the wall's body.
-float ForwardView::covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const {
+template <class F>
+void ForwardView::for_part_on_wall(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall, F&& f) const {
   const PixelGrid grid = grid_of(wall, qd_, body_);
   // The pixel centres stand at p's depth (and the wall at its own), kept off the scanner.
   const float depth = std::max(p.mean_m.x(), lvls_), wall_depth = std::max(wall.mean_m.x(), lvls_);
-  std::uint64_t on = 0, all = 0;
   for (std::uint32_t r = 0; r < labelled_runs_; ++r) {
     const Run& run = lent_.runs[r];
     if (run.label != c) continue;
     const float zc = p.origin_m.y() + (static_cast<float>(run.row) + 0.5f) * qd_;
     for (std::uint32_t x = run.begin; x < run.end; ++x) {
-      ++all;
       const float yc = p.origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_;
-      const std::optional<Pixel> px = pixel_along_ray(depth, yc, zc, grid, wall_depth);
-      if (px && body_.get(px->x, px->y)) ++on;
+      f(x, run.row, pixel_along_ray(depth, yc, zc, grid, wall_depth));
     }
   }
+}
+
+float ForwardView::covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const {
+  std::uint64_t on = 0, all = 0;
+  for_part_on_wall(p, c, wall, [&](std::uint32_t, std::uint32_t, const std::optional<Pixel>& px) {
+    ++all;
+    if (px && body_.get(px->x, px->y)) ++on;
+  });
   return all == 0 ? 0.0f : static_cast<float>(on) / static_cast<float>(all);
 }
 
-// A recessed leaf stands in a reveal: its jambs and lintel run from the wall back to the leaf,
-// and the part of them within the wall's level window is projected into the doorway, as a strip
-// along each visible side, |line| * lvlS / x_wall wide. Those strips are cut from the wall's body
-// like the corners (pixels whose centres lie inside the doorway); returns the pixels cut.
 std::uint32_t ForwardView::clear_over_body(const BitImage& img, const PlaneStats& p, std::uint32_t c,
                                            const PlaneStats& wall) const {
-  const PixelGrid grid = grid_of(wall, qd_, body_);
-  const float depth = std::max(p.mean_m.x(), lvls_), wall_depth = std::max(wall.mean_m.x(), lvls_);
   // Deep in it: the body's closed edge reaches a pixel or so into the hole, the leaf's own cells
   // no further.
   const std::uint32_t d = kLeafOverBodyDepth_px;
@@ -3105,18 +3105,11 @@ std::uint32_t ForwardView::clear_over_body(const BitImage& img, const PlaneStats
            body_.get(q.x - d, q.y) && body_.get(q.x + d, q.y) && body_.get(q.x, q.y - d) && body_.get(q.x, q.y + d);
   };
   std::uint32_t cleared = 0;
-  for (std::uint32_t r = 0; r < labelled_runs_; ++r) {
-    const Run& run = lent_.runs[r];
-    if (run.label != c) continue;
-    const float zc = p.origin_m.y() + (static_cast<float>(run.row) + 0.5f) * qd_;
-    for (std::uint32_t x = run.begin; x < run.end; ++x) {
-      const float yc = p.origin_m.x() + (static_cast<float>(x) + 0.5f) * qd_;
-      const std::optional<Pixel> px = pixel_along_ray(depth, yc, zc, grid, wall_depth);
-      if (!px || !deep(*px)) continue;
-      img.reset(x, run.row);
-      ++cleared;
-    }
-  }
+  for_part_on_wall(p, c, wall, [&](std::uint32_t x, std::uint32_t y, const std::optional<Pixel>& px) {
+    if (!px || !deep(*px)) return;
+    img.reset(x, y);
+    ++cleared;
+  });
   return cleared;
 }
 
@@ -3152,6 +3145,13 @@ std::uint32_t ForwardView::clear_reveal_spill(const PlaneStats& wall, const Corn
     }
   }
   return cleared;
+}
+
+std::uint32_t ForwardView::median_bottom(std::uint32_t c0, std::uint32_t c1) {
+  const std::uint32_t len = c1 - c0 + 1;
+  for (std::uint32_t c = 0; c < len; ++c) heights_[c] = column_bottom_[c0 + c];
+  std::nth_element(heights_.begin(), heights_.begin() + len / 2, heights_.begin() + len);
+  return heights_[len / 2];
 }
 
 std::uint32_t ForwardView::find_notches(const Region& body, float floor_px, const DoorLimits& lim,
@@ -3202,10 +3202,7 @@ std::uint32_t ForwardView::find_notches(const Region& body, float floor_px, cons
     }
     const float corr = footprint_ > 0 ? 0.0f : qd_ - spacing_m;
     const float width = static_cast<float>(c1 - c0 + 1) * qd_ + corr;
-    const std::uint32_t len = c1 - c0 + 1;
-    for (std::uint32_t c = 0; c < len; ++c) heights_[c] = column_bottom_[c0 + c];
-    std::nth_element(heights_.begin(), heights_.begin() + len / 2, heights_.begin() + len);
-    const float height_px = static_cast<float>(heights_[len / 2]) - floor_px;
+    const float height_px = static_cast<float>(median_bottom(c0, c1)) - floor_px;
     if (width < lim.min_width_m || width > lim.max_width_m || height_px * qd_ > lim.max_height_m) continue;
     ++notches_;
     // Keep the largest ones: when full, the new notch replaces the smallest if it is larger.
@@ -3278,9 +3275,7 @@ bool ForwardView::seen_through(const BitImage& hid, const Notch& n, float floor_
     run0 = x + 1;
   }
   if (best_len < std::max(min_cols, 1u)) return false;
-  for (std::uint32_t c = 0; c < best_len; ++c) heights_[c] = column_bottom_[best0 + c];
-  std::nth_element(heights_.begin(), heights_.begin() + best_len / 2, heights_.begin() + best_len);
-  seen = Notch{best0, best0 + best_len - 1, static_cast<float>(heights_[best_len / 2]) - floor_px, 0};
+  seen = Notch{best0, best0 + best_len - 1, static_cast<float>(median_bottom(best0, best0 + best_len - 1)) - floor_px, 0};
   return seen.height_px * qd_ >= lim.min_height_m;
 }
 

@@ -240,6 +240,10 @@ class ForwardView {
                         ForwardResult& out, Parts& parts);
   float part_depth(const Points& cloud, const PlaneStats& wall, std::uint32_t c) const;
   float covers_body(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const;
+  /// f(x, y, pixel) for each pixel of part c of p's image (the last labelling): the wall body's
+  /// pixel its centre meets along its ray, if any.
+  template <class F>
+  void for_part_on_wall(const PlaneStats& p, std::uint32_t c, const PlaneStats& wall, F&& f) const;
   /// Clears the pixels of part c of p's image that lie on the wall's body along the rays
   /// (kLeafOverBodyDepth_px within it); how many.
   std::uint32_t clear_over_body(const BitImage& img, const PlaneStats& p, std::uint32_t c, const PlaneStats& wall) const;
@@ -255,6 +259,8 @@ class ForwardView {
   };
   Occluders project_occluders(const Points& cloud, const PlaneStats& wall);
   float shadowed_fraction(const Occluders& occ, const Notch& n, float floor_px) const;
+  /// The median of column_bottom_ over columns c0..c1 (in heights_).
+  std::uint32_t median_bottom(std::uint32_t c0, std::uint32_t c1);
   /// The widest run of n's columns that the scan sees through (kMinSeenThroughShare), as a notch,
   /// when it is wide and tall enough for a doorway a box hides beside it.
   bool seen_through(const BitImage& hid, const Notch& n, float floor_px, const DoorLimits& lim, Notch& seen);
