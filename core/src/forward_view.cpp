@@ -1679,15 +1679,21 @@ namespace {
 /// when it has at least this share of the other's pixels.
 constexpr float kMinEnclosingShare = 0.1f;
 
+/// The first of the largest parts (0 when there is none).
+std::uint32_t largest_part(Span<const ComponentShape> shapes) {
+  std::uint32_t largest = 0;
+  for (std::uint32_t c = 1; c < static_cast<std::uint32_t>(shapes.size()); ++c) {
+    if (shapes[c].pixels > shapes[largest].pixels) largest = c;
+  }
+  return largest;
+}
+
 /// The wall's body among labelled parts: the largest, unless others hold it within their boxes
 /// (kMinEnclosingShare), then the largest of those. A flush leaf in a narrow wall can be larger
 /// than what a box's shadow leaves of the wall around it.
 std::uint32_t body_part(Span<const ComponentShape> shapes) {
   const auto n = static_cast<std::uint32_t>(shapes.size());
-  std::uint32_t largest = 0;
-  for (std::uint32_t c = 1; c < n; ++c) {
-    if (shapes[c].pixels > shapes[largest].pixels) largest = c;
-  }
+  const std::uint32_t largest = largest_part(shapes);
   const ComponentShape& l = shapes[largest];
   std::uint32_t body = largest;
   for (std::uint32_t c = 0; c < n; ++c) {
@@ -2780,10 +2786,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     open_image(img, BitImage(lent_.image_words.data(), img.width(), img.height()), 1);
     std::uint32_t n = 0;
     if (label(img, n) != Status::kOk || n == 0) continue;
-    std::uint32_t big = 0;
-    for (std::uint32_t c = 1; c < n; ++c) {
-      if (lent_.shapes[c].pixels > lent_.shapes[big].pixels) big = c;
-    }
+    std::uint32_t big = largest_part(Span<const ComponentShape>(lent_.shapes.data(), n));
     // A leaf stands in a hole of the wall: a part at about the wall's depth that, seen along the
     // rays, lies over the wall's body is the wall itself again (a neighbouring level window holds
     // it too).
@@ -2794,10 +2797,7 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     if (clear_over_body(img, p, big, wall) > 0) {
       open_image(img, BitImage(lent_.image_words.data(), img.width(), img.height()), 1);
       if (label(img, n) != Status::kOk || n == 0) continue;
-      big = 0;
-      for (std::uint32_t c = 1; c < n; ++c) {
-        if (lent_.shapes[c].pixels > lent_.shapes[big].pixels) big = c;
-      }
+      big = largest_part(Span<const ComponentShape>(lent_.shapes.data(), n));
     }
     const ComponentShape& sh = lent_.shapes[big];
     const float before = best_area;
