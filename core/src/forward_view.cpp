@@ -29,10 +29,10 @@ constexpr float kFloorStripMax_m = 0.15f;
 /// when it is at least this share of the plane's height and this wide: a piece a box's shadow cut off.
 constexpr float kWallPieceHeightShare = 0.9f;
 constexpr float kMinWallPieceWidth_m = 0.2f;
-/// A part of that mask inside the plane's box is wall too when it is at least this wide and tall
-/// (a crossing of the floor or a side wall with the wall's plane is a thin strip) and less tall
-/// than a door (a flush leaf cut off by its frame gap is judged as a door): a piece of wall that
-/// windows and box shadows ring.
+/// A part of that mask is wall too when it is at least this wide and tall (a crossing of the floor
+/// or a side wall with the wall's plane is a thin strip) and less tall than a door (a flush leaf
+/// cut off by its frame gap is judged as a door): a piece of wall that windows and box shadows
+/// ring, inside the plane's box or beside it (beyond a shadow from floor almost to ceiling).
 constexpr float kMinWallIsland_m = 0.1f;
 /// Corner lines: the mean of the surface's points taken again this many times, each in a window
 /// about the last mean, from this many bins of the points near the side.
@@ -1328,15 +1328,15 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const auto tall_px = static_cast<std::uint32_t>(kWallPieceHeightShare * static_cast<float>(wall.px_max_v - wall.px_min_v + 1));
   const float wide_px = kMinWallPieceWidth_m / qd_;
   // Windows and box shadows can ring a piece of wall (below a sill, between shadows) that touches
-  // none of the plane's pixels either: inside the plane's box, neither a thin strip nor door-tall.
+  // none of the plane's pixels either: neither a thin strip nor door-tall. Such a piece lies inside
+  // the plane's box or beyond it (a shadow from the floor almost to the ceiling, or a window and a
+  // shadow, between it and the plane); the mask holds only points on the wall's fitted plane.
   const float island_px = kMinWallIsland_m / qd_, door_px = door_height_m / qd_;
   for (std::uint32_t part = 0; part < n; ++part) {
     const ComponentShape& sh = lent_.shapes[part];
     const auto w_px = static_cast<float>(sh.max_x - sh.min_x + 1u), h_px = static_cast<float>(sh.max_y - sh.min_y + 1u);
     if (sh.max_y - sh.min_y + 1u >= tall_px && w_px >= wide_px) overlaps[part] = 1;
-    const bool inside = sh.min_x >= wall.px_min_u && sh.max_x <= wall.px_max_u && sh.min_y >= wall.px_min_v &&
-                        sh.max_y <= wall.px_max_v;
-    if (inside && w_px >= island_px && h_px >= island_px && h_px < door_px) overlaps[part] = 1;
+    if (w_px >= island_px && h_px >= island_px && h_px < door_px) overlaps[part] = 1;
   }
   mask_.clear();
   for (std::uint32_t k = 0; k < labelled_runs_; ++k) {

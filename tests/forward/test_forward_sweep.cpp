@@ -1043,6 +1043,34 @@ TEST(ForwardSweep, WallPiecesThatWindowsAndShadowsRingAreWall) {
   }
 }
 
+TEST(ForwardSweep, WallPiecesThatShadowsRingBesideThePlanesBoxAreWall) {
+  // Such a piece was kept only inside the wall plane's box. Beyond it, between a box's shadow
+  // from floor almost to ceiling and the wall's end, or below a window between two shadows, it
+  // was dropped: 101311 -12.0%, 109383 -12.9%, 140346 -26.5%, 140283 -18.4% (the last two with
+  // the windows' back 0.2 m behind them, three boxes and no door).
+  sim::RandomSceneOptions coarse;
+  coarse.spacing_min_m = 0.015;
+  sim::RandomSceneOptions windows = with_windows({});
+  windows.windows_max = 3;
+  sim::RandomSceneOptions niche = windows;
+  niche.window_back_m = 0.2;
+  niche.occluders_min = niche.occluders_max = 3;
+  niche.random_door = false;
+  niche.door = sim::DoorKind::kNone;
+  const SeedCase cases[] = {{101311, coarse}, {109383, windows}, {140346, niche}, {140283, niche}};
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const SeedCase& k : cases) {
+    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
+                100 * c.wall_err(), 100 * c.door_err());
+    EXPECT_TRUE(c.kind_ok()) << k.seed;
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;  // x86-64: -0.04%, +0.08%, +0.84%, -0.24%
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << k.seed;
+  }
+}
+
 TEST(ForwardSweep, ANicheAboveABoxIsNoDoor) {
   // Windows with a surface 0.2 m behind them, three boxes: a box hides the wall below the sill,
   // and the window's back is a plane a door's recess behind the wall, door-tall with the hidden
