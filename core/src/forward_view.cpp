@@ -3221,7 +3221,7 @@ std::uint32_t ForwardView::find_notches(const Region& body, float floor_px, cons
   return found;
 }
 
-ForwardView::Occluders ForwardView::project_occluders(const Points& cloud, const PlaneStats& wall) {
+ForwardView::Occluders ForwardView::project_occluders(const Points& cloud, const PlaneStats& wall, float floor_m) {
   // Project everything well in front of the wall centrally (the scanner is at the origin) onto
   // the wall's level. Coverage is judged in blocks of about three sample spacings, so that an
   // occluder sampled more sparsely than the wall (or at another distance) still covers its shadow.
@@ -3234,7 +3234,9 @@ ForwardView::Occluders ForwardView::project_occluders(const Points& cloud, const
   occ.blocks.clear();
   const float xw = wall.mean_m.x();
   for_points_in_front(cloud, xw - 2.0f * lvls_, grid_of(wall, qd_, mask_), xw,
-                      [&](Pixel px, float, float) { occ.blocks.set(px.x / block, px.y / block); });
+                      [&](Pixel px, float, float v_m) {
+                        if (v_m >= floor_m) occ.blocks.set(px.x / block, px.y / block);
+                      });
   return occ;
 }
 
@@ -3390,7 +3392,9 @@ Status ForwardView::find_opening(const Points& cloud, const ForwardParams& param
       if (cands[j].pixels > cands[i].pixels) std::swap(cands[i], cands[j]);
     }
   }
-  const Occluders occ = count > 0 ? project_occluders(cloud, wall) : Occluders{};
+  // (Without the floor before the wall: a block of it across the floor line would shadow a
+  // sliver of every doorway, and one with nothing beyond it is then never seen through.)
+  const Occluders occ = count > 0 ? project_occluders(cloud, wall, v0 + floor_px * qd_) : Occluders{};
   BitImage hid;  // drawn when first needed
   auto hidden = [&]() -> const BitImage& {
     if (hid.width() == 0) hid = hidden_image(cloud, wall, out.used);

@@ -1168,6 +1168,21 @@ TEST(ForwardSweep, DoorsNextToACornerAreFound) {
 // A wide doorway's edge strips were taken for a leaf of a few hundredths of a square metre (a
 // leaf must now fill 30% of its box), and doors of 0.6 m measured a little under DoorLimits'
 // least width, then 0.6 m (now 0.5 m).
+TEST(ForwardSweep, DoorwaysWithNothingBehindThemAreOpenings) {
+  // A doorway onto the dark (or beyond the scanner's range) returns no point through it. The
+  // floor before the wall, projected along its rays, covered a sliver of blocks across the floor
+  // line: 0.03-0.3% of the notch counted as shadowed, and a partly shadowed notch must be seen
+  // through to points beyond it, which there are none of. 24 of the first 100 such doorways
+  // were no door.
+  sim::RandomSceneOptions opt = only_door(sim::DoorKind::kOpening);
+  opt.back_room_depth_m = 0.0;
+  const SweepResult r = sweep(150000, 80, opt);
+  // x86-64: every one an opening, walls 99% within 0.5%, doors 99% within 1.5%.
+  EXPECT_LE(r.kind_errors, 1);
+  EXPECT_GE(r.wall.within(0.005), 0.93);
+  EXPECT_GE(r.door.within(0.015), 0.93);
+}
+
 TEST(ForwardSweep, WideDoorwaysAreOpenings) {
   sim::RandomSceneOptions opt;
   opt.random_door = false;

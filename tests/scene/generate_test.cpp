@@ -602,6 +602,34 @@ TEST(Generate, ADoorCanStandNextToACorner) {
   }
 }
 
+TEST(Generate, ADoorwayCanHaveNothingBehindIt) {
+  // back_room_depth_m = 0: no back room, so rays through the doorway meet nothing; everything
+  // else of the seed stays as drawn.
+  RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = DoorKind::kOpening;
+  RandomSceneOptions empty = opt;
+  empty.back_room_depth_m = 0.0;
+  for (std::uint64_t seed = 1; seed < 20; ++seed) {
+    const RandomScene a = draw_scene(seed, opt), b = draw_scene(seed, empty);
+    EXPECT_GT(a.scene.back_room_depth_m, 1.0) << seed;
+    EXPECT_EQ(b.scene.back_room_depth_m, 0.0) << seed;
+    EXPECT_EQ(a.scene.wall_x_m, b.scene.wall_x_m);
+    EXPECT_EQ(a.scene.door.width_m, b.scene.door.width_m);
+    EXPECT_EQ(a.scanner.spacing_m, b.scanner.spacing_m);
+    std::vector<float> xyz;
+    SceneTruth ta, tb;
+    std::vector<SurfaceKind> labels;
+    ASSERT_EQ(generate(a.scene, a.scanner, seed, xyz, ta, &labels), Status::kOk) << seed;
+    EXPECT_GT(std::count(labels.begin(), labels.end(), SurfaceKind::kBackRoom), 0) << seed;
+    ASSERT_EQ(generate(b.scene, b.scanner, seed, xyz, tb, &labels), Status::kOk) << seed;
+    EXPECT_EQ(std::count(labels.begin(), labels.end(), SurfaceKind::kBackRoom), 0) << seed;
+    EXPECT_GT(tb.misses, ta.misses) << seed;
+    EXPECT_EQ(ta.door_visible_area_m2, tb.door_visible_area_m2) << seed;
+    EXPECT_EQ(ta.wall_visible_area_m2, tb.wall_visible_area_m2) << seed;
+  }
+}
+
 // The pinhole's footprint: a pixel du x dv at (u, v) spans the solid angle
 // du dv / (1 + u^2 + v^2)^(3/2), which covers r^2 of it / cos(incidence) on the wall plane;
 // halved on the image's edges, where the truth's field of view ends.

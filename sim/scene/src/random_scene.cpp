@@ -185,6 +185,7 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   } else {
     sc.back_room_depth_m = back_empty ? 0.0 : back_depth;
   }
+  if (o.back_room_depth_m) sc.back_room_depth_m = *o.back_room_depth_m;
 
   // One draw per statement: the order of a call's arguments is unspecified (gcc drew z first,
   // clang y), so the same seed gave different scenes per compiler. z first keeps gcc's scenes.

@@ -257,7 +257,11 @@ class ForwardView {
     std::uint32_t block = 0;
     bool covers(std::uint32_t x, std::uint32_t y) const { return blocks.get(x / block, y / block); }
   };
-  Occluders project_occluders(const Points& cloud, const PlaneStats& wall);
+  /// What stands well in front of the wall, projected along its rays onto the wall's level in
+  /// blocks; rays that meet the wall's plane below floor_m (the floor line) pass nothing they
+  /// could hide above it (the floor before the wall) and are left out.
+  Occluders project_occluders(const Points& cloud, const PlaneStats& wall,
+                              float floor_m = -std::numeric_limits<float>::infinity());
   float shadowed_fraction(const Occluders& occ, const Notch& n, float floor_px) const;
   /// The median of column_bottom_ over columns c0..c1 (in heights_).
   std::uint32_t median_bottom(std::uint32_t c0, std::uint32_t c1);

@@ -335,6 +335,10 @@ struct RandomSceneOptions {
   double window_back_min_m = 0.5;
   double window_back_max_m = 5.0;
   std::optional<double> window_back_m;
+  /// Behind the door's hole: a back room drawn as for each kind (an opening's 1.5-4 m deep, a
+  /// leaf's 0.5-1.5 m or none), unless this fixes its depth (0: nothing, as a doorway onto the
+  /// dark or beyond the scanner's range). No draw changes: every seed keeps its other choices.
+  std::optional<double> back_room_depth_m;
 };
 
 /// A drawn scene and the scanner that looks at it.
