@@ -196,6 +196,9 @@ constexpr float kMinLeafStrip_m = 0.04f;
 /// the wall when the nearer plane has at least this share of its area (or, through windows, all
 /// of its area scaled to the nearer plane's depth: see analyse_view).
 constexpr float kMinWallShareSeenThrough = 0.5f;
+/// ... and its pixels lie at least this far beyond the farther plane's box, along the rays, to its
+/// left, right and above (a window can stand 10-15 cm below the ceiling).
+constexpr float kSeenThroughMargin_m = 0.05f;
 /// The wall is in front of the scanner, at least this far: a plane behind it (a 360-degree
 /// scan's back wall) is no wall, nor one nearer (the platform's own body; and projected along
 /// the rays, a level window's strips of the floor and ceiling right below and above the
@@ -218,7 +221,8 @@ struct PixelGrid {
 // through its doorway, and a plane far behind its windows spreads over more than the windows'
 // area: the largest plane is then one seen through a nearer plane, whose box, along the rays,
 // holds it with that plane's pixels to its left, right and above. The nearer plane is the wall.
-const PlaneStats* choose_wall(Span<const PlaneStats> planes, float lvls_m, float margin_m) {
+const PlaneStats* choose_wall(Span<const PlaneStats> planes, float lvls_m) {
+  const float margin_m = kSeenThroughMargin_m;
   const PlaneStats* wall = nullptr;
   // planes() is {planes_.data(), count}: never null with a nonzero count (the analyzer cannot
   // see that the workspace vectors are sized in the constructor).
@@ -722,7 +726,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   }
   // The wall as the fine pass will choose it: a plane seen through its windows or doorway would
   // give the step at the wrong depth (pixels up to 3x too coarse).
-  const PlaneStats* const wall = choose_wall(scanner_.planes(), out.lvlS_m, params.door.margin_m);
+  const PlaneStats* const wall = choose_wall(scanner_.planes(), out.lvlS_m);
   if (wall == nullptr) return Status::kOk;  // nothing plane-like: keep the given parameters
   // Each sample of a pan/tilt grid of step a covers a^2 * J on the wall, J = rho (rho^2 + z^2) / x
   // with rho^2 = x^2 + y^2: the wall's area over the sum of J is a^2. Every point near the wall
@@ -1619,7 +1623,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   lvls_ = sp.lvlS_m;
   footprint_ = sp.footprint_rad;
   footprint_tilt_ = footprint_tilt_step(sp);
-  const PlaneStats* wall = choose_wall(scanner_.planes(), lvls_, params.door.margin_m);
+  const PlaneStats* wall = choose_wall(scanner_.planes(), lvls_);
   if (wall == nullptr) return s;
   out.wall.found = true;
   out.wall.plane = wall->id;

@@ -1141,6 +1141,34 @@ SweepResult corner_sweep(std::uint64_t first, int count, sim::RandomSceneOptions
   });
 }
 
+TEST(ForwardSweep, APlaneFarBehindWindowsUnderTheCeilingIsNotTheWall) {
+  // The wall held the plane seen through it only with 15 cm of its pixels above the plane's box
+  // (along the rays), and a window 8-15 cm under the ceiling leaves less: the plane 3-5 m behind
+  // was the wall (narrow walls: 170047 +224%, 170159 +594%, 170244 +171%; 170046 and 170141
+  // their leaves missed, walls -79% and +85%). So was the back room seen through 102209's
+  // doorway, boxes hiding most of the wall (wall +24%, the opening missed).
+  sim::RandomSceneOptions high = narrow_rooms(with_windows({}));
+  high.windows_max = 3;
+  high.window_clearance_m = 0.08;
+  high.window_back_min_m = 3.0;
+  high.window_back_max_m = 5.0;
+  high.window_outdoors_probability = 0;
+  const SeedCase cases[] = {{170047, high}, {170159, high}, {170244, high}, {170046, high},
+                            {170141, high}, {102209, turned_scanners()}};
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const SeedCase& k : cases) {
+    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
+                100 * c.wall_err(), 100 * c.door_err());
+    EXPECT_TRUE(c.kind_ok()) << k.seed;
+    // x86-64: +0.08%, +0.23%, +0.11%, +0.41%, +0.23%, -0.13%
+    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;
+    EXPECT_LE(std::fabs(c.door_err()), 0.015) << k.seed;
+  }
+}
+
 TEST(ForwardSweep, FlushLeavesNextToACornerAreFound) {
   sim::RandomSceneOptions opt;
   opt.random_door = false;
