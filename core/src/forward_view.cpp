@@ -2686,6 +2686,32 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     }
     return xb > xa && static_cast<float>(with) >= kMinLintelShare * static_cast<float>(xb - xa);
   };
+  // Whether the wall's hole in front of a leaf behind it, at depth level_m, is door-wide where
+  // the leaf's box [ya, yb) x [za, zb) shows through it: the reveal's jamb hides a side of a leaf
+  // seen at a slant, so what shows of it can be narrower than any door. Judged on three rows
+  // (30%, 50%, 70% of its height), each a run of no wall through the leaf's centre, with wall at
+  // both ends (not the view's edge); the median run at least min_width_m.
+  auto hole_door_wide = [&](float ya, float yb, float za, float zb, float level_m) {
+    const float k = wall.level_m / level_m;  // the leaf's frame along the rays onto the mask's
+    const std::uint32_t w = mask_.width();
+    const auto col = static_cast<std::int64_t>(std::floor((k * 0.5f * (ya + yb) - u0) / qd_));
+    if (col < 0 || col >= static_cast<std::int64_t>(w)) return false;
+    const auto c = static_cast<std::uint32_t>(col);
+    std::uint32_t runs[3];
+    int n = 0;
+    for (const float f : {0.3f, 0.5f, 0.7f}) {
+      const std::uint32_t row = px(k * (za + f * (zb - za)), v0, mask_.height());
+      if (row >= mask_.height() || mask_.get(c, row)) return false;
+      std::uint32_t a = c, b = c;
+      while (a > 0 && !mask_.get(a - 1, row)) --a;
+      while (b + 1 < w && !mask_.get(b + 1, row)) ++b;
+      if (a == 0 || b + 1 == w) return false;
+      runs[n++] = b - a + 1;
+    }
+    std::sort(runs, runs + n);
+    const float wide = static_cast<float>(runs[1]) * qd_;
+    return wide >= lim.min_width_m && wide <= lim.max_width_m;
+  };
   // Judges a door-sized part; true when it is a door candidate (the best one is kept in out).
   auto consider = [&](const Region& g, float gu0, float gv0, std::uint16_t plane, float level_m) {
     const float w = static_cast<float>(g.max_x - g.min_x + 1) * qd_;
@@ -2723,11 +2749,12 @@ void ForwardView::find_leaf(const Points& cloud, const ForwardParams& params, co
     }
     if (h + hidden_m < lim.min_height_m || h + hidden_m > lim.max_height_m) return false;
     if (w < lim.min_width_m) {
+      // Hidden at a side: by a box (a part of the wall's own level, ringed by its frame gap), or
+      // by its reveal (a leaf behind the wall).
       const float missing = lim.min_width_m - w, zf = z0 - hidden_m;
-      if (w < kMinSideHiddenLeafShare * lim.min_width_m || !ringed() ||
-          !(hidden_band(y0 - missing, y0, zf, z1) || hidden_band(y1, y1 + missing, zf, z1))) {
-        return false;
-      }
+      if (w < kMinSideHiddenLeafShare * lim.min_width_m) return false;
+      const bool boxed = ringed() && (hidden_band(y0 - missing, y0, zf, z1) || hidden_band(y1, y1 + missing, zf, z1));
+      if (!boxed && (own || !hole_door_wide(y0, y1, z0, z1, level_m))) return false;
       partly_hidden = true;
     }
     if (area <= best_area) return true;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <functional>
 #include <initializer_list>
+#include <utility>
 #include <vector>
 
 #include "sweep.hpp"
@@ -1166,6 +1167,32 @@ TEST(ForwardSweep, APlaneFarBehindWindowsUnderTheCeilingIsNotTheWall) {
     // x86-64: +0.08%, +0.23%, +0.11%, +0.41%, +0.23%, -0.13%
     EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;
     EXPECT_LE(std::fabs(c.door_err()), 0.015) << k.seed;
+  }
+}
+
+TEST(ForwardSweep, RecessedLeavesTheirRevealHidesAtASideAreDoors) {
+  // A leaf 20-38 cm behind the wall, its door 15 cm from a corner of a wide, near wall, is seen
+  // at up to 60 degrees: the reveal's jamb hides 40% of its width and less than min_width_m
+  // shows. It was no door, and the wall's hole in front of it an opening (15 of 200). The hole is
+  // door-wide, so the leaf is the door.
+  sim::RandomSceneOptions deep = only_door(sim::DoorKind::kLeafRecessed);
+  deep.leaf_recess_m = std::make_pair(0.2, 0.38);
+  deep.wall_width_min_m = 4.0;
+  deep.wall_width_max_m = 7.0;
+  deep.wall_distance_min_m = 1.5;
+  deep.wall_distance_max_m = 3.0;
+  deep.door_side_m = 0.15;
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  for (const std::uint64_t seed : {180006u, 180016u, 180054u, 180060u, 180124u}) {
+    const testing::SweepCase c = testing::run_case(fv, seed, deep);
+    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed), 100 * c.wall_err(),
+                100 * c.door_err());
+    EXPECT_TRUE(c.kind_ok()) << seed;
+    // x86-64: walls -0.07% to +0.23%, doors -0.60% to +1.95%
+    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;
+    EXPECT_LE(std::fabs(c.door_err()), 0.025) << seed;
   }
 }
 

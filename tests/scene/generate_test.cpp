@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -599,6 +600,25 @@ TEST(Generate, ADoorCanStandNextToACorner) {
     std::vector<float> xyz;
     SceneTruth truth;
     ASSERT_EQ(generate(b.scene, b.scanner, seed, xyz, truth), Status::kOk) << seed;
+  }
+}
+
+TEST(Generate, RecessedLeavesCanStandDeeper) {
+  // leaf_recess_m maps the 5-20 cm draw onto its range; everything else stays as drawn.
+  RandomSceneOptions opt;
+  opt.random_door = false;
+  opt.door = DoorKind::kLeafRecessed;
+  RandomSceneOptions deep = opt;
+  deep.leaf_recess_m = std::make_pair(0.2, 0.38);
+  for (std::uint64_t seed = 1; seed < 40; ++seed) {
+    const RandomScene a = draw_scene(seed, opt), b = draw_scene(seed, deep);
+    const double t = (a.scene.door.leaf_offset_m - 0.05) / 0.15;
+    EXPECT_GE(t, 0.0) << seed;
+    EXPECT_LE(t, 1.0) << seed;
+    EXPECT_NEAR(b.scene.door.leaf_offset_m, 0.2 + 0.18 * t, 1e-12) << seed;
+    EXPECT_EQ(a.scene.door.width_m, b.scene.door.width_m);
+    EXPECT_EQ(a.scene.back_room_depth_m, b.scene.back_room_depth_m);
+    EXPECT_EQ(a.scanner.spacing_m, b.scanner.spacing_m);
   }
 }
 

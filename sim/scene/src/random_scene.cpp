@@ -164,7 +164,10 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   door.kind = o.random_door ? drawn_kind : o.door;
   door.width_m = rng.uniform(o.door_width_min_m, o.door_width_max_m);
   door.height_m = std::min(rng.uniform(o.door_height_min_m, o.door_height_max_m), sc.room_height_m - 0.15);
-  const double recess = rng.uniform(0.05, 0.20);
+  double recess = rng.uniform(0.05, 0.20);
+  if (o.leaf_recess_m) {
+    recess = o.leaf_recess_m->first + (recess - 0.05) / 0.15 * (o.leaf_recess_m->second - o.leaf_recess_m->first);
+  }
   const double flush = rng.uniform(0.0, 0.02);
   door.leaf_offset_m = door.kind == DoorKind::kLeafRecessed ? recess : flush;
   door.frame_gap_m = rng.uniform(0.02, 0.04);

@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <optional>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -321,6 +322,9 @@ struct RandomSceneOptions {
   /// falls): a door next to a corner. Unset: the door's centre as drawn, its hole at least 0.3 m
   /// from either side.
   std::optional<double> door_side_m;
+  /// How far behind the wall a recessed leaf stands: 5-20 cm as drawn, or mapped onto
+  /// [min, max] of this (the same draw: every seed keeps its other choices).
+  std::optional<std::pair<double, double>> leaf_recess_m;
   /// Windows per scene, drawn in [windows_min, windows_max] after every other draw (so the 0 of
   /// the default makes no draw and leaves every seed's scene as it was): 0.6-1.5 m wide,
   /// 0.8-1.5 m tall (less where the ceiling is near), sill 0.6-1.2 m, each at least
