@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <functional>
 #include <initializer_list>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -741,9 +742,11 @@ struct SeedCase {
   sim::RandomSceneOptions opt;
 };
 
-// Each scene's flush leaf is found, its wall and door within max_wall and max_door.
+// Each scene's door kind is found right (its truth `kind` when one is given), its wall and door
+// within max_wall and max_door.
 template <std::size_t N>
-void expect_flush_leaves(const SeedCase (&cases)[N], double max_wall, double max_door) {
+void expect_cases(const SeedCase (&cases)[N], double max_wall, double max_door,
+                  std::optional<sim::DoorKind> kind = std::nullopt) {
   Capacities caps;
   caps.max_points = 1u << 21;
   ForwardView fv(caps);
@@ -751,11 +754,19 @@ void expect_flush_leaves(const SeedCase (&cases)[N], double max_wall, double max
     const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
     std::printf("seed %llu: %.1f mm spacing, wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
                 1000 * c.spacing_m, 100 * c.wall_err(), 100 * c.door_err());
-    ASSERT_EQ(c.truth_kind, sim::DoorKind::kLeafFlush) << k.seed;
+    if (kind) {
+      ASSERT_EQ(c.truth_kind, *kind) << k.seed;
+    }
     EXPECT_TRUE(c.kind_ok()) << k.seed;
     EXPECT_LE(std::fabs(c.wall_err()), max_wall) << k.seed;
     EXPECT_LE(std::fabs(c.door_err()), max_door) << k.seed;
   }
+}
+
+// Each scene's flush leaf is found, its wall and door within max_wall and max_door.
+template <std::size_t N>
+void expect_flush_leaves(const SeedCase (&cases)[N], double max_wall, double max_door) {
+  expect_cases(cases, max_wall, max_door, sim::DoorKind::kLeafFlush);
 }
 
 TEST(ForwardSweep, ALeafJustBehindANoisyWallLeavesTheWallsNoiseBehind) {
@@ -1059,17 +1070,7 @@ TEST(ForwardSweep, WallPiecesThatShadowsRingBesideThePlanesBoxAreWall) {
   niche.random_door = false;
   niche.door = sim::DoorKind::kNone;
   const SeedCase cases[] = {{101311, coarse}, {109383, windows}, {140346, niche}, {140283, niche}};
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  for (const SeedCase& k : cases) {
-    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
-    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
-                100 * c.wall_err(), 100 * c.door_err());
-    EXPECT_TRUE(c.kind_ok()) << k.seed;
-    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;  // x86-64: -0.04%, +0.08%, +0.84%, -0.24%
-    EXPECT_LE(std::fabs(c.door_err()), 0.015) << k.seed;
-  }
+  expect_cases(cases, 0.01, 0.015);  // x86-64: walls -0.04%, +0.08%, +0.84%, -0.24%
 }
 
 TEST(ForwardSweep, ANicheAboveABoxIsNoDoor) {
@@ -1156,18 +1157,7 @@ TEST(ForwardSweep, APlaneFarBehindWindowsUnderTheCeilingIsNotTheWall) {
   high.window_outdoors_probability = 0;
   const SeedCase cases[] = {{170047, high}, {170159, high}, {170244, high}, {170046, high},
                             {170141, high}, {102209, turned_scanners()}};
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  for (const SeedCase& k : cases) {
-    const testing::SweepCase c = testing::run_case(fv, k.seed, k.opt);
-    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(k.seed),
-                100 * c.wall_err(), 100 * c.door_err());
-    EXPECT_TRUE(c.kind_ok()) << k.seed;
-    // x86-64: +0.08%, +0.23%, +0.11%, +0.41%, +0.23%, -0.13%
-    EXPECT_LE(std::fabs(c.wall_err()), 0.01) << k.seed;
-    EXPECT_LE(std::fabs(c.door_err()), 0.015) << k.seed;
-  }
+  expect_cases(cases, 0.01, 0.015);  // x86-64: walls +0.08%, +0.23%, +0.11%, +0.41%, +0.23%, -0.13%
 }
 
 TEST(ForwardSweep, RecessedLeavesTheirRevealHidesAtASideAreDoors) {
@@ -1182,18 +1172,9 @@ TEST(ForwardSweep, RecessedLeavesTheirRevealHidesAtASideAreDoors) {
   deep.wall_distance_min_m = 1.5;
   deep.wall_distance_max_m = 3.0;
   deep.door_side_m = 0.15;
-  Capacities caps;
-  caps.max_points = 1u << 21;
-  ForwardView fv(caps);
-  for (const std::uint64_t seed : {180006u, 180016u, 180054u, 180060u, 180124u}) {
-    const testing::SweepCase c = testing::run_case(fv, seed, deep);
-    std::printf("seed %llu: wall %+.2f%%, door %+.2f%%\n", static_cast<unsigned long long>(seed), 100 * c.wall_err(),
-                100 * c.door_err());
-    EXPECT_TRUE(c.kind_ok()) << seed;
-    // x86-64: walls -0.07% to +0.23%, doors -0.60% to +1.95%
-    EXPECT_LE(std::fabs(c.wall_err()), 0.005) << seed;
-    EXPECT_LE(std::fabs(c.door_err()), 0.025) << seed;
-  }
+  const SeedCase cases[] = {{180006, deep}, {180016, deep}, {180054, deep}, {180060, deep}, {180124, deep}};
+  // x86-64: walls -0.07% to +0.23%, doors -0.60% to +1.95%
+  expect_cases(cases, 0.005, 0.025, sim::DoorKind::kLeafRecessed);
 }
 
 TEST(ForwardSweep, FlushLeavesNextToACornerAreFound) {
