@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <vector>
 
 #include "number_text.hpp"
 
@@ -87,10 +88,27 @@ double cells(double extent_m, double cell_m) {
 }  // namespace
 
 bool within_point_limit(const LoadedCloud& in, std::string& error) {
-  if (in.cloud.size() <= kMaxPointsLimit) return true;
-  error = in.path + ": " + std::to_string(in.cloud.size()) + " points exceed the core's limit of " +
-          std::to_string(kMaxPointsLimit) + " (decimate the cloud)";
+  const std::size_t n = in.cloud.size();
+  if (n <= kMaxPointsLimit) return true;
+  const std::size_t k = (n + kMaxPointsLimit - 1) / kMaxPointsLimit;  // ceil(n / k) <= the limit
+  error = in.path + ": " + std::to_string(n) + " points exceed the core's limit of " +
+          std::to_string(kMaxPointsLimit) + " (keep every k-th point: --decimate " + std::to_string(k) + ")";
   return false;
+}
+
+void decimate_cloud(LoadedCloud& in, std::uint32_t every) {
+  in.decimate = std::max<std::uint32_t>(every, 1);
+  if (in.decimate == 1) return;
+  std::vector<float>& xyz = in.cloud.xyz;
+  const std::size_t n = in.cloud.size();
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; i += in.decimate, ++kept) {
+    xyz[3 * kept] = xyz[3 * i];
+    xyz[3 * kept + 1] = xyz[3 * i + 1];
+    xyz[3 * kept + 2] = xyz[3 * i + 2];
+  }
+  xyz.resize(3 * kept);
+  in.decimated_out = n - kept;
 }
 
 bool capacities_for(const LoadedCloud& in, const ScanParams& params, bool auto_qd,

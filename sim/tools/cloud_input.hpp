@@ -1,5 +1,6 @@
 #pragma once
 /// Loading a point file for a subcommand, and sizing the core's workspace from what was loaded.
+#include <cstdint>
 #include <string>
 
 #include "levelscan/core/cloud_view.hpp"
@@ -19,6 +20,8 @@ struct LoadedCloud {
   sim::Viewpoint viewpoint;      ///< the file's sensor pose (PCD VIEWPOINT), identity otherwise
   bool in_sensor_frame = false;  ///< the points were moved by it (move_to_sensor_frame)
   double load_ms = 0;
+  std::uint32_t decimate = 1;      ///< every decimate-th point of the file kept (--decimate)
+  std::uint64_t decimated_out = 0; ///< points that left out
 };
 
 /// The --units option's text as a unit; false with "--units must be m, cm or mm (got TEXT)" in
@@ -48,9 +51,14 @@ CloudBox bounding_box(const CloudView& cloud);
 inline constexpr float kUnitHintSpan_m = 1000.0f;
 std::string unit_hint(const LoadedCloud& in);
 
-/// False with "FILE: N points exceed the core's limit of M (decimate the cloud)" in `error` when
-/// the cloud has more points than any workspace can hold (config.hpp: kMaxPointsLimit).
+/// False with "FILE: N points exceed the core's limit of M (keep every k-th point: --decimate k)"
+/// in `error` when the cloud has more points than any workspace can hold (config.hpp:
+/// kMaxPointsLimit); k is the least that fits.
 bool within_point_limit(const LoadedCloud& in, std::string& error);
+
+/// Keeps every `every`-th point of the cloud in file order (1: all of them), counting the others
+/// in decimated_out. A scan's rows stay rows: its grid gets a coarser step along them.
+void decimate_cloud(LoadedCloud& in, std::uint32_t every);
 
 /// Capacities for scanning `cloud` with `params`: points = the cloud's size, levels enough for
 /// its extent at lvlS, level images large enough for its extent at qD, or, with `auto_qd` (the

@@ -46,6 +46,7 @@ struct DecomposeOptions {
   float merge_overlap = DecomposeParams{}.merge_overlap;
   unsigned threads = 0;  // 0: one per core
   std::string units = "m";
+  std::uint32_t decimate = 1;
   bool json = false;
   std::string images_dir;
   bool progress = false, quiet = false;
@@ -332,6 +333,7 @@ void run_decompose(const DecomposeOptions& o) {
   LoadedCloud in;
   std::string error;
   if (!load_cloud(o.file, units, progress, in, error)) fail(error);
+  decimate_cloud(in, o.decimate);
   const DecomposeParams params = params_from(o);
   if (validate(params) != Status::kOk) fail("parameters out of range");
   DecomposeCapacities caps;
@@ -404,6 +406,9 @@ void add_decompose_command(CLI::App& app) {
   cmd->add_option("--units", o->units, "length unit of the file's coordinates")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->default_str("m");
+  cmd->add_option("--decimate", o->decimate, "keep every Nth point of the file (clouds beyond the core's point limit)")
+      ->check(CLI::Range(1u, 1000000u))
+      ->default_val(1);
   cmd->add_flag("--json", o->json, "print one JSON object instead of the table");
   cmd->add_option("--images", o->images_dir, "write plane_NNN.png and top_view.png into DIR")
       ->type_name("DIR");

@@ -28,6 +28,10 @@ json input_json(const LoadedCloud& in, std::uint64_t core_rejected) {
       {"records_read", in.stats.points_read},
       {"nan_skipped", in.stats.nan_skipped},
   };
+  if (in.decimate > 1) {  // (absent unless --decimate kept fewer points than the file has)
+    j["decimate"] = in.decimate;
+    j["decimated_out"] = in.decimated_out;
+  }
   if (in.viewpoint.given()) {  // (absent for the usual sensor-frame file, as before)
     const sim::Viewpoint& v = in.viewpoint;
     j["viewpoint"] = {{"origin_m", {v.origin_m[0], v.origin_m[1], v.origin_m[2]}},

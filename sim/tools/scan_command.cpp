@@ -42,6 +42,7 @@ struct ScanOptions {
   std::uint32_t min_points = ScanParams{}.min_points;
   std::vector<float> range_m;
   std::string units = "m";
+  std::uint32_t decimate = 1;
   bool json = false;
   std::string images_dir;
   bool no_align = false;
@@ -150,6 +151,10 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
               static_cast<unsigned long long>(in.stats.nan_skipped) + s.points_rejected +
                   s.points_over_capacity,
               to_string(p.axis));
+  if (in.decimate > 1) {
+    std::printf("decimate: 1 point in %u of the file kept, %llu left out\n", in.decimate,
+                static_cast<unsigned long long>(in.decimated_out));
+  }
   std::printf("params: lvlS %g m, lvlRS %g, qD %g m%s, close %d px, open %d px, fill holes %g m2, "
               "min area %g m2, min points %u\n",
               static_cast<double>(p.lvlS_m), static_cast<double>(p.lvlRS),
@@ -298,6 +303,7 @@ void run_scan(const ScanOptions& o) {
   LoadedCloud in;
   std::string error;
   if (!load_cloud(o.file, units, progress, in, error)) fail(error);
+  decimate_cloud(in, o.decimate);
   if (const std::string hint = unit_hint(in); !hint.empty()) {
     std::fprintf(stderr, "levelscan scan: warning: %s\n", hint.c_str());
   }
@@ -406,6 +412,9 @@ void add_scan_command(CLI::App& app) {
   cmd->add_option("--units", o->units, "length unit of the file's coordinates")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->default_str("m");
+  cmd->add_option("--decimate", o->decimate, "keep every Nth point of the file (clouds beyond the core's point limit)")
+      ->check(CLI::Range(1u, 1000000u))
+      ->default_val(1);
   cmd->add_flag("--no-align", o->no_align, "x: do not search yaw/pitch for the wall (self-alignment)");
   cmd->add_option("--max-yaw", o->max_yaw_deg, "x: self-alignment searches yaw within +-this, deg")
       ->default_val(o->max_yaw_deg);

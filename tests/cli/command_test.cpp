@@ -349,6 +349,31 @@ TEST(ScanCommand, UnitsScaleToMetres) {
   EXPECT_NE(c.err.find("m; if its unit is mm or cm, give --units"), std::string::npos) << c.err;
 }
 
+TEST(ScanCommand, DecimateKeepsEveryNthPointAndSaysSo) {
+  // A cloud beyond the core's point limit is refused with the --decimate that fits; with it, one
+  // point in N of the file is analysed and the others are counted.
+  const std::string f = (kData / "lab_recessed.pcd").string();
+  const CmdRun a = levelscan("scan " + f + " --json");
+  const CmdRun b = levelscan("scan " + f + " --json --decimate 2");
+  ASSERT_EQ(a.rc, 0) << a.err;
+  ASSERT_EQ(b.rc, 0) << b.err;
+  const json ja = json::parse(a.out), jb = json::parse(b.out);
+  const std::size_t n = ja["input"]["points"];
+  EXPECT_FALSE(ja["input"].contains("decimate"));
+  EXPECT_EQ(jb["input"]["points"], (n + 1) / 2);
+  EXPECT_EQ(jb["input"]["decimate"], 2);
+  EXPECT_EQ(jb["input"]["decimated_out"], n / 2);
+  // Every other point of a scan's rows: a grid half as fine along them, the same wall and door.
+  EXPECT_NEAR(jb["wall"]["area_m2"].get<double>(), ja["wall"]["area_m2"].get<double>(), 0.005 * ja["wall"]["area_m2"].get<double>());
+  EXPECT_EQ(jb["door"]["kind"], ja["door"]["kind"]);
+  EXPECT_NEAR(jb["door"]["area_m2"].get<double>(), ja["door"]["area_m2"].get<double>(), 0.015 * ja["door"]["area_m2"].get<double>());
+  const CmdRun t = levelscan("scan " + f + " --decimate 2 --quiet");
+  ASSERT_EQ(t.rc, 0) << t.err;
+  EXPECT_NE(t.out.find("decimate: 1 point in 2 of the file kept, " + std::to_string(n / 2) + " left out"),
+            std::string::npos)
+      << t.out;
+}
+
 TEST(ScanCommand, ViewpointMovesAFilesPointsIntoTheSensorFrame) {
   // lab_recessed as a map would store it: the sensor 12.5 m out, turned 50 degrees about a
   // slanted axis, with its pose in VIEWPOINT (PCL's convention: p_file = R p_sensor + t).
@@ -456,6 +481,7 @@ TEST(ScanCommand, BadParametersNameTheParameter) {
       {"--open -1", "--open"},       {"--axis w", "--axis"},      {"--units km", "--units"},
       {"--min-area -1", "--min-area"}, {"--range 2 1", "--range"}, {"--range 1", "--range"},
       {"--fill-holes -2", "--fill-holes"}, {"--max-yaw 90", "--max-yaw"}, {"--max-pitch -1", "--max-pitch"}, {"--lvlS 1e-6", "--lvlS"}, {"--bogus", "--bogus"},
+      {"--decimate 0", "--decimate"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);

@@ -341,9 +341,15 @@ TEST(Capacities, MoreThanTheCoresPointLimitIsRefused) {
   Capacities c;
   std::string error;
   EXPECT_FALSE(capacities_for(in, ScanParams{}, true, c, error));
-  EXPECT_NE(error.find("cloud.pcd: 4194305 points exceed the core's limit of 4194304"),
+  EXPECT_NE(error.find("cloud.pcd: 4194305 points exceed the core's limit of 4194304 (keep every k-th point: "
+                       "--decimate 2)"),
             std::string::npos)
       << error;
+  LoadedCloud big = in;
+  decimate_cloud(big, 2);
+  EXPECT_EQ(big.cloud.size(), std::size_t{kMaxPointsLimit / 2 + 1});
+  EXPECT_EQ(big.decimated_out, std::uint64_t{kMaxPointsLimit / 2});
+  EXPECT_TRUE(capacities_for(big, ScanParams{}, true, c, error)) << error;
 }
 
 }  // namespace

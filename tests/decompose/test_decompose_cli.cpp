@@ -74,6 +74,17 @@ TEST(DecomposeCli, JsonCarriesNormalsCentroidsAndTotalTime) {
   }
 }
 
+TEST(DecomposeCli, DecimateKeepsEveryNthPoint) {
+  const Output o = run("decompose " + paper_pcd() + " --units cm --step-h 20 --step-v 20 --decimate 3 --json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  const std::size_t n = testing::make_paper_cloud().size();
+  EXPECT_EQ(j["input"]["points"], (n + 2) / 3);
+  EXPECT_EQ(j["input"]["decimate"], 3);
+  EXPECT_EQ(j["input"]["decimated_out"], n - (n + 2) / 3);
+  EXPECT_GE(j["planes"].size(), 8u);  // the paper cloud's 9 planes, a third of their points each
+}
+
 TEST(DecomposeCli, TableAndImages) {
   const std::string dir = std::string(LEVELSCAN_SCRATCH_DIR) + "/images";
   std::filesystem::remove_all(dir);
@@ -87,7 +98,7 @@ TEST(DecomposeCli, TableAndImages) {
 
 TEST(DecomposeCli, BadOptionsFailWithOneLine) {
   for (const char* bad : {"--step-h 0", "--step-v -5", "--step-h nan", "--step-v 200", "--lvlS 0",
-                          "--qD -1", "--merge-overlap 0", "--units km"}) {
+                          "--qD -1", "--merge-overlap 0", "--units km", "--decimate 0"}) {
     const Output o = run("decompose " + paper_pcd() + " " + bad);
     EXPECT_NE(o.status, 0) << bad;
     EXPECT_NE(o.out.find("levelscan"), std::string::npos) << bad << ": " << o.out;
