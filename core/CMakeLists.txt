@@ -4,6 +4,7 @@ add_library(levelscan_core
   src/bit_image.cpp
   src/forward_view.cpp
   src/decompose.cpp
+  src/sample_tiling.cpp
 
 )
 add_library(levelscan::core ALIAS levelscan_core)

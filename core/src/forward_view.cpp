@@ -12,6 +12,7 @@
 
 #include "int_floor.hpp"
 #include "sample_cells.hpp"
+#include "sample_tiling.hpp"
 
 namespace levelscan {
 namespace {
@@ -111,6 +112,8 @@ constexpr std::size_t kGridSamplePoints = 16384;
 constexpr int kTiltSearchSteps = 4;
 constexpr double kTiltSearchCoarse = 0.0131;  // tan 0.75 deg
 constexpr double kTiltSearchFine = 0.0022;    // tan 0.125 deg
+/// Rings of squares the tiling probe tries about the wall plane's mean.
+constexpr std::int32_t kTilingProbeRings = 8;
 /// Gaps between rows longer than this many bins are missing rows (kept out of the mean gap).
 constexpr std::uint32_t kMaxGridGapBins = 256;
 /// Occlusion is judged in blocks of at least this many pixels a side.
@@ -640,7 +643,8 @@ Eigen::Matrix3f forward_rotation(float yaw_deg, float pitch_deg, float roll_deg)
 
 Eigen::Matrix3f forward_rotation(const ForwardResult& r) { return forward_rotation(r.yaw_deg, r.pitch_deg, r.roll_deg); }
 
-ForwardView::ForwardView(const Capacities& caps) : scanner_(caps), lent_(scanner_.label_scratch()) {
+ForwardView::ForwardView(const Capacities& caps)
+    : scanner_(caps), lent_(scanner_.label_scratch()), probe_(std::make_unique<detail::TilingProbe>()) {
   // Sized from the scanner's capacities: they are valid even when `caps` were not.
   const Capacities& c = scanner_.capacities();
   const std::size_t words = c.max_image_pixels / 64u + c.max_image_side + 1u;
@@ -667,7 +671,7 @@ ForwardView::~ForwardView() = default;
 std::size_t ForwardView::workspace_bytes() const {
   return scanner_.workspace_bytes() + image_words_.capacity() * sizeof(std::uint64_t) +
          (column_bottom_.capacity() + heights_.capacity() + profile_n_.capacity()) * sizeof(std::uint32_t) +
-         profile_sum_.capacity() * sizeof(double) + sizeof(*this);
+         profile_sum_.capacity() * sizeof(double) + probe_->bytes() + sizeof(*this);
 }
 
 // The scanner dots its matrix's rows with the view's (x, y, z) from left to right. Given the
@@ -695,8 +699,12 @@ Status ForwardView::scan_sorted(const Points& pts, const ScanParams& params, boo
   return scan(pts, params);
 }
 
-Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params,
-                                ScanParams& out, float& step_rad, float& tilt_aspect, bool& sorted) {
+Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
+                                ForwardResult& res, bool& sorted) {
+  float& step_rad = res.step_rad;
+  float& tilt_aspect = res.tilt_per_pan_step;
+  res.cell_tiling = 0;
+  res.cell_scale = 1;
   // This call's coarse pass only: a flag kept across calls once let an untuned call after a tuned
   // one sweep the earlier call's cloud again (fuzzing, session 14).
   sorted = false;
@@ -736,6 +744,8 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   if (scanner_.render_plane(wall->id, mask_words_, img) != Status::kOk) return Status::kOk;
   const PixelGrid grid = grid_of(*wall, kCoarseQd_m, img);
   const float near_m = wall->mean_m.x() - 2.0f * out.lvlS_m, far_m = wall->mean_m.x() + 2.0f * out.lvlS_m;
+  place_tiling_probe(*wall, img, wall->points > 0 ? std::sqrt(wall->area_m2 / static_cast<float>(wall->points)) : 0.0f);
+  detail::TilingProbe& probe = *probe_;
   // The points near the wall whose rays meet its image.
   auto near_wall = [&](std::size_t i, float& xf, float& yf, float& zf) {
     xf = cloud.x(i);
@@ -778,6 +788,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
     float u_m = 0, v_m = 0;
     Pixel px;
     if (!ray_pixel(xf, yf, zf, grid, level_m, u_m, v_m, px) || !wall_img.get(px.x, px.y)) return;
+    probe.add(u_m, v_m);
     jx[nj] = xf;
     jy[nj] = yf;
     jz[nj] = zf;
@@ -825,11 +836,59 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
     out.footprint_rad = step_rad / std::sqrt(tilt_aspect);
     out.footprint_tilt_rad = step_rad * std::sqrt(tilt_aspect);
   }
+  // Cells that do not tile the wall (random directions, a grid jittered by half a step) overlap
+  // and leave gaps: they are enlarged as cell_scale_for_share says, within the valid cells.
+  const float widest = std::max(out.footprint_rad, footprint_tilt_step(out));
+  res.cell_tiling = probe.share(0.5f * out.footprint_rad, 0.5f * footprint_tilt_step(out));
+  res.cell_scale = std::max(1.0f, std::min(detail::cell_scale_for_share(res.cell_tiling), kMaxFootprint_rad / widest));
+  out.footprint_rad *= res.cell_scale;
+  out.footprint_tilt_rad *= res.cell_scale;
   out.close_px = 1;
   out.open_px = 1;
   out.fill_holes_max_m2 = 9.0f * spacing * spacing;  // up to 3 x 3 missing samples
   fit_image_capacity(extent_u, extent_v, out);
   return Status::kOk;
+}
+
+// The patch is kPatchSpacings spacings a side with a margin of 1.5 (cells reach half a spacing
+// and more off axis), inside a square of coarse pixels that are wall all over; the squares
+// tried step out from the plane's mean in rings of half a square, up to kTilingProbeRings.
+void ForwardView::place_tiling_probe(const PlaneStats& wall, const BitImage& img, float spacing_m) {
+  detail::TilingProbe& probe = *probe_;
+  probe.begin(0, 0, 0, 0, 0);  // (none)
+  if (!(spacing_m > 0) || img.width() == 0 || img.height() == 0) return;
+  const float side_m = detail::TilingProbe::kPatchSpacings * spacing_m, margin_m = 1.5f * spacing_m;
+  const float block = std::ceil((side_m + 2.0f * margin_m) / kCoarseQd_m) + 1.0f;
+  if (!(block <= static_cast<float>(std::min(img.width(), img.height())))) return;
+  const auto b = static_cast<std::int32_t>(block);
+  const auto w = static_cast<std::int32_t>(img.width()), h = static_cast<std::int32_t>(img.height());
+  const float cu = (wall.mean_m.y() - wall.origin_m.x()) / kCoarseQd_m - 0.5f * block;
+  const float cv = (wall.mean_m.z() - wall.origin_m.y()) / kCoarseQd_m - 0.5f * block;
+  auto all_set = [&](std::int32_t x0, std::int32_t y0) {
+    if (x0 < 0 || y0 < 0 || x0 + b > w || y0 + b > h) return false;
+    for (std::int32_t y = y0; y < y0 + b; ++y) {
+      for (std::int32_t x = x0; x < x0 + b; ++x) {
+        if (!img.get(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))) return false;
+      }
+    }
+    return true;
+  };
+  const std::int32_t stride = std::max(1, b / 2);
+  const auto x_mid = static_cast<std::int32_t>(std::lround(std::clamp(cu, 0.0f, static_cast<float>(w - b))));
+  const auto y_mid = static_cast<std::int32_t>(std::lround(std::clamp(cv, 0.0f, static_cast<float>(h - b))));
+  for (std::int32_t ring = 0; ring <= kTilingProbeRings; ++ring) {
+    for (std::int32_t dy = -ring; dy <= ring; ++dy) {
+      for (std::int32_t dx = -ring; dx <= ring; ++dx) {
+        if (std::max(std::abs(dx), std::abs(dy)) != ring) continue;
+        const std::int32_t x0 = x_mid + dx * stride, y0 = y_mid + dy * stride;
+        if (!all_set(x0, y0)) continue;
+        const float pad = 0.5f * (block * kCoarseQd_m - side_m);
+        probe.begin(wall.origin_m.x() + static_cast<float>(x0) * kCoarseQd_m + pad,
+                    wall.origin_m.y() + static_cast<float>(y0) * kCoarseQd_m + pad, side_m, margin_m, wall.level_m);
+        return;
+      }
+    }
+  }
 }
 
 // Pixels no finer than the image capacity allows. The coarse pass's levels are the fine pass's
@@ -1597,13 +1656,29 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
   return Status::kOk;
 }
 
-Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& params,
-                                 ForwardResult& out) {
+Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out) {
+  const Status s = find_wall_and_door(cloud, params, out);
+  // Cells scaled by f overshoot an outline by about (f - 1) s / 2: the wall's into its door's
+  // hole (the floor line is no outline), a flush leaf's into its frame gap. A recessed leaf comes
+  // out whole without (its outline is the reveal's shadow or its jambs': 2% small with it).
+  if (out.cell_scale > 1.0f && out.door.kind != DoorKind::kNone) {
+    const float d = 0.5f * (out.cell_scale - 1.0f) * out.spacing_m;
+    const float w = out.door.width_m, h = out.door.height_m;
+    out.wall.area_m2 = std::max(0.0f, out.wall.area_m2 - d * (2.0f * h + w));
+    if (out.door.kind == DoorKind::kOpening) {
+      out.door.area_m2 += d * (2.0f * h + w);
+    } else if (out.door.level_m - out.wall.level_m < lvls_) {
+      out.door.area_m2 = std::max(0.0f, out.door.area_m2 - d * 2.0f * (w + h));
+    }
+  }
+  return s;
+}
+
+Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams& params,
+                                       ForwardResult& out) {
   ScanParams sp;
-  float aspect = 1;
   bool sorted = false;
-  LEVELSCAN_TRY(auto_params(cloud, params, sp, out.step_rad, aspect, sorted));
-  out.tilt_per_pan_step = aspect;
+  LEVELSCAN_TRY(auto_params(cloud, params, sp, out, sorted));
   // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
   scanner_.keep_largest_level(mask_words_);
   Status s = scan_sorted(cloud, sp, sorted);

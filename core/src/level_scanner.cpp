@@ -488,7 +488,7 @@ Status validate(const ScanParams& p) {
     return Status::kInvalidArgument;
   }
   if (p.min_area_m2 < 0 || p.spacing_m < 0 || p.fill_holes_max_m2 < 0 || p.footprint_rad < 0 ||
-      p.footprint_rad > 0.2f || p.footprint_tilt_rad < 0 || p.footprint_tilt_rad > 0.2f) {
+      p.footprint_rad > kMaxFootprint_rad || p.footprint_tilt_rad < 0 || p.footprint_tilt_rad > kMaxFootprint_rad) {
     return Status::kInvalidArgument;
   }
   if (p.axis != Axis::kX && p.axis != Axis::kY && p.axis != Axis::kZ) return Status::kInvalidArgument;

@@ -180,6 +180,10 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
                 static_cast<double>(run.fwd.yaw_deg), static_cast<double>(run.fwd.pitch_deg),
                 static_cast<double>(run.fwd.roll_deg), run.fwd.align_scans);
   }
+  if (run.fwd.cell_scale != 1.0f) {  // (only then: a grid's output stays as it was)
+    std::printf("samples: their cells cover %.2f of what they add up to (a grid: 1), cells scaled by %.2f\n",
+                static_cast<double>(run.fwd.cell_tiling), static_cast<double>(run.fwd.cell_scale));
+  }
   const WallReport& w = run.fwd.wall;
   if (w.found) {
     std::printf("wall: plane %u, area %.4f m2, level %.3f m, width %.3f m, height %.3f m\n",
@@ -245,6 +249,8 @@ json make_json(const LoadedCloud& in, const ScanOptions& o, const ScanRun& run,
         {"spacing_m", json_number(f.spacing_m)},
         {"angular_step_deg", json_number(f.step_rad * 57.29578f)},
         {"tilt_per_pan_step", json_number(f.tilt_per_pan_step)},
+        {"cell_tiling", json_number(f.cell_tiling)},
+        {"cell_scale", json_number(f.cell_scale)},
         {"notches", f.notches},
         {"shadowed", f.shadowed},
         {"fov_clipped_px", f.fov_clipped_px},

@@ -158,6 +158,9 @@ TEST_P(BundledScan, JsonHasTheKeys) {
   EXPECT_EQ(j["params"]["self_align"], true);
   EXPECT_GT(j["forward"]["alignment"]["scans"].get<int>(), 0);
   EXPECT_EQ(j["forward"]["fov_clipped_px"], 0);  // the bundled scans' views hold their walls
+  // A pan/tilt grid: its cells tile the wall and keep their size.
+  EXPECT_GT(j["forward"]["cell_tiling"].get<double>(), 0.95);
+  EXPECT_EQ(j["forward"]["cell_scale"].get<double>(), 1.0);
   // The alignment finds the scanner's yaw (the truth's sensor yaw) within half a degree.
   EXPECT_NEAR(j["forward"]["alignment"]["yaw_deg"].get<double>(), truth["scanner"]["yaw_deg"].get<double>(), 0.5);
   EXPECT_EQ(j["params"]["requested"]["qD"], 0.02);  // what was asked, before auto-tuning

@@ -1,6 +1,8 @@
 add_executable(test_core test_level_scanner.cpp test_bit_image.cpp test_forward_view.cpp
-  test_rotated_scan.cpp test_scan_modes.cpp)
+  test_rotated_scan.cpp test_scan_modes.cpp test_sample_tiling.cpp)
 target_link_libraries(test_core PRIVATE levelscan::core GTest::gtest_main)
+# (the tiling probe is private to core/: its test reads core/src)
+target_include_directories(test_core PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 levelscan_warnings(test_core)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 

@@ -539,6 +539,34 @@ TEST(ForwardSweep, JitteredScanGridsKeepTheAccuracy) {
   EXPECT_GE(r.door.within(0.015), 0.89);    // x86-64: 97% (the exact grid: 93%)
 }
 
+TEST(ForwardSweep, GridsJitteredByHalfAStepGetCellsThatTileTheWall) {
+  // Each ray anywhere in its cell: the cells cover 0.75 of the wall's share and are scaled by
+  // about 1.12 (unscaled, walls came out 0.3% small on average).
+  sim::RandomSceneOptions opt;
+  opt.angle_jitter = 0.5;
+  SweepResult r = sweep(6000, 40, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 1);               // x86-64: 0
+  EXPECT_GE(r.wall.within(0.005), 0.9);      // x86-64: 98% (cells unscaled: 85%)
+  EXPECT_LE(r.wall.quantile(0.5), 0.0015);   // x86-64: 0.09% (unscaled: 0.27%)
+  EXPECT_GE(r.door.within(0.015), 0.9);      // x86-64: 97% (unscaled: 97%)
+}
+
+TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
+  // Rays in random directions, as many as the grid's: the cells cover 1 - 1/e of the wall's
+  // share and are scaled by about 1.8, the door's outline corrected for it (unscaled: walls 13%
+  // small, none within 0.5%; doors 9% off). A flush leaf's frame gap is not sampled evenly
+  // enough to be told from the wall at every spacing.
+  sim::RandomSceneOptions opt;
+  opt.random_directions = true;
+  SweepResult r = sweep(7000, 40, opt);
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, 2);               // x86-64: 1 (a flush leaf at 21 mm)
+  EXPECT_LE(r.wall.quantile(0.5), 0.004);    // x86-64: 0.19%
+  EXPECT_GE(r.wall.within(0.005), 0.8);      // x86-64: 90%
+  EXPECT_GE(r.door.within(0.015), 0.9);      // x86-64: 100%
+}
+
 /// Near walls (1.5-2.5 m) seen through a +-45 x +-35 degree field of view, which cuts most of
 /// them: scene `seed` generated and analysed (the result in `r`).
 testing::SweepCase near_scene_cut_by_the_view(ForwardView& fv, std::uint64_t seed, sim::Projection projection,

@@ -364,6 +364,45 @@ TEST(Generate, AngleJitterMovesEachRayWithinItsCell) {
   }
 }
 
+TEST(Generate, RandomDirectionsSpreadTheGridsRaysEvenlyOverItsCells) {
+  SceneSpec scene;
+  scene.door.kind = DoorKind::kNone;
+  ScannerSpec scanner = limited_scanner();
+  const Scan grid = run(scene, scanner, 1);
+  scanner.random_directions = true;
+  scanner.angle_jitter = 0.25;  // (moot)
+  const Scan a = run(scene, scanner, 1);
+  const Scan b = run(scene, scanner, 1);
+  EXPECT_EQ(a.xyz, b.xyz);  // keyed draws: the same seed, the same scan
+  ASSERT_EQ(a.truth.points, grid.truth.points);  // as many rays, every one on the wall
+  EXPECT_EQ(a.truth.wall_visible_area_m2, grid.truth.wall_visible_area_m2);
+  // Within the cells' span (half a step beyond the outer rays), pan and sin(tilt) even: 4 x 4
+  // bins each hold their share within 5 sigma; and off the grid (most rays far from a column).
+  const double step = a.truth.pan_step_deg, tstep = a.truth.tilt_step_deg;
+  const double pan_lo = -12.0 - 0.5 * step, pan_hi = 17.0 + 0.5 * step;
+  const double s_lo = std::sin((-9.0 - 0.5 * tstep) * kPi / 180.0), s_hi = std::sin((11.0 + 0.5 * tstep) * kPi / 180.0);
+  int bins[4][4] = {};
+  std::size_t off_column = 0;
+  for (std::size_t i = 0; i < a.truth.points; ++i) {
+    const Eigen::Vector3d p = point(a, i).normalized();
+    const double pan = std::atan2(p.y(), p.x()) * 180.0 / kPi;
+    ASSERT_GE(pan, pan_lo - 1e-6) << i;
+    ASSERT_LE(pan, pan_hi + 1e-6) << i;
+    ASSERT_GE(p.z(), s_lo - 1e-6) << i;
+    ASSERT_LE(p.z(), s_hi + 1e-6) << i;
+    const double col = (pan + 12.0) / step;
+    off_column += std::fabs(col - std::round(col)) > 0.25 ? 1u : 0u;
+    const int bu = std::min(3, static_cast<int>(4.0 * (pan - pan_lo) / (pan_hi - pan_lo)));
+    const int bv = std::min(3, static_cast<int>(4.0 * (p.z() - s_lo) / (s_hi - s_lo)));
+    ++bins[bu][bv];
+  }
+  const double share = static_cast<double>(a.truth.points) / 16.0;
+  for (const auto& row : bins) {
+    for (const int n : row) EXPECT_NEAR(n, share, 5.0 * std::sqrt(share));
+  }
+  EXPECT_GT(off_column, a.truth.points / 3);  // about half (a grid's: none)
+}
+
 TEST(Generate, MaxRangeDropsFarHits) {
   SceneSpec scene;
   ScannerSpec scanner;

@@ -211,6 +211,7 @@ RandomScene draw_scene(std::uint64_t seed, const RandomSceneOptions& o) {
   sn.spacing_m = o.spacing_m.value_or(spacing);
   sn.step_deg = 0.0;
   sn.angle_jitter = o.angle_jitter;
+  sn.random_directions = o.random_directions;
   sn.projection = o.projection;
   sn = fit_fov_to_wall(sc, sn, o.fov_margin_deg);
   if (sn.projection == Projection::kPinhole) fit_to_camera_image(o, sn);

@@ -1,6 +1,7 @@
 // The rangefinder: one ray per grid cell (pan/tilt angles or a pinhole's image), first hit among
 // the scene's rectangles, range noise and dropouts from counter-based draws keyed by (seed, ray
 // index).
+#include <algorithm>
 #include <cmath>
 
 #include "levelscan/sim/scene.hpp"
@@ -13,6 +14,7 @@ namespace {
 constexpr std::uint64_t kStreamDropout = 0;
 constexpr std::uint64_t kStreamNoise = 2;  // uses 2 and 3
 constexpr std::uint64_t kStreamJitterPan = 4, kStreamJitterTilt = 5;
+constexpr std::uint64_t kStreamRandomPan = 6, kStreamRandomTilt = 7;
 }  // namespace
 
 Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_t seed,
@@ -52,7 +54,15 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
 
   const bool noisy = scanner.range_noise_m > 0.0;
   const bool drops = scanner.dropout_probability > 0.0;
-  const bool jitters = scanner.angle_jitter > 0.0;
+  const bool jitters = scanner.angle_jitter > 0.0 && !scanner.random_directions;
+  // Random directions: over the span of the grid's cells (half a step beyond its outer rays) in
+  // pan (or u) and in the sine of tilt (or v).
+  const double pan_lo = pan0 - 0.5 * grid.pan_step;
+  const double pan_span = static_cast<double>(grid.columns) * grid.pan_step;
+  const double tilt_lo = tilt0 - 0.5 * grid.tilt_step;
+  const double tilt_hi = tilt_lo + static_cast<double>(grid.rows) * grid.tilt_step;
+  const double sin_tilt_lo = pinhole ? tilt_lo : std::sin(tilt_lo);
+  const double sin_span = pinhole ? tilt_hi - tilt_lo : std::sin(tilt_hi) - std::sin(tilt_lo);
   std::size_t points = 0;
   std::size_t dropouts = 0;
   std::size_t misses = 0;
@@ -69,7 +79,13 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
       }
       Eigen::Vector3d ds = pinhole ? Eigen::Vector3d(1.0, col_u[col], tilt).normalized()
                                    : Eigen::Vector3d(ct * cos_pan[col], ct * sin_pan[col], st);
-      if (jitters) {
+      if (scanner.random_directions) {
+        const double pan = pan_lo + pan_span * detail::unit_from_bits(detail::keyed_bits(seed, index, kStreamRandomPan));
+        const double st_r = sin_tilt_lo + sin_span * detail::unit_from_bits(detail::keyed_bits(seed, index, kStreamRandomTilt));
+        const double ct_r = std::sqrt(std::max(0.0, 1.0 - st_r * st_r));
+        ds = pinhole ? Eigen::Vector3d(1.0, pan, st_r).normalized()
+                     : Eigen::Vector3d(ct_r * std::cos(pan), ct_r * std::sin(pan), st_r);
+      } else if (jitters) {
         auto draw = [&](std::uint64_t stream) {
           return scanner.angle_jitter * (2.0 * detail::unit_from_bits(detail::keyed_bits(seed, index, stream)) - 1.0);
         };

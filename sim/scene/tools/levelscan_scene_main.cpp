@@ -80,6 +80,7 @@ json truth_json(const RandomScene& r, const SceneTruth& t, std::uint64_t seed,
                   {"max_range_m", sn.max_range_m}};
   // (only when set: the bundled scans' truth files predate it)
   if (sn.angle_jitter > 0.0) j["scanner"]["angle_jitter"] = sn.angle_jitter;
+  if (sn.random_directions) j["scanner"]["random_directions"] = true;
   // (likewise; a pinhole's pan_deg and tilt_deg are its image's edges, its steps the centre's)
   if (sn.projection != levelscan::sim::Projection::kPanTilt) {
     j["scanner"]["projection"] = levelscan::sim::to_string(sn.projection);
@@ -135,6 +136,7 @@ int run(int argc, char** argv) {
   std::optional<double> spacing_mm;
   double tilt_per_pan_step = 1.0;
   double angle_jitter = 0.0;
+  bool random_directions = false;
   std::optional<double> noise_mm;
   std::optional<double> yaw_deg;
   std::optional<double> pitch_deg;
@@ -165,6 +167,8 @@ int run(int argc, char** argv) {
   app.add_option("--angle-jitter", angle_jitter,
                  "encoder jitter: each ray moves by up to this share of a step (0..0.5)")
       ->capture_default_str();
+  app.add_flag("--random-directions", random_directions,
+               "rays in random directions over the field of view instead of a grid (as many)");
   app.add_option("--noise-mm", noise_mm, "range noise sigma along the ray, mm");
   app.add_option("--yaw-deg", yaw_deg, "scanner yaw misalignment (positive turns left), degrees");
   app.add_option("--pitch-deg", pitch_deg, "scanner pitch misalignment (positive up), degrees");
@@ -261,6 +265,7 @@ int run(int argc, char** argv) {
   RandomScene r = levelscan::sim::draw_scene(seed, opt);
   r.scanner.tilt_per_pan_step = tilt_per_pan_step;
   r.scanner.angle_jitter = angle_jitter;
+  r.scanner.random_directions = random_directions;
   std::vector<float> xyz;
   std::vector<SurfaceKind> labels;
   SceneTruth truth;

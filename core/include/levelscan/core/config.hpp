@@ -42,6 +42,12 @@ inline constexpr std::int32_t kModeBinsPerLevelStep = 8;
 /// pixel column and row of its box, so this is room for 8 candidates spanning a square image
 /// each (a plane beyond it is counted in ScanSummary::planes_dropped).
 inline constexpr std::uint32_t kModeBinsPerImageSide = 16u;
+/// The forward view's tiling probe (how well the sample cells tile the wall): points it keeps
+/// from a patch of the wall (about 530 of a grid: up to 4x for a spacing taken from the coarse
+/// plane, whose points range noise can split between two level windows) and the side of its count
+/// image in pixels (an eighth of a spacing). Fixed: 32 KB and 25 KB of the workspace.
+inline constexpr std::uint32_t kTilingProbePoints = 4096u;
+inline constexpr std::uint32_t kTilingProbeSide_px = 160u;
 
 static_assert(kDefaultMaxPoints <= kMaxPointsLimit, "points capacity out of range");
 static_assert(kDefaultMaxImagePixels <= kMaxImagePixelsLimit, "image capacity out of range");

@@ -11,6 +11,7 @@
 /// the corner line, found from that surface's points just in front of the wall.
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -69,6 +70,11 @@ struct ForwardResult {
   /// The ratio of its tilt (row) step to its pan (column) step, as estimated (1: a square grid,
   /// or none found); step_rad is their geometric mean.
   float tilt_per_pan_step = 1;
+  /// How well the sample cells tile the wall: the share of a patch of it their cells cover over
+  /// the share their areas add up to (1 for a grid, about 0.63 for samples in random directions;
+  /// 0: not measured), and the factor the cells' sides were scaled by for it (1 for a grid).
+  float cell_tiling = 0;
+  float cell_scale = 1;
   ScanParams used;                 ///< the parameters of the final scan
   std::uint32_t wall_corners = 0;  ///< sides where the wall meets a perpendicular surface
   float corner_line_m[4] = {0, 0, 0, 0};  ///< z bottom, z top, y left, y right of those sides
@@ -99,6 +105,10 @@ inline constexpr float kRollLimitMargin_deg = 0.1f;
 Eigen::Matrix3f forward_rotation(const ForwardResult& r);
 /// The same from the angles (degrees).
 Eigen::Matrix3f forward_rotation(float yaw_deg, float pitch_deg, float roll_deg);
+
+namespace detail {
+class TilingProbe;
+}
 
 class ForwardView {
  public:
@@ -152,6 +162,7 @@ class ForwardView {
   /// range), else a full scan, after which `sorted` is false.
   Status scan_sorted(const Points& pts, const ScanParams& params, bool& sorted);
   Status analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out);
+  Status find_wall_and_door(const Points& cloud, const ForwardParams& params, ForwardResult& out);
   Status align(const CloudView& cloud, const ForwardParams& params, ForwardResult& out,
                Points& aligned);
   CloudView align_subsample(const CloudView& cloud);
@@ -199,8 +210,13 @@ class ForwardView {
   std::uint32_t clip_to_fov(const PlaneStats& wall);
   bool continues_past_view(std::uint32_t x, int dir) const;
   /// `sorted`: the scanner's last scan is this call's coarse pass (false when untuned).
-  Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out,
-                     float& step_rad, float& tilt_aspect, bool& sorted);
+  /// Also sets res's step_rad, tilt_per_pan_step, cell_tiling and cell_scale.
+  Status auto_params(const Points& cloud, const ForwardParams& params, ScanParams& out, ForwardResult& res,
+                     bool& sorted);
+  /// Starts probe_ on a square of the wall's coarse image (img, pixels kCoarseQd_m) near the
+  /// plane's middle that is wall all over, for samples about spacing_m apart; none when the
+  /// wall has no such square.
+  void place_tiling_probe(const PlaneStats& wall, const BitImage& img, float spacing_m);
   void fit_image_capacity(float extent_u, float extent_v, ScanParams& sp);
   struct Corners {
     std::uint32_t sides = 0;             // CornerSide bits
@@ -283,6 +299,7 @@ class ForwardView {
   /// split_leaf_by_depth keeps its points' pixels and residuals in runs and parent;
   /// fit_wall_plane stages its points' turned coordinates in runs (read back within the call).
   LevelScanner::LabelScratch lent_;
+  std::unique_ptr<detail::TilingProbe> probe_;  // (made at construction)
   /// The image words below, in one block: between analyses (and so during the self-alignment,
   /// which renders no image) the block holds the alignment's subsample as floats (align).
   std::vector<std::uint64_t> image_words_;

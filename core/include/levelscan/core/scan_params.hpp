@@ -44,6 +44,9 @@ struct ScanParams {
   bool label_points = true;
 };
 
+/// The largest sample cell either way (radians, about 11.5 deg): beyond it no scan is valid.
+inline constexpr float kMaxFootprint_rad = 0.2f;
+
 /// The sample cell's tilt step: footprint_tilt_rad, or footprint_rad when that is 0.
 inline float footprint_tilt_step(const ScanParams& p) {
   return p.footprint_tilt_rad > 0 ? p.footprint_tilt_rad : p.footprint_rad;

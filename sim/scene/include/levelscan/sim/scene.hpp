@@ -155,6 +155,11 @@ struct ScannerSpec {
   /// steps (0 = an exact grid; 0.5 = each ray anywhere in its cell). kPinhole: u and v move by
   /// that share of the pixel's steps.
   double angle_jitter = 0.0;
+  /// Rays in random directions instead of the grid's (a non-repeating scan pattern, a randomly
+  /// thinned cloud): as many rays as the grid has, each drawn evenly over its field of view, in
+  /// solid angle for pan/tilt (pan and the sine of tilt uniform), in u and v for a pinhole.
+  /// angle_jitter is then moot.
+  bool random_directions = false;
   /// Hits farther than this (before noise) return nothing.
   double max_range_m = 30.0;
 };
@@ -301,6 +306,8 @@ struct RandomSceneOptions {
   double fov_margin_deg = 5.0;
   /// ScannerSpec::angle_jitter of every scene (not drawn).
   double angle_jitter = 0.0;
+  /// ScannerSpec::random_directions of every scene (not drawn).
+  bool random_directions = false;
   /// ScannerSpec::projection of every scene (not drawn; the draws are the same for both). For a
   /// pinhole the image is fitted to the wall like the pan/tilt limits (the wall's outline in u and
   /// v plus fov_margin_deg), then cut to the camera's widest image, +-pinhole_max_pan_deg x

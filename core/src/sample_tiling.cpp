@@ -1,0 +1,76 @@
+#include "sample_tiling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sample_cells.hpp"
+
+namespace levelscan::detail {
+
+TilingProbe::TilingProbe()
+    : u_(kMaxPoints), v_(kMaxPoints), count_(std::size_t{kSide_px} * kSide_px) {
+  begin(0, 0, 0, 0, 0);
+}
+
+void TilingProbe::begin(float u0_m, float v0_m, float side_m, float margin_m, float depth_m) {
+  n_ = 0;
+  active_ = side_m > 0 && margin_m >= 0 && depth_m > 0 && std::isfinite(u0_m) && std::isfinite(v0_m) &&
+            std::isfinite(side_m) && std::isfinite(margin_m) && std::isfinite(depth_m);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  u0_ = u0_m;
+  v0_ = v0_m;
+  side_ = side_m;
+  depth_ = depth_m;
+  lo_u_ = active_ ? u0_m - margin_m : nan;
+  hi_u_ = active_ ? u0_m + side_m + margin_m : nan;
+  lo_v_ = active_ ? v0_m - margin_m : nan;
+  hi_v_ = active_ ? v0_m + side_m + margin_m : nan;
+}
+
+float TilingProbe::share(float half_u_rad, float half_v_rad) {
+  if (!active_ || n_ > kMaxPoints || !(half_u_rad > 0) || !(half_v_rad > 0)) return 0;
+  std::fill(count_.begin(), count_.end(), std::uint8_t{0});
+  const float inv_px = static_cast<float>(kSide_px) / side_;
+  const auto side_px = static_cast<std::int32_t>(kSide_px);
+  std::uint32_t inside = 0;
+  float k[kCellChunk], hu[kCellChunk], hv[kCellChunk];
+  std::fill(k, k + kCellChunk, depth_);
+  for (std::size_t c0 = 0; c0 < n_; c0 += kCellChunk) {
+    const auto m = static_cast<std::uint32_t>(std::min<std::size_t>(kCellChunk, n_ - c0));
+    cell_half_sides(u_.data() + c0, v_.data() + c0, k, half_u_rad, half_v_rad, m, hu, hv);
+    for (std::uint32_t i = 0; i < m; ++i) {
+      const float u = (u_[c0 + i] - u0_) * inv_px, v = (v_[c0 + i] - v0_) * inv_px;
+      if (u >= 0 && u < static_cast<float>(kSide_px) && v >= 0 && v < static_cast<float>(kSide_px)) ++inside;
+      // The pixels whose centres the cell holds (cells that abut share none).
+      const float au = hu[i] * inv_px, av = hv[i] * inv_px;
+      const auto x0 = static_cast<std::int32_t>(std::max(0.0f, std::ceil(u - au - 0.5f)));
+      const auto x1 = static_cast<std::int32_t>(std::min(static_cast<float>(side_px), std::ceil(u + au - 0.5f)));
+      const auto y0 = static_cast<std::int32_t>(std::max(0.0f, std::ceil(v - av - 0.5f)));
+      const auto y1 = static_cast<std::int32_t>(std::min(static_cast<float>(side_px), std::ceil(v + av - 0.5f)));
+      for (std::int32_t y = y0; y < y1; ++y) {
+        std::uint8_t* const row = count_.data() + static_cast<std::size_t>(y) * kSide_px;
+        for (std::int32_t x = x0; x < x1; ++x) row[x] = static_cast<std::uint8_t>(std::min(row[x] + 1, 255));
+      }
+    }
+  }
+  if (inside < kMinPoints) return 0;
+  std::uint64_t covered = 0, cells = 0;
+  for (const std::uint8_t c : count_) {
+    covered += c > 0 ? 1u : 0u;
+    cells += c;
+  }
+  return cells > 0 ? static_cast<float>(static_cast<double>(covered) / static_cast<double>(cells)) : 0.0f;
+}
+
+std::size_t TilingProbe::bytes() const {
+  return (u_.capacity() + v_.capacity()) * sizeof(float) + count_.capacity() + sizeof(*this);
+}
+
+float cell_scale_for_share(float share) {
+  if (!(share > 0) || share >= kGridShare) return 1.0f;
+  const float t = kGridShare - share;
+  return std::min(1.0f + t * (kScaleSlope + t * kScaleCurve), kMaxCellScale);
+}
+
+}  // namespace levelscan::detail

@@ -1,0 +1,65 @@
+#pragma once
+/// How well the scanner's sample cells tile its wall (private to core/src). A pan/tilt grid's
+/// cells abut: each point of the wall lies in one cell. Samples in random directions (a
+/// non-repeating scan pattern, a randomly thinned cloud) or on a grid jittered by up to half a
+/// step leave the same area per point but overlap and leave gaps between cells, and walls came
+/// out 13-30% (random) or 0.3-0.7% (jittered) small. The probe measures that on a square patch
+/// inside the wall: the share of the patch its points' cells cover, over the share their areas
+/// add up to (1 for a grid, dropouts or not: they take away both; 0.63 for random directions).
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "levelscan/core/config.hpp"
+
+namespace levelscan::detail {
+
+class TilingProbe {
+ public:
+  /// Patch side in sample spacings: about 400 cells, enough for the share to within about 2%.
+  static constexpr float kPatchSpacings = 20.0f;
+  static constexpr std::size_t kMaxPoints = kTilingProbePoints;
+  static constexpr std::uint32_t kSide_px = kTilingProbeSide_px;
+  /// Fewer points than this in the patch: no measure.
+  static constexpr std::uint32_t kMinPoints = 200;
+
+  TilingProbe();
+  /// Starts a measure on the patch [u0, u0 + side) x [v0, v0 + side) of the plane at depth_m,
+  /// keeping the points within margin_m of it.
+  void begin(float u0_m, float v0_m, float side_m, float margin_m, float depth_m);
+  /// A point where its ray meets the plane (u, v). Inline: the coarse pass's loop calls it.
+  void add(float u_m, float v_m) {
+    if (!(u_m >= lo_u_ && u_m < hi_u_ && v_m >= lo_v_ && v_m < hi_v_)) return;
+    if (n_ < kMaxPoints) {
+      u_[n_] = u_m;
+      v_[n_] = v_m;
+    }
+    ++n_;
+  }
+  /// The covered share over the cells' share for cells of half steps half_u (pan) and half_v
+  /// (tilt), in (0, 1]; 0 when not measured (no patch, too few points, more than kMaxPoints).
+  float share(float half_u_rad, float half_v_rad);
+  std::size_t bytes() const;
+
+ private:
+  std::vector<float> u_, v_;
+  std::vector<std::uint8_t> count_;
+  std::size_t n_ = 0;
+  bool active_ = false;
+  float u0_ = 0, v0_ = 0, side_ = 0, depth_ = 0;
+  // (an inactive probe's window is empty: NaN bounds keep every point out)
+  float lo_u_ = 0, hi_u_ = 0, lo_v_ = 0, hi_v_ = 0;
+};
+
+/// The factor the cells' sides are scaled by for a measured share: 1 down to kGridShare (grids,
+/// and grids jittered by up to 0.3-0.4 step), then 1 + t (kScaleSlope + kScaleCurve t) for
+/// t = kGridShare - share. Fitted on generated scans (docs/design-notes.md, "Samples that do not
+/// tile"): the scales that served walls and doors best were 1.0 at +-0.4 step of jitter (share
+/// 0.79), 1.12-1.15 at +-0.5 step (0.75) and 1.75-1.9 in random directions (0.63).
+float cell_scale_for_share(float share);
+inline constexpr float kGridShare = 0.8f;
+inline constexpr float kScaleSlope = 1.4f;
+inline constexpr float kScaleCurve = 20.0f;
+inline constexpr float kMaxCellScale = 2.0f;
+
+}  // namespace levelscan::detail
