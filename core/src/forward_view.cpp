@@ -850,42 +850,45 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   return Status::kOk;
 }
 
-// The patch is kPatchSpacings spacings a side with a margin of 1.5 (cells reach half a spacing
-// and more off axis), inside a square of coarse pixels that are wall all over; the squares
-// tried step out from the plane's mean in rings of half a square, up to kTilingProbeRings.
+// The patch is kPatchSpacings spacings a side (the larger where it fits) with a margin of 1.5
+// (cells reach half a spacing and more off axis), inside a square of coarse pixels that are wall
+// all over; the squares tried step out from the plane's mean in rings of half a square, up to
+// kTilingProbeRings.
 void ForwardView::place_tiling_probe(const PlaneStats& wall, const BitImage& img, float spacing_m) {
   detail::TilingProbe& probe = *probe_;
   probe.begin(0, 0, 0, 0, 0);  // (none)
   if (!(spacing_m > 0) || img.width() == 0 || img.height() == 0) return;
-  const float side_m = detail::TilingProbe::kPatchSpacings * spacing_m, margin_m = 1.5f * spacing_m;
-  const float block = std::ceil((side_m + 2.0f * margin_m) / kCoarseQd_m) + 1.0f;
-  if (!(block <= static_cast<float>(std::min(img.width(), img.height())))) return;
-  const auto b = static_cast<std::int32_t>(block);
   const auto w = static_cast<std::int32_t>(img.width()), h = static_cast<std::int32_t>(img.height());
-  const float cu = (wall.mean_m.y() - wall.origin_m.x()) / kCoarseQd_m - 0.5f * block;
-  const float cv = (wall.mean_m.z() - wall.origin_m.y()) / kCoarseQd_m - 0.5f * block;
-  auto all_set = [&](std::int32_t x0, std::int32_t y0) {
-    if (x0 < 0 || y0 < 0 || x0 + b > w || y0 + b > h) return false;
-    for (std::int32_t y = y0; y < y0 + b; ++y) {
-      for (std::int32_t x = x0; x < x0 + b; ++x) {
-        if (!img.get(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))) return false;
+  for (const float spacings : detail::TilingProbe::kPatchSpacings) {
+    const float side_m = spacings * spacing_m, margin_m = 1.5f * spacing_m;
+    const float block = std::ceil((side_m + 2.0f * margin_m) / kCoarseQd_m) + 1.0f;
+    if (!(block <= static_cast<float>(std::min(img.width(), img.height())))) continue;
+    const auto b = static_cast<std::int32_t>(block);
+    auto all_set = [&](std::int32_t x0, std::int32_t y0) {
+      if (x0 < 0 || y0 < 0 || x0 + b > w || y0 + b > h) return false;
+      for (std::int32_t y = y0; y < y0 + b; ++y) {
+        for (std::int32_t x = x0; x < x0 + b; ++x) {
+          if (!img.get(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))) return false;
+        }
       }
-    }
-    return true;
-  };
-  const std::int32_t stride = std::max(1, b / 2);
-  const auto x_mid = static_cast<std::int32_t>(std::lround(std::clamp(cu, 0.0f, static_cast<float>(w - b))));
-  const auto y_mid = static_cast<std::int32_t>(std::lround(std::clamp(cv, 0.0f, static_cast<float>(h - b))));
-  for (std::int32_t ring = 0; ring <= kTilingProbeRings; ++ring) {
-    for (std::int32_t dy = -ring; dy <= ring; ++dy) {
-      for (std::int32_t dx = -ring; dx <= ring; ++dx) {
-        if (std::max(std::abs(dx), std::abs(dy)) != ring) continue;
-        const std::int32_t x0 = x_mid + dx * stride, y0 = y_mid + dy * stride;
-        if (!all_set(x0, y0)) continue;
-        const float pad = 0.5f * (block * kCoarseQd_m - side_m);
-        probe.begin(wall.origin_m.x() + static_cast<float>(x0) * kCoarseQd_m + pad,
-                    wall.origin_m.y() + static_cast<float>(y0) * kCoarseQd_m + pad, side_m, margin_m, wall.level_m);
-        return;
+      return true;
+    };
+    const float cu = (wall.mean_m.y() - wall.origin_m.x()) / kCoarseQd_m - 0.5f * block;
+    const float cv = (wall.mean_m.z() - wall.origin_m.y()) / kCoarseQd_m - 0.5f * block;
+    const std::int32_t stride = std::max(1, b / 2);
+    const auto x_mid = static_cast<std::int32_t>(std::lround(std::clamp(cu, 0.0f, static_cast<float>(w - b))));
+    const auto y_mid = static_cast<std::int32_t>(std::lround(std::clamp(cv, 0.0f, static_cast<float>(h - b))));
+    for (std::int32_t ring = 0; ring <= kTilingProbeRings; ++ring) {
+      for (std::int32_t dy = -ring; dy <= ring; ++dy) {
+        for (std::int32_t dx = -ring; dx <= ring; ++dx) {
+          if (std::max(std::abs(dx), std::abs(dy)) != ring) continue;
+          const std::int32_t x0 = x_mid + dx * stride, y0 = y_mid + dy * stride;
+          if (!all_set(x0, y0)) continue;
+          const float pad = 0.5f * (block * kCoarseQd_m - side_m);
+          probe.begin(wall.origin_m.x() + static_cast<float>(x0) * kCoarseQd_m + pad,
+                      wall.origin_m.y() + static_cast<float>(y0) * kCoarseQd_m + pad, side_m, margin_m, wall.level_m);
+          return;
+        }
       }
     }
   }

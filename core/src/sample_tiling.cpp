@@ -17,19 +17,50 @@ void TilingProbe::begin(float u0_m, float v0_m, float side_m, float margin_m, fl
   n_ = 0;
   active_ = side_m > 0 && margin_m >= 0 && depth_m > 0 && std::isfinite(u0_m) && std::isfinite(v0_m) &&
             std::isfinite(side_m) && std::isfinite(margin_m) && std::isfinite(depth_m);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   u0_ = u0_m;
   v0_ = v0_m;
   side_ = side_m;
+  margin_ = margin_m;
   depth_ = depth_m;
-  lo_u_ = active_ ? u0_m - margin_m : nan;
-  hi_u_ = active_ ? u0_m + side_m + margin_m : nan;
-  lo_v_ = active_ ? v0_m - margin_m : nan;
-  hi_v_ = active_ ? v0_m + side_m + margin_m : nan;
+  set_window();
+}
+
+void TilingProbe::set_window() {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  lo_u_ = active_ ? u0_ - margin_ : nan;
+  hi_u_ = active_ ? u0_ + side_ + margin_ : nan;
+  lo_v_ = active_ ? v0_ - margin_ : nan;
+  hi_v_ = active_ ? v0_ + side_ + margin_ : nan;
+}
+
+// A side 0.8 times as long (the points in it about 0.64 of those kept), about the same centre,
+// until some room is left: the points outside go. Points that fill the probe however small the
+// patch (all in one spot: no scan's) end the measure.
+void TilingProbe::shrink() {
+  for (int round = 0; round < kMaxShrinks && n_ == kMaxPoints; ++round) {
+    const float cut = 0.1f * side_;
+    u0_ += cut;
+    v0_ += cut;
+    side_ -= 2.0f * cut;
+    set_window();
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (u_[i] >= lo_u_ && u_[i] < hi_u_ && v_[i] >= lo_v_ && v_[i] < hi_v_) {
+        u_[kept] = u_[i];
+        v_[kept] = v_[i];
+        ++kept;
+      }
+    }
+    n_ = kept;
+  }
+  if (n_ == kMaxPoints) {
+    active_ = false;
+    set_window();
+  }
 }
 
 float TilingProbe::share(float half_u_rad, float half_v_rad) {
-  if (!active_ || n_ > kMaxPoints || !(half_u_rad > 0) || !(half_v_rad > 0)) return 0;
+  if (!active_ || !(half_u_rad > 0) || !(half_v_rad > 0)) return 0;
   std::fill(count_.begin(), count_.end(), std::uint8_t{0});
   const float inv_px = static_cast<float>(kSide_px) / side_;
   const auto side_px = static_cast<std::int32_t>(kSide_px);

@@ -16,37 +16,49 @@ namespace levelscan::detail {
 
 class TilingProbe {
  public:
-  /// Patch side in sample spacings: about 400 cells, enough for the share to within about 2%.
-  static constexpr float kPatchSpacings = 20.0f;
+  /// Patch sides tried, in sample spacings: about 1,600 cells (the share to within about 1%),
+  /// or 400 (2%) where the wall has no room for the larger.
+  static constexpr float kPatchSpacings[2] = {40.0f, 20.0f};
   static constexpr std::size_t kMaxPoints = kTilingProbePoints;
   static constexpr std::uint32_t kSide_px = kTilingProbeSide_px;
   /// Fewer points than this in the patch: no measure.
   static constexpr std::uint32_t kMinPoints = 200;
+  /// Shrinks of the patch (to 0.8 of its side each) before a probe still full gives up.
+  static constexpr int kMaxShrinks = 8;
 
   TilingProbe();
   /// Starts a measure on the patch [u0, u0 + side) x [v0, v0 + side) of the plane at depth_m,
   /// keeping the points within margin_m of it.
   void begin(float u0_m, float v0_m, float side_m, float margin_m, float depth_m);
   /// A point where its ray meets the plane (u, v). Inline: the coarse pass's loop calls it.
+  /// When kMaxPoints are kept the patch shrinks about its centre (shrink): every point kept lies
+  /// in the last patch and margin, and every point of those that came is kept (or, still full
+  /// after kMaxShrinks, the measure ends).
   void add(float u_m, float v_m) {
     if (!(u_m >= lo_u_ && u_m < hi_u_ && v_m >= lo_v_ && v_m < hi_v_)) return;
-    if (n_ < kMaxPoints) {
-      u_[n_] = u_m;
-      v_[n_] = v_m;
+    if (n_ == kMaxPoints) {
+      shrink();
+      if (!(u_m >= lo_u_ && u_m < hi_u_ && v_m >= lo_v_ && v_m < hi_v_)) return;
     }
+    u_[n_] = u_m;
+    v_[n_] = v_m;
     ++n_;
   }
   /// The covered share over the cells' share for cells of half steps half_u (pan) and half_v
-  /// (tilt), in (0, 1]; 0 when not measured (no patch, too few points, more than kMaxPoints).
+  /// (tilt), in (0, 1]; 0 when not measured (no patch, or too few points in it).
   float share(float half_u_rad, float half_v_rad);
   std::size_t bytes() const;
+  /// The patch's side now (it shrinks when the points fill the probe).
+  float side_m() const { return side_; }
 
  private:
+  void shrink();
+  void set_window();
   std::vector<float> u_, v_;
   std::vector<std::uint8_t> count_;
   std::size_t n_ = 0;
   bool active_ = false;
-  float u0_ = 0, v0_ = 0, side_ = 0, depth_ = 0;
+  float u0_ = 0, v0_ = 0, side_ = 0, margin_ = 0, depth_ = 0;
   // (an inactive probe's window is empty: NaN bounds keep every point out)
   float lo_u_ = 0, hi_u_ = 0, lo_v_ = 0, hi_v_ = 0;
 };

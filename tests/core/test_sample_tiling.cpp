@@ -12,18 +12,21 @@
 namespace levelscan::detail {
 namespace {
 
-constexpr float kDepth_m = 3.0f;
+constexpr float kDepth_m = 10.0f;  // (far enough that a flat grid's cells are the angular ones here)
 constexpr float kSpacing_m = 0.01f;  // on the wall straight ahead
 constexpr float kHalf_rad = 0.5f * kSpacing_m / kDepth_m;
 
 // A patch of 20 spacings at (0.1, -0.05) m, near the axis (cells there are squares of about a
 // spacing), and its margin of 1.5 spacings.
 void start(TilingProbe& p) {
-  p.begin(0.1f, -0.05f, TilingProbe::kPatchSpacings * kSpacing_m, 1.5f * kSpacing_m, kDepth_m);
+  p.begin(0.1f, -0.05f, TilingProbe::kPatchSpacings[1] * kSpacing_m, 1.5f * kSpacing_m, kDepth_m);
 }
 
-// Points of a grid of kSpacing_m (cell centres) over the patch and its margin, each moved by
-// up to `jitter` of a step and kept with probability `keep`.
+// Points of a grid of kSpacing_m over the patch and its margin, each moved by up to `jitter` of
+// a step and kept with probability `keep`. (At a phase to the count image's pixels that puts no
+// cell edge exactly on a pixel centre, where rounding would count it twice or not at all: a
+// scan's cells, each from its own point, never line up that exactly.)
+constexpr float kPhase = 0.5f + 0.137f;
 template <class Rng>
 void add_grid(TilingProbe& p, Rng& rng, float jitter, float keep) {
   std::uniform_real_distribution<float> j(-jitter, jitter), u(0.0f, 1.0f);
@@ -31,7 +34,7 @@ void add_grid(TilingProbe& p, Rng& rng, float jitter, float keep) {
     for (int ix = -3; ix < 24; ++ix) {
       const float du = jitter > 0 ? j(rng) : 0.0f, dv = jitter > 0 ? j(rng) : 0.0f;
       if (u(rng) >= keep) continue;
-      p.add(0.1f + (static_cast<float>(ix) + 0.5f + du) * kSpacing_m, -0.05f + (static_cast<float>(iy) + 0.5f + dv) * kSpacing_m);
+      p.add(0.1f + (static_cast<float>(ix) + kPhase + du) * kSpacing_m, -0.05f + (static_cast<float>(iy) + kPhase + dv) * kSpacing_m);
     }
   }
 }
@@ -83,10 +86,10 @@ TEST(TilingProbe, NoMeasureWithoutAPatchOrEnoughPointsOrRoom) {
   start(few);
   for (int i = 0; i < 100; ++i) few.add(0.1f + 0.001f * static_cast<float>(i), 0.0f);
   EXPECT_EQ(few.share(kHalf_rad, kHalf_rad), 0.0f);  // under kMinPoints
-  TilingProbe full;
+  TilingProbe full;  // points all in one spot fill it however small the patch: no measure
   start(full);
-  for (std::size_t i = 0; i <= TilingProbe::kMaxPoints; ++i) full.add(0.15f, 0.05f);
-  EXPECT_EQ(full.share(kHalf_rad, kHalf_rad), 0.0f);  // more than it keeps: no partial measure
+  for (std::size_t i = 0; i <= 2 * TilingProbe::kMaxPoints; ++i) full.add(0.2f, 0.05f);
+  EXPECT_EQ(full.share(kHalf_rad, kHalf_rad), 0.0f);
   TilingProbe grid;
   std::mt19937 rng(4);
   start(grid);
@@ -99,6 +102,32 @@ TEST(TilingProbe, NoMeasureWithoutAPatchOrEnoughPointsOrRoom) {
   for (int i = 0; i < 1000; ++i) outside.add(5.0f, std::numeric_limits<float>::quiet_NaN());
   add_grid(outside, rng, 0.0f, 1.0f);
   EXPECT_NEAR(outside.share(kHalf_rad, kHalf_rad), 1.0f, 0.02f);
+}
+
+TEST(TilingProbe, APatchTooFullShrinksAboutItsCentreAndStillMeasures) {
+  // 80 spacings a side hold 6,900 points of a grid: the patch shrinks until they fit, keeping
+  // every point of its last window (a grid's share stays 1, random samples' 1 - 1/e). At 10 m,
+  // where cells half a metre off the axis are still the grid's (at 3 m they would be 3-4%
+  // larger than a grid even on the wall: the probe would see them overlap).
+  std::mt19937 rng(5);
+  const float depth_m = 10.0f, half_rad = 0.5f * kSpacing_m / depth_m;
+  const float side_m = 80.0f * kSpacing_m, u0_m = -0.5f * side_m;
+  TilingProbe grid;
+  grid.begin(u0_m, u0_m, side_m, 1.5f * kSpacing_m, depth_m);
+  for (int iy = -2; iy < 82; ++iy) {
+    for (int ix = -2; ix < 82; ++ix) {
+      grid.add(u0_m + (static_cast<float>(ix) + kPhase) * kSpacing_m, u0_m + (static_cast<float>(iy) + kPhase) * kSpacing_m);
+    }
+  }
+  EXPECT_LT(grid.side_m(), 0.8f * side_m);
+  EXPECT_GT(grid.side_m(), 0.5f * side_m);
+  EXPECT_NEAR(grid.share(half_rad, half_rad), 1.0f, 0.02f);
+  TilingProbe random;
+  random.begin(u0_m, u0_m, side_m, 1.5f * kSpacing_m, depth_m);
+  std::uniform_real_distribution<float> u(-1.5f, 81.5f);
+  for (int i = 0; i < 83 * 83; ++i) random.add(u0_m + u(rng) * kSpacing_m, u0_m + u(rng) * kSpacing_m);
+  EXPECT_LT(random.side_m(), 0.8f * side_m);
+  EXPECT_NEAR(random.share(half_rad, half_rad), 1.0f - std::exp(-1.0f), 0.025f);
 }
 
 TEST(TilingProbe, TheScaleGrowsFromOneAsTheCellsTileLess) {

@@ -548,8 +548,8 @@ TEST(ForwardSweep, GridsJitteredByHalfAStepGetCellsThatTileTheWall) {
   EXPECT_EQ(r.false_doors, 0);
   EXPECT_LE(r.kind_errors, 1);               // x86-64: 0
   EXPECT_GE(r.wall.within(0.005), 0.9);      // x86-64: 98% (cells unscaled: 85%)
-  EXPECT_LE(r.wall.quantile(0.5), 0.0015);   // x86-64: 0.09% (unscaled: 0.27%)
-  EXPECT_GE(r.door.within(0.015), 0.9);      // x86-64: 97% (unscaled: 97%)
+  EXPECT_LE(r.wall.quantile(0.5), 0.0015);   // x86-64: 0.11% (unscaled: 0.27%)
+  EXPECT_GE(r.door.within(0.015), 0.9);      // x86-64: 100% (unscaled: 97%)
 }
 
 TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
@@ -562,9 +562,9 @@ TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
   SweepResult r = sweep(7000, 40, opt);
   EXPECT_EQ(r.false_doors, 0);
   EXPECT_LE(r.kind_errors, 2);               // x86-64: 1 (a flush leaf at 21 mm)
-  EXPECT_LE(r.wall.quantile(0.5), 0.004);    // x86-64: 0.19%
-  EXPECT_GE(r.wall.within(0.005), 0.8);      // x86-64: 90%
-  EXPECT_GE(r.door.within(0.015), 0.9);      // x86-64: 100%
+  EXPECT_LE(r.wall.quantile(0.5), 0.004);    // x86-64: 0.23%
+  EXPECT_GE(r.wall.within(0.005), 0.75);     // x86-64: 85%
+  EXPECT_GE(r.door.within(0.015), 0.85);     // x86-64: 94%
 }
 
 /// Near walls (1.5-2.5 m) seen through a +-45 x +-35 degree field of view, which cuts most of

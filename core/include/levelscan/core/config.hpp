@@ -43,11 +43,12 @@ inline constexpr std::int32_t kModeBinsPerLevelStep = 8;
 /// each (a plane beyond it is counted in ScanSummary::planes_dropped).
 inline constexpr std::uint32_t kModeBinsPerImageSide = 16u;
 /// The forward view's tiling probe (how well the sample cells tile the wall): points it keeps
-/// from a patch of the wall (about 530 of a grid: up to 4x for a spacing taken from the coarse
-/// plane, whose points range noise can split between two level windows) and the side of its count
-/// image in pixels (an eighth of a spacing). Fixed: 32 KB and 25 KB of the workspace.
+/// from a patch of the wall (a grid's patch of 40 spacings and its margin hold about 1,850; its
+/// side shrinks to fit more, as a spacing from the coarse plane, whose points range noise can
+/// split between two level windows, makes it) and the side of its count image in pixels (about 5 to a
+/// spacing). Fixed: 32 KB and 36 KB of the workspace.
 inline constexpr std::uint32_t kTilingProbePoints = 4096u;
-inline constexpr std::uint32_t kTilingProbeSide_px = 160u;
+inline constexpr std::uint32_t kTilingProbeSide_px = 192u;
 
 static_assert(kDefaultMaxPoints <= kMaxPointsLimit, "points capacity out of range");
 static_assert(kDefaultMaxImagePixels <= kMaxImagePixelsLimit, "image capacity out of range");
