@@ -72,6 +72,15 @@ SweepResult sweep(std::uint64_t first, int count, sim::RandomSceneOptions opt,
   return r;
 }
 
+/// A sweep's usual goals: no door where there is none, at most max_kind_errors wrong kinds, and
+/// at least these shares of walls within 0.5% and doors within 1.5%.
+void expect_goals(const SweepResult& r, int max_kind_errors, double walls, double doors) {
+  EXPECT_EQ(r.false_doors, 0);
+  EXPECT_LE(r.kind_errors, max_kind_errors);
+  EXPECT_GE(r.wall.within(0.005), walls);
+  EXPECT_GE(r.door.within(0.015), doors);
+}
+
 /// f(scene, truth, result) for scenes first .. first + count - 1, each generated and analysed
 /// with the default parameters (both must succeed).
 template <class F>
@@ -499,10 +508,7 @@ TEST(ForwardSweep, SelfAlignmentKeepsTheSquareViewsAccuracy) {
   EXPECT_GE(angle_ok, n * 9 / 10);
   EXPECT_EQ(level, n);
   SweepResult r = sweep(3000, 40, opt);
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 1);
-  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: no kind wrong, walls and doors 100%
-  EXPECT_GE(r.door.within(0.015), 0.9);
+  expect_goals(r, 1, 0.92, 0.9);  // x86-64: no kind wrong, walls and doors 100%
 }
 
 TEST(ForwardSweep, UnevenScanGridsKeepTheAccuracy) {
@@ -521,10 +527,7 @@ TEST(ForwardSweep, UnevenScanGridsKeepTheAccuracy) {
   });
   EXPECT_EQ(ratio_ok, n);
   SweepResult r = sweep(4000, 40, opt);
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 1);
-  EXPECT_GE(r.wall.within(0.005), 0.92);
-  EXPECT_GE(r.door.within(0.015), 0.9);
+  expect_goals(r, 1, 0.92, 0.9);
 }
 
 TEST(ForwardSweep, JitteredScanGridsKeepTheAccuracy) {
@@ -533,10 +536,8 @@ TEST(ForwardSweep, JitteredScanGridsKeepTheAccuracy) {
   sim::RandomSceneOptions opt;
   opt.angle_jitter = 0.3;
   SweepResult r = sweep(5000, 40, opt);
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 1);              // x86-64: 0
-  EXPECT_GE(r.wall.within(0.005), 0.92);    // x86-64: 100% (the exact grid: 95%)
-  EXPECT_GE(r.door.within(0.015), 0.89);    // x86-64: 97% (the exact grid: 93%)
+  // x86-64: no kind wrong, walls 100% (the exact grid: 95%), doors 97% (93%)
+  expect_goals(r, 1, 0.92, 0.89);
 }
 
 TEST(ForwardSweep, GridsJitteredByHalfAStepGetCellsThatTileTheWall) {
@@ -545,11 +546,9 @@ TEST(ForwardSweep, GridsJitteredByHalfAStepGetCellsThatTileTheWall) {
   sim::RandomSceneOptions opt;
   opt.angle_jitter = 0.5;
   SweepResult r = sweep(6000, 40, opt);
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 1);               // x86-64: 0
-  EXPECT_GE(r.wall.within(0.005), 0.9);      // x86-64: 98% (cells unscaled: 85%)
-  EXPECT_LE(r.wall.quantile(0.5), 0.0015);   // x86-64: 0.11% (unscaled: 0.27%)
-  EXPECT_GE(r.door.within(0.015), 0.9);      // x86-64: 100% (unscaled: 97%)
+  // x86-64: no kind wrong, walls 98% (cells unscaled: 85%), doors 100% (unscaled: 97%)
+  expect_goals(r, 1, 0.9, 0.9);
+  EXPECT_LE(r.wall.quantile(0.5), 0.0015);  // x86-64: 0.11% (unscaled: 0.27%)
 }
 
 TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
@@ -560,11 +559,9 @@ TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
   sim::RandomSceneOptions opt;
   opt.random_directions = true;
   SweepResult r = sweep(7000, 40, opt);
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 2);               // x86-64: 1 (a flush leaf at 21 mm)
-  EXPECT_LE(r.wall.quantile(0.5), 0.004);    // x86-64: 0.23%
-  EXPECT_GE(r.wall.within(0.005), 0.75);     // x86-64: 85%
-  EXPECT_GE(r.door.within(0.015), 0.85);     // x86-64: 94%
+  // x86-64: 1 kind wrong (a flush leaf at 21 mm), walls 85%, doors 94%
+  expect_goals(r, 2, 0.75, 0.85);
+  EXPECT_LE(r.wall.quantile(0.5), 0.004);  // x86-64: 0.23%
 }
 
 /// Near walls (1.5-2.5 m) seen through a +-45 x +-35 degree field of view, which cuts most of
@@ -665,10 +662,7 @@ TEST(ForwardSweep, StronglyTurnedScannersAreStillAligned) {
   // square view now reach it without the search.
   EXPECT_EQ(normal_ok, n);
   SweepResult r = sweep(3200, 40, opt);
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 1);
-  EXPECT_GE(r.wall.within(0.005), 0.9);
-  EXPECT_GE(r.door.within(0.015), 0.9);
+  expect_goals(r, 1, 0.9, 0.9);
 }
 
 // A scanner rolled by the limit itself: the fits land within a few hundredths of a degree of it,
@@ -924,10 +918,7 @@ TEST(ForwardSweep, RolledScannersAreLevelledByTheirHorizontalSurfaces) {
   std::printf("roll within 0.1 deg: %d of %d\n", roll_ok, n);
   EXPECT_GE(roll_ok, n - 1);
   SweepResult r = sweep(3100, 30, opt);
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 1);  // x86-64: none
-  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: 100%
-  EXPECT_GE(r.door.within(0.015), 0.9);
+  expect_goals(r, 1, 0.92, 0.9);  // x86-64: no kind wrong, walls 100%
 }
 
 TEST(ForwardSweep, LargeRollsAreLevelledToo) {
@@ -954,10 +945,7 @@ TEST(ForwardSweep, LargeRollsAreLevelledToo) {
   for_each_scene(30105, 5, opt, count);
   std::printf("roll within 0.1 deg: %d of %d\n", roll_ok, n);
   EXPECT_GE(roll_ok, n - 1);  // x86-64: all
-  EXPECT_EQ(r.false_doors, 0);
-  EXPECT_LE(r.kind_errors, 1);  // x86-64: none
-  EXPECT_GE(r.wall.within(0.005), 0.92);  // x86-64: 100%
-  EXPECT_GE(r.door.within(0.015), 0.9);
+  expect_goals(r, 1, 0.92, 0.9);  // x86-64: no kind wrong, walls 100%
 }
 
 TEST(ForwardSweep, RolledViewsNeedTheRollCorrection) {
