@@ -1662,16 +1662,22 @@ Status ForwardView::align(const CloudView& cloud, const ForwardParams& params, F
 Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out) {
   const Status s = find_wall_and_door(cloud, params, out);
   // Cells scaled by f overshoot an outline by about (f - 1) s / 2: the wall's into its door's
-  // hole (the floor line is no outline), a flush leaf's into its frame gap. A recessed leaf comes
-  // out whole without (its outline is the reveal's shadow or its jambs': 2% small with it).
+  // hole (the floor line is no outline), a flush leaf's into its frame gap, so both and the
+  // door's sizes are taken back by that much. A recessed leaf comes out whole without (its
+  // outline is the reveal's shadow or its jambs': 2% small with it).
   if (out.cell_scale > 1.0f && out.door.kind != DoorKind::kNone) {
     const float d = 0.5f * (out.cell_scale - 1.0f) * out.spacing_m;
-    const float w = out.door.width_m, h = out.door.height_m;
+    DoorReport& door = out.door;
+    const float w = door.width_m, h = door.height_m;
     out.wall.area_m2 = std::max(0.0f, out.wall.area_m2 - d * (2.0f * h + w));
-    if (out.door.kind == DoorKind::kOpening) {
-      out.door.area_m2 += d * (2.0f * h + w);
-    } else if (out.door.level_m - out.wall.level_m < lvls_) {
-      out.door.area_m2 = std::max(0.0f, out.door.area_m2 - d * 2.0f * (w + h));
+    if (door.kind == DoorKind::kOpening) {
+      door.area_m2 += d * (2.0f * h + w);
+      door.width_m = w + 2.0f * d;
+      door.height_m = h + d;
+    } else if (door.level_m - out.wall.level_m < lvls_) {
+      door.area_m2 = std::max(0.0f, door.area_m2 - d * 2.0f * (w + h));
+      door.width_m = std::max(0.0f, w - 2.0f * d);
+      door.height_m = std::max(0.0f, h - 2.0f * d);
     }
   }
   return s;
