@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -37,15 +38,23 @@ Output run(const std::string& args) {
   return o;
 }
 
+// One file per test process: CTest runs each test in its own process, two at a time, and a
+// shared file was rewritten by one while another read it ("empty file", CI, session 20).
 const std::string& paper_pcd() {
   static const std::string path = [] {
     std::filesystem::create_directories(LEVELSCAN_SCRATCH_DIR);
-    const std::string f = std::string(LEVELSCAN_SCRATCH_DIR) + "/paper_cm.pcd";
+    const std::string f = std::string(LEVELSCAN_SCRATCH_DIR) + "/paper_cm." + std::to_string(getpid()) + ".pcd";
     const testing::PaperCloud c = testing::make_paper_cloud();
     const sim::WriteResult w = sim::write_pcd(f, CloudView::interleaved(c.xyz_cm.data(), c.size()));
     EXPECT_TRUE(w.ok()) << w.error;
     return f;
   }();
+  static const struct RemoveAtExit {
+    ~RemoveAtExit() {
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
+    }
+  } remove_at_exit;
   return path;
 }
 

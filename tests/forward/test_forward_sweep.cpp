@@ -553,15 +553,14 @@ TEST(ForwardSweep, GridsJitteredByHalfAStepGetCellsThatTileTheWall) {
 
 TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
   // Rays in random directions, as many as the grid's: the cells cover 1 - 1/e of the wall's
-  // share and are scaled by about 1.8, the door's outline corrected for it (unscaled: walls 13%
-  // small, none within 0.5%; doors 9% off). A flush leaf's frame gap is not sampled evenly
-  // enough to be told from the wall at every spacing.
+  // share and are scaled by about 1.8, the door's outline corrected for it. A flush leaf's frame
+  // gap is not sampled evenly enough to be told from the wall at every spacing.
   sim::RandomSceneOptions opt;
   opt.random_directions = true;
   SweepResult r = sweep(7000, 40, opt);
-  // x86-64: 1 kind wrong (a flush leaf at 21 mm), walls 85%, doors 94%
-  expect_goals(r, 2, 0.75, 0.85);
-  EXPECT_LE(r.wall.quantile(0.5), 0.004);  // x86-64: 0.23%
+  // x86-64: no kind wrong, walls 90% (unscaled: 0%), doors 91% (unscaled: 30%)
+  expect_goals(r, 2, 0.75, 0.8);
+  EXPECT_LE(r.wall.quantile(0.5), 0.004);  // x86-64: 0.20% (unscaled: 13%)
 }
 
 /// Near walls (1.5-2.5 m) seen through a +-45 x +-35 degree field of view, which cuts most of

@@ -364,7 +364,7 @@ TEST(Generate, AngleJitterMovesEachRayWithinItsCell) {
   }
 }
 
-TEST(Generate, RandomDirectionsSpreadTheGridsRaysEvenlyOverItsCells) {
+TEST(Generate, RandomDirectionsSpreadTheGridsRaysEvenlyOverItsView) {
   SceneSpec scene;
   scene.door.kind = DoorKind::kNone;
   ScannerSpec scanner = limited_scanner();
@@ -376,11 +376,12 @@ TEST(Generate, RandomDirectionsSpreadTheGridsRaysEvenlyOverItsCells) {
   EXPECT_EQ(a.xyz, b.xyz);  // keyed draws: the same seed, the same scan
   ASSERT_EQ(a.truth.points, grid.truth.points);  // as many rays, every one on the wall
   EXPECT_EQ(a.truth.wall_visible_area_m2, grid.truth.wall_visible_area_m2);
-  // Within the cells' span (half a step beyond the outer rays), pan and sin(tilt) even: 4 x 4
-  // bins each hold their share within 5 sigma; and off the grid (most rays far from a column).
-  const double step = a.truth.pan_step_deg, tstep = a.truth.tilt_step_deg;
-  const double pan_lo = -12.0 - 0.5 * step, pan_hi = 17.0 + 0.5 * step;
-  const double s_lo = std::sin((-9.0 - 0.5 * tstep) * kPi / 180.0), s_hi = std::sin((11.0 + 0.5 * tstep) * kPi / 180.0);
+  // Within the field of view (the outermost rays' angles, as the truth clips), pan and sin(tilt)
+  // even: 4 x 4 bins each hold their share within 5 sigma; and off the grid (most rays far
+  // from a column).
+  const double step = a.truth.pan_step_deg;
+  const double pan_lo = -12.0, pan_hi = 17.0;
+  const double s_lo = std::sin(-9.0 * kPi / 180.0), s_hi = std::sin(11.0 * kPi / 180.0);
   int bins[4][4] = {};
   std::size_t off_column = 0;
   for (std::size_t i = 0; i < a.truth.points; ++i) {

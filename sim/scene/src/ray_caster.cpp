@@ -55,14 +55,13 @@ Status generate(const SceneSpec& scene, const ScannerSpec& scanner, std::uint64_
   const bool noisy = scanner.range_noise_m > 0.0;
   const bool drops = scanner.dropout_probability > 0.0;
   const bool jitters = scanner.angle_jitter > 0.0 && !scanner.random_directions;
-  // Random directions: over the span of the grid's cells (half a step beyond its outer rays) in
-  // pan (or u) and in the sine of tilt (or v).
-  const double pan_lo = pan0 - 0.5 * grid.pan_step;
-  const double pan_span = static_cast<double>(grid.columns) * grid.pan_step;
-  const double tilt_lo = tilt0 - 0.5 * grid.tilt_step;
-  const double tilt_hi = tilt_lo + static_cast<double>(grid.rows) * grid.tilt_step;
-  const double sin_tilt_lo = pinhole ? tilt_lo : std::sin(tilt_lo);
-  const double sin_span = pinhole ? tilt_hi - tilt_lo : std::sin(tilt_hi) - std::sin(tilt_lo);
+  // Random directions: over the field of view, the outermost rays' pan (or u) and sine of tilt
+  // (or v), as the truth clips to it.
+  const double pan_lo = pan0;
+  const double pan_span = static_cast<double>(grid.columns - 1) * grid.pan_step;
+  const double tilt_hi = tilt0 + static_cast<double>(grid.rows - 1) * grid.tilt_step;
+  const double sin_tilt_lo = pinhole ? tilt0 : std::sin(tilt0);
+  const double sin_span = pinhole ? tilt_hi - tilt0 : std::sin(tilt_hi) - std::sin(tilt0);
   std::size_t points = 0;
   std::size_t dropouts = 0;
   std::size_t misses = 0;
