@@ -338,8 +338,8 @@ void set_block(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uin
 /// does (sample_cells.hpp), a chunk of points at a time; flush() splats what is left.
 class CellSplat {
  public:
-  CellSplat(const BitImage& img, const PixelGrid& grid, float depth, float half_u, float half_v)
-      : img_(img), grid_(grid), half_u_(half_u), half_v_(half_v),
+  CellSplat(const BitImage& img, const PixelGrid& grid, float depth, float half_u, float half_v, CellModel cells)
+      : img_(img), grid_(grid), half_u_(half_u), half_v_(half_v), cells_(cells),
         wmax_(static_cast<std::int32_t>(img.width() - 1u)), hmax_(static_cast<std::int32_t>(img.height() - 1u)) {
     std::fill(k_, k_ + kCellChunk, depth);
   }
@@ -351,7 +351,7 @@ class CellSplat {
   void flush() {
     float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
     std::uint32_t span[4][kCellChunk];
-    cell_half_sides(u_, v_, k_, half_u_, half_v_, n_, hus, hvs);
+    cell_half_sides(cells_, u_, v_, k_, half_u_, half_v_, n_, hus, hvs);
     for (std::uint32_t i = 0; i < n_; ++i) {
       const float hu = hus[i], hv = hvs[i];
       e[0][i] = bounded_edge(-((u_[i] - hu - grid_.u0) * grid_.inv_q - 0.5f));
@@ -368,6 +368,7 @@ class CellSplat {
   const BitImage& img_;
   const PixelGrid& grid_;
   float half_u_, half_v_;
+  CellModel cells_;
   std::int32_t wmax_, hmax_;
   float u_[kCellChunk] = {}, v_[kCellChunk] = {}, k_[kCellChunk] = {};
   std::uint32_t n_ = 0;
@@ -572,47 +573,72 @@ class GridSample {
   std::uint64_t keep_;
 };
 
-// The ratio of the scanner's tilt step to its pan step, 1 for a square grid or none found: the
-// rows and columns of the pan/tilt grid, read from the angles of the points near the wall as the
-// scanner measured them (a turned cloud's own coordinates; range noise moves a point along its
-// ray, not off its row). step_rad: the mean step (the square root of their product).
-// each(f) calls f(x, y, z) for the sampled points near the wall, in the scanner's frame, x > 0.
+/// The bins bin_grid set: how many along the columns and the rows, and their width.
+struct GridBins {
+  std::uint32_t cols = 0, rows = 0;
+  double bin = 0;
+};
+
+/// Bits of bins of width step / kGridBinsPerStep of the sampled points' columns and rows in a grid
+/// of `cells`, into the words given; false when the bins do not fit them (or nothing is sampled).
+/// each(f) calls f(x, y, z) for the sampled points near the wall, in the scanner's frame, x > 0.
 template <class Each>
-float grid_aspect(Each&& each, double step_rad, Span<std::uint64_t> pan_words, Span<std::uint64_t> tilt_words) {
-  // The angles' extents first (from their tangents, which grow with them), then their bins.
-  double tan_pan[2] = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-  double tan_tilt[2] = {tan_pan[0], tan_pan[1]};
+bool bin_grid(Each&& each, CellModel cells, double step, Span<std::uint64_t> col_words, Span<std::uint64_t> row_words,
+              GridBins& g) {
+  // The extents first (from the angles' tangents, which grow with them), then the bins.
+  const double inf = std::numeric_limits<double>::infinity();
+  double tan_col[2] = {inf, -inf}, tan_row[2] = {inf, -inf};
+  const bool pinhole = cells == CellModel::kPinhole;
   each([&](float xf, float yf, float zf) {
     const auto x = static_cast<double>(xf), y = static_cast<double>(yf), z = static_cast<double>(zf);
-    const double tp = y / x, tt = z / std::sqrt(x * x + y * y);
-    tan_pan[0] = std::min(tan_pan[0], tp);
-    tan_pan[1] = std::max(tan_pan[1], tp);
-    tan_tilt[0] = std::min(tan_tilt[0], tt);
-    tan_tilt[1] = std::max(tan_tilt[1], tt);
+    const double tc = y / x, tr = pinhole ? z / x : z / std::sqrt(x * x + y * y);
+    tan_col[0] = std::min(tan_col[0], tc);
+    tan_col[1] = std::max(tan_col[1], tc);
+    tan_row[0] = std::min(tan_row[0], tr);
+    tan_row[1] = std::max(tan_row[1], tr);
   });
-  if (!(tan_pan[0] <= tan_pan[1]) || !(tan_tilt[0] <= tan_tilt[1]) || !(step_rad > 0)) return 1;
-  const double pan0 = std::atan(tan_pan[0]), tilt0 = std::atan(tan_tilt[0]);
-  const double bin = step_rad / kGridBinsPerStep;
-  const double pan_bins = (std::atan(tan_pan[1]) - pan0) / bin + 2, tilt_bins = (std::atan(tan_tilt[1]) - tilt0) / bin + 2;
-  if (!(pan_bins < 64.0 * static_cast<double>(pan_words.size())) ||
-      !(tilt_bins < 64.0 * static_cast<double>(tilt_words.size()))) {
-    return 1;
+  if (!(tan_col[0] <= tan_col[1]) || !(tan_row[0] <= tan_row[1]) || !(step > 0)) return false;
+  auto coordinate = [&](double t) { return pinhole ? t : std::atan(t); };
+  const double col0 = coordinate(tan_col[0]), row0 = coordinate(tan_row[0]);
+  g.bin = step / kGridBinsPerStep;
+  const double col_bins = (coordinate(tan_col[1]) - col0) / g.bin + 2, row_bins = (coordinate(tan_row[1]) - row0) / g.bin + 2;
+  if (!(col_bins < 64.0 * static_cast<double>(col_words.size())) ||
+      !(row_bins < 64.0 * static_cast<double>(row_words.size()))) {
+    return false;
   }
-  const auto np = static_cast<std::uint32_t>(pan_bins), nt = static_cast<std::uint32_t>(tilt_bins);
-  std::uint64_t* const pb = pan_words.data();
-  std::uint64_t* const tb = tilt_words.data();
-  std::fill(pb, pb + np / 64 + 1, 0);
-  std::fill(tb, tb + nt / 64 + 1, 0);
-  const double inv_bin = 1.0 / bin;
-  each([&](float x, float y, float z) {  // float angles: their error is far below a bin
-    const double bp = (static_cast<double>(std::atan2(y, x)) - pan0) * inv_bin;
-    const double bt = (static_cast<double>(std::atan2(z, std::sqrt(x * x + y * y))) - tilt0) * inv_bin;
-    const auto ip = static_cast<std::uint32_t>(std::clamp(bp, 0.0, pan_bins - 1));
-    const auto it = static_cast<std::uint32_t>(std::clamp(bt, 0.0, tilt_bins - 1));
-    pb[ip >> 6] |= std::uint64_t{1} << (ip & 63u);
-    tb[it >> 6] |= std::uint64_t{1} << (it & 63u);
+  g.cols = static_cast<std::uint32_t>(col_bins);
+  g.rows = static_cast<std::uint32_t>(row_bins);
+  std::uint64_t* const cb = col_words.data();
+  std::uint64_t* const rb = row_words.data();
+  std::fill(cb, cb + g.cols / 64 + 1, 0);
+  std::fill(rb, rb + g.rows / 64 + 1, 0);
+  const double inv_bin = 1.0 / g.bin;
+  each([&](float x, float y, float z) {
+    double col = static_cast<double>(y) / static_cast<double>(x), row = static_cast<double>(z) / static_cast<double>(x);
+    if (!pinhole) {  // float angles: their error is far below a bin
+      col = static_cast<double>(std::atan2(y, x));
+      row = static_cast<double>(std::atan2(z, std::sqrt(x * x + y * y)));
+    }
+    const auto ic = static_cast<std::uint32_t>(std::clamp((col - col0) * inv_bin, 0.0, col_bins - 1));
+    const auto ir = static_cast<std::uint32_t>(std::clamp((row - row0) * inv_bin, 0.0, row_bins - 1));
+    cb[ic >> 6] |= std::uint64_t{1} << (ic & 63u);
+    rb[ir >> 6] |= std::uint64_t{1} << (ir & 63u);
   });
-  const double pan = grid_step_rad(pb, np, bin), tilt = grid_step_rad(tb, nt, bin);
+  return true;
+}
+
+// The ratio of the scanner's tilt step to its pan step (or a pinhole's row step to its column
+// step), 1 for a square grid or none found: the rows and columns of the grid, read from the
+// points near the wall as the scanner measured them (a turned cloud's own coordinates; range
+// noise moves a point along its ray, not off its row). step_rad: the mean step (the square root
+// of their product). each(f) calls f(x, y, z) for the sampled points near the wall, in the
+// scanner's frame, x > 0.
+template <class Each>
+float grid_aspect(Each&& each, CellModel cells, double step_rad, Span<std::uint64_t> pan_words,
+                  Span<std::uint64_t> tilt_words) {
+  GridBins g;
+  if (!bin_grid(each, cells, step_rad, pan_words, tilt_words, g)) return 1;
+  const double pan = grid_step_rad(pan_words.data(), g.cols, g.bin), tilt = grid_step_rad(tilt_words.data(), g.rows, g.bin);
   if (!(pan > 0) || !(tilt > 0)) return 1;
   // The steps found must agree with the mean step from the wall's area (dropouts make that one
   // larger), or they are not the grid that sampled the wall.
@@ -620,6 +646,24 @@ float grid_aspect(Each&& each, double step_rad, Span<std::uint64_t> pan_words, S
   const double aspect = tilt / pan;
   if (!(share >= 0.5 && share <= 1.5) || (aspect < kSquareGrid && aspect > 1.0 / kSquareGrid)) return 1;
   return static_cast<float>(aspect);
+}
+
+// The grid that sampled the wall: a pinhole's when the points' rows lie on a grid in z/x (a depth
+// camera's image rows) but not in tilt angle, as a pan/tilt grid's and a lidar's rings do. Over
+// a wide view each smears the other's rows: a pinhole's row holds tilts that fall off as
+// 1 / sqrt(1 + (y/x)^2) towards its ends. Where both find rows the view is narrow and the two
+// cells agree; where neither does there is no grid (the tiling probe sizes those cells); both
+// stay pan/tilt. step_rad, step_tan: the mean steps the wall's area gives in either grid.
+template <class Each>
+CellModel grid_model(Each&& each, double step_rad, double step_tan, Span<std::uint64_t> col_words,
+                     Span<std::uint64_t> row_words) {
+  GridBins g;
+  if (!bin_grid(each, CellModel::kPanTilt, step_rad, col_words, row_words, g) ||
+      grid_step_rad(row_words.data(), g.rows, g.bin) > 0) {
+    return CellModel::kPanTilt;
+  }
+  if (!bin_grid(each, CellModel::kPinhole, step_tan, col_words, row_words, g)) return CellModel::kPanTilt;
+  return grid_step_rad(row_words.data(), g.rows, g.bin) > 0 ? CellModel::kPinhole : CellModel::kPanTilt;
 }
 
 /// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
@@ -763,21 +807,27 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   auto* const staged = reinterpret_cast<unsigned char*>(lent_.runs.data());  // memcpy only
   const std::size_t room = lent_.runs.size() * sizeof(Run) / sizeof(StagedPoint);
   std::size_t n_staged = 0;
-  double jsum = 0;
+  // A pinhole's sample of tangent step a covers a^2 x^2 on the wall: the sum of x^2 gives its a.
+  double jsum = 0, jsum_tan = 0;
   // J of a chunk of points at a time, in a loop the compiler vectorizes, then added in input
   // order (the sum's latency chain in a register, not behind the staging's stores).
   float jx[kCellChunk], jy[kCellChunk], jz[kCellChunk];
   std::uint32_t nj = 0;
   auto add_j = [&]() {
-    double j[kCellChunk];
+    double j[kCellChunk], jt[kCellChunk];
     for (std::uint32_t k = 0; k < nj; ++k) {
       const auto x = static_cast<double>(jx[k]), y = static_cast<double>(jy[k]), z = static_cast<double>(jz[k]);
       const double rho2 = x * x + y * y;
       j[k] = std::sqrt(rho2) * (rho2 + z * z) / x;
+      jt[k] = x * x;
     }
-    double sum = jsum;
-    for (std::uint32_t k = 0; k < nj; ++k) sum += j[k];
+    double sum = jsum, sum_tan = jsum_tan;
+    for (std::uint32_t k = 0; k < nj; ++k) {
+      sum += j[k];
+      sum_tan += jt[k];
+    }
     jsum = sum;
+    jsum_tan = sum_tan;
     nj = 0;
   };
   // (copies of the image, its depth and the raw view, which the staging's stores cannot alias)
@@ -819,15 +869,24 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   // spacing this estimate gives: a few rounds of both.
   const auto qdc = static_cast<double>(kCoarseQd_m);
   const auto raster = static_cast<double>(wall->raster_area_m2), perim = static_cast<double>(wall->perimeter_m);
-  double step = std::sqrt(raster / jsum);
-  for (int it = 0; it < 3; ++it) {
-    const double spacing_m = step * static_cast<double>(wall->mean_m.x());
-    step = std::sqrt(std::max(raster - 0.5 * (qdc - spacing_m) * perim, 0.0) / jsum);
-  }
-  step_rad = static_cast<float>(step);
+  auto mean_step = [&](double j) {
+    double step = std::sqrt(raster / j);
+    for (int it = 0; it < 3; ++it) {
+      const double spacing_m = step * static_cast<double>(wall->mean_m.x());
+      step = std::sqrt(std::max(raster - 0.5 * (qdc - spacing_m) * perim, 0.0) / j);
+    }
+    return step;
+  };
+  double step = mean_step(jsum);
   // (the bins' bits in the scratch words of the body and the other image, idle until the mask)
-  tilt_aspect = n_staged <= room ? grid_aspect(each_staged, step, body_words_, other_words_)
-                                 : grid_aspect(each_read, step, body_words_, other_words_);
+  const bool all_staged = n_staged <= room;
+  const double step_tan = mean_step(jsum_tan);
+  out.cells = all_staged ? grid_model(each_staged, step, step_tan, body_words_, other_words_)
+                         : grid_model(each_read, step, step_tan, body_words_, other_words_);
+  if (out.cells == CellModel::kPinhole) step = step_tan;
+  step_rad = static_cast<float>(step);
+  tilt_aspect = all_staged ? grid_aspect(each_staged, out.cells, step, body_words_, other_words_)
+                           : grid_aspect(each_read, out.cells, step, body_words_, other_words_);
   const float spacing = step_rad * wall->mean_m.x();  // straight ahead
   float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
   out.qD_m = qd;
@@ -839,7 +898,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   // Cells that do not tile the wall (random directions, a grid jittered by half a step) overlap
   // and leave gaps: they are enlarged as cell_scale_for_share says, within the valid cells.
   const float widest = std::max(out.footprint_rad, footprint_tilt_step(out));
-  res.cell_tiling = probe.share(0.5f * out.footprint_rad, 0.5f * footprint_tilt_step(out));
+  res.cell_tiling = probe.share(0.5f * out.footprint_rad, 0.5f * footprint_tilt_step(out), out.cells);
   res.cell_scale = std::max(1.0f, std::min(detail::cell_scale_for_share(res.cell_tiling), kMaxFootprint_rad / widest));
   out.footprint_rad *= res.cell_scale;
   out.footprint_tilt_rad *= res.cell_scale;
@@ -1367,7 +1426,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const float depth = wall.level_m, half = 0.5f * footprint_;
   const auto slab = static_cast<double>(lvls_);
   // The sample cells as the scanner splats them, on the plane x = depth.
-  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_);
+  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_, cell_model_);
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
     img.set(px.x, px.y);
     if (half > 0) cells.add(u, v);
@@ -1707,6 +1766,7 @@ Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams&
   lvls_ = sp.lvlS_m;
   footprint_ = sp.footprint_rad;
   footprint_tilt_ = footprint_tilt_step(sp);
+  cell_model_ = sp.cells;
   const PlaneStats* wall = choose_wall(scanner_.planes(), lvls_);
   if (wall == nullptr) return s;
   out.wall.found = true;
@@ -3456,7 +3516,7 @@ BitImage ForwardView::hidden_image(const Points& cloud, const PlaneStats& wall, 
   img.clear();
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float depth = wall.level_m, half = 0.5f * footprint_;
-  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_);
+  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_, cell_model_);
   for_points_in_front(cloud, wall.mean_m.x() - 2.0f * lvls_, grid, depth, [&](Pixel px, float u, float v) {
     img.set(px.x, px.y);
     if (half > 0) cells.add(u, v);

@@ -492,6 +492,7 @@ Status validate(const ScanParams& p) {
     return Status::kInvalidArgument;
   }
   if (p.axis != Axis::kX && p.axis != Axis::kY && p.axis != Axis::kZ) return Status::kInvalidArgument;
+  if (p.cells != CellModel::kPanTilt && p.cells != CellModel::kPinhole) return Status::kInvalidArgument;
   if (p.has_range && !(std::isfinite(p.range_lo_m) && std::isfinite(p.range_hi_m) &&
                        p.range_lo_m <= p.range_hi_m)) {
     return Status::kInvalidArgument;
@@ -568,6 +569,7 @@ struct SplatFrame {
   std::uint64_t* words;
   std::size_t stride;
   float half_u, half_v, inv_q;  // half the pan and the tilt step
+  CellModel cells;
   std::int64_t gu, gv, wmax, hmax;
   // Whether the frame's first and last cells are floats exactly (always but for absurd
   // coordinates): pixels are then worked out in float and 32 bits, the same integers.
@@ -577,12 +579,12 @@ struct SplatFrame {
 };
 
 SplatFrame splat_frame(std::uint64_t* words, std::size_t stride, float half_u, float half_v, float inv_q,
-                       std::int64_t gu, std::int64_t gv, std::int64_t wmax, std::int64_t hmax) {
+                       CellModel cells, std::int64_t gu, std::int64_t gv, std::int64_t wmax, std::int64_t hmax) {
   constexpr std::int64_t kExactInFloat = std::int64_t{1} << 24;
   auto exact = [&](std::int64_t c) { return c >= -kExactInFloat && c <= kExactInFloat; };
   const bool e = exact(gu) && exact(gu + wmax) && exact(gv) && exact(gv + hmax);
   const auto gu32 = static_cast<std::int32_t>(e ? gu : 0), gv32 = static_cast<std::int32_t>(e ? gv : 0);
-  return SplatFrame{words, stride, half_u, half_v, inv_q, gu, gv, wmax, hmax, e, gu32, gv32,
+  return SplatFrame{words, stride, half_u, half_v, inv_q, cells, gu, gv, wmax, hmax, e, gu32, gv32,
                     static_cast<float>(gu32), static_cast<float>(gv32),
                     static_cast<float>(e ? gu + wmax : 0), static_cast<float>(e ? gv + hmax : 0)};
 }
@@ -696,7 +698,7 @@ inline void footprint_ranges(const SplatFrame& s, const float (&e)[4][kCellChunk
 inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k,
                         const std::uint32_t* own, std::uint32_t n) {
   float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
-  cell_half_sides(u, v, k, s.half_u, s.half_v, n, hus, hvs);
+  cell_half_sides(s.cells, u, v, k, s.half_u, s.half_v, n, hus, hvs);
   for (std::uint32_t i = 0; i < n; ++i) {
     const float hu = hus[i], hv = hvs[i];
     e[0][i] = (u[i] - hu) * s.inv_q - 0.5f;
@@ -1483,8 +1485,12 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     const auto vm = static_cast<double>(std::max(std::fabs(vmin), std::fabs(vmax)));
     const double k = level_m - static_cast<double>(params_.lvlS_m);
     const double rho2 = k * k + um * um;
-    const auto h = static_cast<float>(0.5 * static_cast<double>(std::max(params_.footprint_rad, footprint_tilt_step(params_))) *
-                                      (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k));
+    const double half_step = 0.5 * static_cast<double>(std::max(params_.footprint_rad, footprint_tilt_step(params_)));
+    // (a pinhole's cell grows with the depth of its point, which lies within the window)
+    const double k_far = level_m + static_cast<double>(params_.lvlS_m) * static_cast<double>(params_.lvlRS);
+    const auto h = static_cast<float>(params_.cells == CellModel::kPinhole
+                                          ? half_step * k_far * (1.0 + um / k)
+                                          : half_step * (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k));
     umin -= h;
     umax += h;
     vmin -= h;
@@ -1622,7 +1628,7 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   std::uint32_t* const pixel = scratch_.data();
   const SortedPoint* const pts = pts_.data();
   const SplatFrame sf = splat_frame(words, stride, 0.5f * params_.footprint_rad, 0.5f * footprint_tilt_step(params_),
-                                    inv_q, gu, gv, wmax, hmax);
+                                    inv_q, params_.cells, gu, gv, wmax, hmax);
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   // Each tick's projection factor, worked out once a window (the same expression, so the same
   // floats) when it has more than half as many points as ticks: a table load instead of a double

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "levelscan/core/scan_params.hpp"
+
 namespace levelscan::detail {
 
 /// Points per chunk of cells.
@@ -28,10 +30,17 @@ inline void sqrt_all(const float* a, float* r, std::uint32_t n) {
 }
 
 /// Half-sides (hu[i], hv[i]) of the cells of points (u[i], v[i]), i < n <= kCellChunk, on planes
-/// at depth k[i] facing the scanner at the origin: the cell of a pan/tilt grid of half steps
-/// half_u (pan) and half_v (tilt), its sides the grid's Jacobian times the steps.
-inline void cell_half_sides(const float* u, const float* v, const float* k, float half_u,
+/// at depth k[i] facing the scanner at the origin: the cell of a grid of half steps half_u (pan,
+/// or y/x for a pinhole) and half_v (tilt, or z/x), its sides the grid's Jacobian times the steps.
+inline void cell_half_sides(CellModel cells, const float* u, const float* v, const float* k, float half_u,
                             float half_v, std::uint32_t n, float* hu, float* hv) {
+  if (cells == CellModel::kPinhole) {  // u = k y/x, v = k z/x
+    for (std::uint32_t i = 0; i < n; ++i) {
+      hu[i] = half_u * k[i];
+      hv[i] = half_v * k[i];
+    }
+    return;
+  }
   float rho2[kCellChunk], rho[kCellChunk];
   for (std::uint32_t i = 0; i < n; ++i) rho2[i] = k[i] * k[i] + u[i] * u[i];
   sqrt_all(rho2, rho, n);

@@ -59,7 +59,7 @@ void TilingProbe::shrink() {
   }
 }
 
-float TilingProbe::share(float half_u_rad, float half_v_rad) {
+float TilingProbe::share(float half_u_rad, float half_v_rad, CellModel model) {
   if (!active_ || !(half_u_rad > 0) || !(half_v_rad > 0)) return 0;
   std::fill(count_.begin(), count_.end(), std::uint8_t{0});
   const float inv_px = static_cast<float>(kSide_px) / side_;
@@ -69,7 +69,7 @@ float TilingProbe::share(float half_u_rad, float half_v_rad) {
   std::fill(k, k + kCellChunk, depth_);
   for (std::size_t c0 = 0; c0 < n_; c0 += kCellChunk) {
     const auto m = static_cast<std::uint32_t>(std::min<std::size_t>(kCellChunk, n_ - c0));
-    cell_half_sides(u_.data() + c0, v_.data() + c0, k, half_u_rad, half_v_rad, m, hu, hv);
+    cell_half_sides(model, u_.data() + c0, v_.data() + c0, k, half_u_rad, half_v_rad, m, hu, hv);
     for (std::uint32_t i = 0; i < m; ++i) {
       const float u = (u_[c0 + i] - u0_) * inv_px, v = (v_[c0 + i] - v0_) * inv_px;
       if (u >= 0 && u < static_cast<float>(kSide_px) && v >= 0 && v < static_cast<float>(kSide_px)) ++inside;

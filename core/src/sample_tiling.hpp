@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "levelscan/core/config.hpp"
+#include "levelscan/core/scan_params.hpp"
 
 namespace levelscan::detail {
 
@@ -45,8 +46,8 @@ class TilingProbe {
     ++n_;
   }
   /// The covered share over the cells' share for cells of half steps half_u (pan) and half_v
-  /// (tilt), in (0, 1]; 0 when not measured (no patch, or too few points in it).
-  float share(float half_u_rad, float half_v_rad);
+  /// (tilt) of grid `model`, in (0, 1]; 0 when not measured (no patch, or too few points in it).
+  float share(float half_u_rad, float half_v_rad, CellModel model = CellModel::kPanTilt);
   std::size_t bytes() const;
   /// The patch's side now (it shrinks when the points fill the probe).
   float side_m() const { return side_; }

@@ -109,6 +109,7 @@ json scan_params_json(const ScanParams& p) {
       {"project_from_origin", p.project_from_origin},
       {"footprint_rad", json_number(p.footprint_rad)},
       {"footprint_tilt_rad", json_number(p.footprint_tilt_rad)},
+      {"cells", p.cells == CellModel::kPinhole ? "pinhole" : "pan_tilt"},
   };
   j["range_m"] = p.has_range ? json::array({json_number(p.range_lo_m), json_number(p.range_hi_m)})
                              : json(nullptr);

@@ -180,6 +180,10 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
                 static_cast<double>(run.fwd.yaw_deg), static_cast<double>(run.fwd.pitch_deg),
                 static_cast<double>(run.fwd.roll_deg), run.fwd.align_scans);
   }
+  if (run.fwd.used.cells == CellModel::kPinhole) {  // (a pan/tilt grid's output stays as it was)
+    std::printf("samples: a pinhole's image grid (a depth camera), step %.4f in y/x and z/x\n",
+                static_cast<double>(run.fwd.step_rad));
+  }
   if (run.fwd.cell_scale != 1.0f) {  // (only then: a grid's output stays as it was)
     std::printf("samples: their cells cover %.2f of what they add up to (a grid: 1), cells scaled by %.2f\n",
                 static_cast<double>(run.fwd.cell_tiling), static_cast<double>(run.fwd.cell_scale));

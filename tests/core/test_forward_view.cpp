@@ -25,6 +25,8 @@ struct Scene {
   /// Samples lie on one global lattice (k + 0.37) * step, as a scanner's would, at an arbitrary
   /// phase to every edge.
   float first(float a) const { return (std::ceil(a / step - 0.37f) + 0.37f) * step; }
+  /// The last lattice value below a.
+  float last(float a) const { return first(a) - step; }
   void facing_x(float x0, float y0, float y1, float z0, float z1,
                 const std::function<bool(float, float)>& hole = nullptr) {
     for (float z = first(z0); z < z1; z += step) {
@@ -70,7 +72,11 @@ TEST(ForwardView, BlankWallHasNoDoor) {
     s.floor(0.5f, kWallX, kY0, kY1, kZ0);
     const ForwardResult r = analyse(s);
     ASSERT_TRUE(r.wall.found);
-    EXPECT_NEAR(r.wall.area_m2, 10.0f, 10.0f * 0.005f) << "step " << step;
+    // The wall fills the view: the scan cannot tell where it ends beyond its outermost samples, so
+    // it ends there (as the generator's truth does, ForwardSweep.WallsCutByTheFieldOfView...), and
+    // at the floor's corner line below. (The lattice is even on the wall, a pinhole's grid.)
+    const float seen = (s.last(kY1) - s.first(kY0)) * (s.last(kZ1) - kZ0);
+    EXPECT_NEAR(r.wall.area_m2, seen, seen * 0.005f) << "step " << step;
     EXPECT_NEAR(r.wall.width_m, 4.0f, 0.03f);
     EXPECT_NEAR(r.wall.height_m, 2.5f, 0.03f);
     EXPECT_EQ(r.door.kind, DoorKind::kNone) << "step " << step;

@@ -101,6 +101,56 @@ TEST(LevelScanner, FootprintsOfAnUnevenGridCoverItsPlane) {
   }
 }
 
+// A pinhole's image grid (even in y/x and z/x, a depth camera's) over +-60 x +-45 degrees, seen
+// on the plane x = 2: every cell is step^2 x^2, the same all over the plane, and they tile it.
+// Pan/tilt cells of the same total area are too small at the centre and too large at the edges.
+TEST(LevelScanner, FootprintsOfAPinholeGridCoverItsPlane) {
+  const double step = 0.008, x = 2.0, tan_u = std::tan(60.0 * 3.14159265358979 / 180.0), tan_v = 1.0;
+  std::vector<float> xyz;
+  double cells_m2 = 0, pan_tilt_j = 0;
+  for (double q = -tan_v; q <= tan_v + 1e-9; q += step) {
+    for (double p = -tan_u; p <= tan_u + 1e-9; p += step) {
+      const double y = x * p, z = x * q;
+      xyz.insert(xyz.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+      cells_m2 += step * step * x * x;
+      const double rho2 = x * x + y * y;
+      pan_tilt_j += std::sqrt(rho2) * (rho2 + z * z) / x;
+    }
+  }
+  ScanParams p = fine_params();
+  p.qD_m = 0.006f;
+  p.close_px = 0;  // the cells alone must tile the plane
+  p.open_px = 0;
+  p.project_from_origin = true;
+  p.footprint_rad = static_cast<float>(step);
+  p.cells = CellModel::kPinhole;
+  LevelScanner s;
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  ASSERT_EQ(s.planes().size(), 1u);
+  EXPECT_NEAR(s.planes()[0].area_m2, cells_m2, 0.005 * cells_m2);
+  // The pan/tilt step whose cells add up to the same area: at the centre the cells are half the
+  // spacing, and the plane falls apart into rows and columns of them.
+  p.cells = CellModel::kPanTilt;
+  p.footprint_rad = static_cast<float>(std::sqrt(cells_m2 / pan_tilt_j));
+  EXPECT_LT(p.footprint_rad, 0.6 * step);
+  const Status broken = run(s, xyz, p);  // (its pieces, a cell or a few each, overrun the labelling)
+  ASSERT_TRUE(broken == Status::kOk || broken == Status::kResourceExhausted) << to_string(broken);
+  float largest = 0;
+  for (const PlaneStats& pl : s.planes()) largest = std::max(largest, pl.area_m2);
+  EXPECT_LT(largest, 0.5 * cells_m2);
+}
+
+TEST(LevelScanner, AnUnknownCellModelIsRejected) {
+  std::vector<float> xyz;
+  add_wall_x(xyz, 2.0f, 0.0f, 0.0f, 1.2f, 0.8f, 0.01f);
+  ScanParams p = fine_params();
+  p.footprint_rad = 0.005f;
+  std::uint8_t bad = 7;
+  std::memcpy(&p.cells, &bad, 1);
+  LevelScanner s;
+  EXPECT_EQ(run(s, xyz, p), Status::kInvalidArgument);
+}
+
 TEST(LevelScanner, KnownSpacingGivesExactRectangleArea) {
   std::vector<float> xyz;
   add_wall_x(xyz, 2.0f, 0.0f, 0.0f, 1.2f, 0.8f, 0.01f);

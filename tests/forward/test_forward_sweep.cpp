@@ -563,6 +563,45 @@ TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
   EXPECT_LE(r.wall.quantile(0.5), 0.004);  // x86-64: 0.20% (unscaled: 13%)
 }
 
+/// A depth camera up to +-65 x +-50 degrees wide before near, wide walls (1.5-2.5 m, 4-7 m).
+sim::RandomSceneOptions wide_depth_camera() {
+  sim::RandomSceneOptions opt = near_walls();
+  opt.projection = sim::Projection::kPinhole;
+  opt.pinhole_max_pan_deg = 65;
+  opt.pinhole_max_tilt_deg = 50;
+  opt.wall_width_min_m = 4;
+  opt.wall_width_max_m = 7;
+  return opt;
+}
+
+TEST(ForwardSweep, WideDepthCamerasGetAPinholesCells) {
+  // A pinhole's rays are even in y/x and z/x, so its samples are even on a wall that faces it.
+  // Pan/tilt cells of the same total area are half that at the centre and twice it at +-60
+  // degrees: the wall broke up (walls within 0.5% 87%, 9 of 200 door kinds wrong). The rows,
+  // even in z/x but not in tilt, tell the grid.
+  SweepResult r = sweep(8000, 40, wide_depth_camera());
+  // x86-64: no kind wrong, walls 100%, doors 97%
+  expect_goals(r, 1, 0.92, 0.9);
+  int pinhole = 0;
+  for_each_scene(8000, 10, wide_depth_camera(), [&](const sim::RandomScene&, const sim::SceneTruth&, const ForwardResult& f) {
+    pinhole += f.used.cells == CellModel::kPinhole ? 1 : 0;
+  });
+  EXPECT_EQ(pinhole, 10);
+  // Pan/tilt grids and lidar rings (rows 1.5x further apart than columns, or the other way)
+  // keep the pan/tilt cells; a narrow depth camera (+-20 x +-15 degrees) is told too.
+  sim::RandomSceneOptions uneven, narrow_camera;
+  uneven.max_tilt_per_pan_step = 1.5;
+  narrow_camera.projection = sim::Projection::kPinhole;
+  narrow_camera.pinhole_max_pan_deg = 20;
+  narrow_camera.pinhole_max_tilt_deg = 15;
+  for (const sim::RandomSceneOptions& opt : {sim::RandomSceneOptions{}, uneven, narrow_camera}) {
+    const CellModel expected = opt.projection == sim::Projection::kPinhole ? CellModel::kPinhole : CellModel::kPanTilt;
+    for_each_scene(8100, 5, opt, [&](const sim::RandomScene& rs, const sim::SceneTruth&, const ForwardResult& f) {
+      EXPECT_EQ(f.used.cells, expected) << sim::to_string(rs.scanner.projection) << " " << rs.scanner.tilt_per_pan_step;
+    });
+  }
+}
+
 /// Near walls (1.5-2.5 m) seen through a +-45 x +-35 degree field of view, which cuts most of
 /// them: scene `seed` generated and analysed (the result in `r`).
 testing::SweepCase near_scene_cut_by_the_view(ForwardView& fv, std::uint64_t seed, sim::Projection projection,

@@ -12,6 +12,16 @@ namespace levelscan {
 /// boundary correction of an area infinite).
 inline constexpr float kMaxLengthParam_m = 1000.0f;
 
+/// How a rangefinder's rays are spaced, which sets the shape of a sample's cell on a plane.
+enum class CellModel : std::uint8_t {
+  /// Even steps of pan and tilt angle (a scanning rangefinder, a lidar's rings): a cell widens off
+  /// axis as the rays spread over the plane.
+  kPanTilt,
+  /// Even steps of y/x and z/x, a pinhole's image grid (a depth camera): a cell is the same size
+  /// all over a plane that faces the camera.
+  kPinhole,
+};
+
 struct ScanParams {
   Axis axis = Axis::kX;
   float lvlS_m = 0.03f;   ///< level step: half-width of a level, the accepted std along the axis
@@ -40,6 +50,9 @@ struct ScanParams {
   /// The grid's tilt (row) step when its rows are spaced unlike its columns (radians), with
   /// footprint_rad then the pan (column) step; 0 = the same as footprint_rad.
   float footprint_tilt_rad = 0;
+  /// The grid that footprint_rad and footprint_tilt_rad step; for kPinhole they are steps of the
+  /// tangents y/x and z/x (radians at the image's centre).
+  CellModel cells = CellModel::kPanTilt;
   /// Keep a per-point plane label (Eq. 10).
   bool label_points = true;
 };
