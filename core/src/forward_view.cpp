@@ -114,6 +114,13 @@ constexpr double kTiltSearchCoarse = 0.0131;  // tan 0.75 deg
 constexpr double kTiltSearchFine = 0.0022;    // tan 0.125 deg
 /// Rings of squares the tiling probe tries about the wall plane's mean.
 constexpr std::int32_t kTilingProbeRings = 8;
+/// Cells that tile less than this are tried turned by the roll of the grid the probe's points lie
+/// on, when that grid is clear (the nearest neighbours' mean direction at least
+/// kMinGridRollStrength long) and rolled by at least kMinCellRoll_rad (a grid's cells tile to
+/// 0.95-1; a grid rolled 30-40 deg gives 0.84-0.90).
+constexpr float kTurnedGridShare = 0.98f;
+constexpr float kMinGridRollStrength = 0.6f;
+constexpr float kMinCellRoll_rad = 0.035f;  // 2 deg
 /// Gaps between rows longer than this many bins are missing rows (kept out of the mean gap).
 constexpr std::uint32_t kMaxGridGapBins = 256;
 /// Occlusion is judged in blocks of at least this many pixels a side.
@@ -288,6 +295,7 @@ std::optional<Pixel> pixel_along_ray(float x, float y, float z, const PixelGrid&
 }
 
 using detail::cell_half_sides;
+using detail::turned_cell_rows;
 using detail::kCellChunk;
 
 /// Sample cell edges in pixels are clamped to +-2^24 first: beyond that floats are integers, so
@@ -338,8 +346,9 @@ void set_block(const BitImage& img, std::uint32_t x0, std::uint32_t x1, std::uin
 /// does (sample_cells.hpp), a chunk of points at a time; flush() splats what is left.
 class CellSplat {
  public:
-  CellSplat(const BitImage& img, const PixelGrid& grid, float depth, float half_u, float half_v, CellModel cells)
-      : img_(img), grid_(grid), half_u_(half_u), half_v_(half_v), cells_(cells),
+  CellSplat(const BitImage& img, const PixelGrid& grid, float depth, float half_u, float half_v, CellModel cells,
+            float roll_rad)
+      : img_(img), grid_(grid), half_u_(half_u), half_v_(half_v), cells_(cells), roll_(roll_rad),
         wmax_(static_cast<std::int32_t>(img.width() - 1u)), hmax_(static_cast<std::int32_t>(img.height() - 1u)) {
     std::fill(k_, k_ + kCellChunk, depth);
   }
@@ -350,6 +359,18 @@ class CellSplat {
   }
   void flush() {
     float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
+    if (roll_.turned()) {
+      float gu[kCellChunk], gv[kCellChunk];
+      roll_.to_grid(u_, v_, n_, gu, gv);
+      cell_half_sides(cells_, gu, gv, k_, half_u_, half_v_, n_, hus, hvs);
+      for (std::uint32_t i = 0; i < n_; ++i) {
+        turned_cell_rows(roll_, (u_[i] - grid_.u0) * grid_.inv_q - 0.5f, (v_[i] - grid_.v0) * grid_.inv_q - 0.5f,
+                         hus[i] * grid_.inv_q, hvs[i] * grid_.inv_q, wmax_, hmax_,
+                         [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) { img_.set_span(x0, x1, y); });
+      }
+      n_ = 0;
+      return;
+    }
     std::uint32_t span[4][kCellChunk];
     cell_half_sides(cells_, u_, v_, k_, half_u_, half_v_, n_, hus, hvs);
     for (std::uint32_t i = 0; i < n_; ++i) {
@@ -369,6 +390,7 @@ class CellSplat {
   const PixelGrid& grid_;
   float half_u_, half_v_;
   CellModel cells_;
+  detail::CellRoll roll_;
   std::int32_t wmax_, hmax_;
   float u_[kCellChunk] = {}, v_[kCellChunk] = {}, k_[kCellChunk] = {};
   std::uint32_t n_ = 0;
@@ -899,6 +921,21 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   // and leave gaps: they are enlarged as cell_scale_for_share says, within the valid cells.
   const float widest = std::max(out.footprint_rad, footprint_tilt_step(out));
   res.cell_tiling = probe.share(0.5f * out.footprint_rad, 0.5f * footprint_tilt_step(out), out.cells);
+  // A grid rolled against the levelled cloud (a scanner rolled about its forward axis): cells
+  // along the u and v axes overlap its cells and leave gaps, as random samples' do. Cells turned
+  // with the grid tile it.
+  out.cell_roll_rad = 0;
+  if (res.cell_tiling > 0 && res.cell_tiling < kTurnedGridShare) {
+    float strength = 0;
+    const float roll = probe.grid_roll(spacing, strength);
+    if (strength >= kMinGridRollStrength && std::fabs(roll) >= kMinCellRoll_rad) {
+      const float turned = probe.share(0.5f * out.footprint_rad, 0.5f * footprint_tilt_step(out), out.cells, roll);
+      if (turned > res.cell_tiling) {
+        out.cell_roll_rad = roll;
+        res.cell_tiling = turned;
+      }
+    }
+  }
   res.cell_scale = std::max(1.0f, std::min(detail::cell_scale_for_share(res.cell_tiling), kMaxFootprint_rad / widest));
   out.footprint_rad *= res.cell_scale;
   out.footprint_tilt_rad *= res.cell_scale;
@@ -1426,7 +1463,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   const float depth = wall.level_m, half = 0.5f * footprint_;
   const auto slab = static_cast<double>(lvls_);
   // The sample cells as the scanner splats them, on the plane x = depth.
-  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_, cell_model_);
+  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_, cell_model_, cell_roll_);
   for_points_near_plane(pts, 0, fit.coef, slab, grid, depth, [&](std::size_t, Pixel px, double, float u, float v) {
     img.set(px.x, px.y);
     if (half > 0) cells.add(u, v);
@@ -1767,6 +1804,7 @@ Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams&
   footprint_ = sp.footprint_rad;
   footprint_tilt_ = footprint_tilt_step(sp);
   cell_model_ = sp.cells;
+  cell_roll_ = sp.cell_roll_rad;
   const PlaneStats* wall = choose_wall(scanner_.planes(), lvls_);
   if (wall == nullptr) return s;
   out.wall.found = true;
@@ -3516,7 +3554,7 @@ BitImage ForwardView::hidden_image(const Points& cloud, const PlaneStats& wall, 
   img.clear();
   const PixelGrid grid = grid_of(wall, qd_, mask_);
   const float depth = wall.level_m, half = 0.5f * footprint_;
-  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_, cell_model_);
+  CellSplat cells(img, grid, depth, half, 0.5f * footprint_tilt_, cell_model_, cell_roll_);
   for_points_in_front(cloud, wall.mean_m.x() - 2.0f * lvls_, grid, depth, [&](Pixel px, float u, float v) {
     img.set(px.x, px.y);
     if (half > 0) cells.add(u, v);

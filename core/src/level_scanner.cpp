@@ -36,6 +36,8 @@ inline bool all_finite(float a, float b, float c) { return (a - a) + (b - b) + (
 using detail::ceil_i64;
 using detail::floor_i64;
 using detail::cell_half_sides;
+using detail::CellRoll;
+using detail::turned_cell_rows;
 using detail::kCellChunk;
 
 /// Calls f(p, checked) for every sorted position p of a window's range (LevelScanner::PointRange):
@@ -474,7 +476,8 @@ Status validate(const ScanParams& p) {
   const bool finite_all = std::isfinite(p.lvlS_m) && std::isfinite(p.lvlRS) &&
                           std::isfinite(p.qD_m) && std::isfinite(p.min_area_m2) &&
                           std::isfinite(p.spacing_m) && std::isfinite(p.fill_holes_max_m2) &&
-                          std::isfinite(p.footprint_rad) && std::isfinite(p.footprint_tilt_rad);
+                          std::isfinite(p.footprint_rad) && std::isfinite(p.footprint_tilt_rad) &&
+                          std::isfinite(p.cell_roll_rad);
   if (!finite_all) return Status::kInvalidArgument;
   if (p.lvlS_m <= 0 || p.qD_m <= 0 || p.lvlRS < 1.0f) return Status::kInvalidArgument;
   // Beyond any scene: a pixel of qD > 1 km has an area of up to 1e6 m2, and qD^2 overflows float
@@ -493,6 +496,7 @@ Status validate(const ScanParams& p) {
   }
   if (p.axis != Axis::kX && p.axis != Axis::kY && p.axis != Axis::kZ) return Status::kInvalidArgument;
   if (p.cells != CellModel::kPanTilt && p.cells != CellModel::kPinhole) return Status::kInvalidArgument;
+  if (std::fabs(p.cell_roll_rad) > kMaxCellRoll_rad) return Status::kInvalidArgument;
   if (p.has_range && !(std::isfinite(p.range_lo_m) && std::isfinite(p.range_hi_m) &&
                        p.range_lo_m <= p.range_hi_m)) {
     return Status::kInvalidArgument;
@@ -570,6 +574,7 @@ struct SplatFrame {
   std::size_t stride;
   float half_u, half_v, inv_q;  // half the pan and the tilt step
   CellModel cells;
+  CellRoll roll;
   std::int64_t gu, gv, wmax, hmax;
   // Whether the frame's first and last cells are floats exactly (always but for absurd
   // coordinates): pixels are then worked out in float and 32 bits, the same integers.
@@ -579,12 +584,13 @@ struct SplatFrame {
 };
 
 SplatFrame splat_frame(std::uint64_t* words, std::size_t stride, float half_u, float half_v, float inv_q,
-                       CellModel cells, std::int64_t gu, std::int64_t gv, std::int64_t wmax, std::int64_t hmax) {
+                       CellModel cells, CellRoll roll, std::int64_t gu, std::int64_t gv, std::int64_t wmax,
+                       std::int64_t hmax) {
   constexpr std::int64_t kExactInFloat = std::int64_t{1} << 24;
   auto exact = [&](std::int64_t c) { return c >= -kExactInFloat && c <= kExactInFloat; };
   const bool e = exact(gu) && exact(gu + wmax) && exact(gv) && exact(gv + hmax);
   const auto gu32 = static_cast<std::int32_t>(e ? gu : 0), gv32 = static_cast<std::int32_t>(e ? gv : 0);
-  return SplatFrame{words, stride, half_u, half_v, inv_q, cells, gu, gv, wmax, hmax, e, gu32, gv32,
+  return SplatFrame{words, stride, half_u, half_v, inv_q, cells, roll, gu, gv, wmax, hmax, e, gu32, gv32,
                     static_cast<float>(gu32), static_cast<float>(gv32),
                     static_cast<float>(e ? gu + wmax : 0), static_cast<float>(e ? gv + hmax : 0)};
 }
@@ -695,8 +701,30 @@ inline void footprint_ranges(const SplatFrame& s, const float (&e)[4][kCellChunk
 // kCellChunk, on planes at depth k[i] (cell_half_sides), and each point's own pixel (own[i] =
 // y << 16 | x) where its footprint leaves it out. Pixel j's centre is at (j + 0.5) qD: inside
 // [c - h, c + h] for j in [ceil(..), floor(..)].
+// Cells turned by the grid's roll: each row of pixel centres a cell holds, and its own pixel.
+void splat_turned_chunk(const SplatFrame& s, const float* u, const float* v, const float* k,
+                        const std::uint32_t* own, std::uint32_t n) {
+  float gu[kCellChunk], gv[kCellChunk], hus[kCellChunk], hvs[kCellChunk];
+  s.roll.to_grid(u, v, n, gu, gv);
+  cell_half_sides(s.cells, gu, gv, k, s.half_u, s.half_v, n, hus, hvs);
+  const auto wmax = static_cast<std::int32_t>(s.wmax), hmax = static_cast<std::int32_t>(s.hmax);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t ox = own[i] & 0xFFFFu, oy = own[i] >> 16;
+    s.words[oy * s.stride + (ox >> 6)] |= std::uint64_t{1} << (ox & 63u);
+    // (the centre relative to the frame in double: the frame's first cell can be far out)
+    const auto cx = static_cast<float>(static_cast<double>(u[i] * s.inv_q) - 0.5 - static_cast<double>(s.gu));
+    const auto cy = static_cast<float>(static_cast<double>(v[i] * s.inv_q) - 0.5 - static_cast<double>(s.gv));
+    turned_cell_rows(s.roll, cx, cy, hus[i] * s.inv_q, hvs[i] * s.inv_q, wmax, hmax,
+                     [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) { set_block(s, x0, x1, y, y); });
+  }
+}
+
 inline void splat_chunk(const SplatFrame& s, const float* u, const float* v, const float* k,
                         const std::uint32_t* own, std::uint32_t n) {
+  if (s.roll.turned()) {
+    splat_turned_chunk(s, u, v, k, own, n);
+    return;
+  }
   float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
   cell_half_sides(s.cells, u, v, k, s.half_u, s.half_v, n, hus, hvs);
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -1488,9 +1516,10 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     const double half_step = 0.5 * static_cast<double>(std::max(params_.footprint_rad, footprint_tilt_step(params_)));
     // (a pinhole's cell grows with the depth of its point, which lies within the window)
     const double k_far = level_m + static_cast<double>(params_.lvlS_m) * static_cast<double>(params_.lvlRS);
-    const auto h = static_cast<float>(params_.cells == CellModel::kPinhole
-                                          ? half_step * k_far * (1.0 + um / k)
-                                          : half_step * (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k));
+    const double turned = params_.cell_roll_rad != 0 ? std::sqrt(2.0) : 1.0;  // (a turned cell's corner)
+    const auto h = static_cast<float>(turned * (params_.cells == CellModel::kPinhole
+                                                    ? half_step * k_far * (1.0 + um / k)
+                                                    : half_step * (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k)));
     umin -= h;
     umax += h;
     vmin -= h;
@@ -1628,7 +1657,7 @@ std::uint32_t LevelScanner::plot_points(const LevelWindow& w, const LevelFrame& 
   std::uint32_t* const pixel = scratch_.data();
   const SortedPoint* const pts = pts_.data();
   const SplatFrame sf = splat_frame(words, stride, 0.5f * params_.footprint_rad, 0.5f * footprint_tilt_step(params_),
-                                    inv_q, params_.cells, gu, gv, wmax, hmax);
+                                    inv_q, params_.cells, CellRoll(params_.cell_roll_rad), gu, gv, wmax, hmax);
   const PointRange range = window_range(w.lo_tick, w.hi_tick);
   // Each tick's projection factor, worked out once a window (the same expression, so the same
   // floats) when it has more than half as many points as ticks: a table load instead of a double

@@ -2,6 +2,7 @@
 /// The scanner's sample cells as the level scanner's plot and the forward view's wall mask splat
 /// them (private to core/src): one model of the cell, worked out a chunk of points at a time in
 /// loops the compiler vectorizes (the same correctly rounded operations, lane by lane).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -47,6 +48,44 @@ inline void cell_half_sides(CellModel cells, const float* u, const float* v, con
   for (std::uint32_t i = 0; i < n; ++i) {
     hu[i] = half_u * rho2[i] / k[i];
     hv[i] = half_v * (rho2[i] + v[i] * v[i]) / rho[i];
+  }
+}
+
+/// Cells turned by a grid's roll (ScanParams::cell_roll_rad): the cosine and sine of the roll,
+/// and a point's coordinates in the grid's own frame, where cell_half_sides gives its half-sides.
+struct CellRoll {
+  float c = 1, s = 0;
+  explicit CellRoll(float roll_rad) : c(std::cos(roll_rad)), s(std::sin(roll_rad)) {}
+  bool turned() const { return s != 0; }
+  /// (u, v) of n points into the grid's frame: along its columns' and rows' axes.
+  void to_grid(const float* u, const float* v, std::uint32_t n, float* gu, float* gv) const {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      gu[i] = c * u[i] + s * v[i];
+      gv[i] = c * v[i] - s * u[i];
+    }
+  }
+};
+
+/// The pixels a cell turned by roll r holds: centre (cx, cy) and half-sides (a, b) along the
+/// cell's own axes (c, s) and (-s, c), in pixels whose centres lie on the integers, |s| <= c.
+/// Calls row(y, x0, x1) for each row y of pixel centres inside the cell, x0 <= x1 its first and
+/// last, clamped to [0, xmax] x [0, ymax]; none where the cell holds no centre (or is NaN).
+template <class Row>
+inline void turned_cell_rows(const CellRoll& r, float cx, float cy, float a, float b, std::int32_t xmax,
+                             std::int32_t ymax, Row&& row) {
+  const float half_h = a * std::fabs(r.s) + b * r.c;
+  const float y0 = std::max(std::ceil(cy - half_h), 0.0f), y1 = std::min(std::floor(cy + half_h), static_cast<float>(ymax));
+  for (float y = y0; y <= y1; y += 1.0f) {  // (NaN: none)
+    // |dx c + dy s| <= a and |dy c - dx s| <= b, dx = x - cx, dy = y - cy
+    const float dy = y - cy;
+    float lo = (-a - dy * r.s) / r.c, hi = (a - dy * r.s) / r.c;
+    if (r.s != 0) {
+      const float l2 = (dy * r.c - b) / r.s, h2 = (dy * r.c + b) / r.s;
+      lo = std::max(lo, std::min(l2, h2));
+      hi = std::min(hi, std::max(l2, h2));
+    }
+    const float x0 = std::max(std::ceil(cx + lo), 0.0f), x1 = std::min(std::floor(cx + hi), static_cast<float>(xmax));
+    if (x0 <= x1) row(static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(x0), static_cast<std::uint32_t>(x1));
   }
 }
 

@@ -9,7 +9,11 @@
 namespace levelscan::detail {
 
 TilingProbe::TilingProbe()
-    : u_(kMaxPoints), v_(kMaxPoints), count_(std::size_t{kSide_px} * kSide_px) {
+    : u_(kMaxPoints),
+      v_(kMaxPoints),
+      count_(std::size_t{kSide_px} * kSide_px),
+      bucket_first_(std::size_t{kBuckets} * kBuckets + 1),
+      bucket_points_(kMaxPoints) {
   begin(0, 0, 0, 0, 0);
 }
 
@@ -59,20 +63,36 @@ void TilingProbe::shrink() {
   }
 }
 
-float TilingProbe::share(float half_u_rad, float half_v_rad, CellModel model) {
-  if (!active_ || !(half_u_rad > 0) || !(half_v_rad > 0)) return 0;
+float TilingProbe::share(float half_u_rad, float half_v_rad, CellModel model, float roll_rad) {
+  if (!active_ || !(half_u_rad > 0) || !(half_v_rad > 0) || !(std::fabs(roll_rad) <= kMaxCellRoll_rad)) return 0;
   std::fill(count_.begin(), count_.end(), std::uint8_t{0});
   const float inv_px = static_cast<float>(kSide_px) / side_;
   const auto side_px = static_cast<std::int32_t>(kSide_px);
+  const CellRoll roll(roll_rad);
   std::uint32_t inside = 0;
-  float k[kCellChunk], hu[kCellChunk], hv[kCellChunk];
+  float k[kCellChunk], hu[kCellChunk], hv[kCellChunk], gu[kCellChunk], gv[kCellChunk];
   std::fill(k, k + kCellChunk, depth_);
+  auto count = [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) {
+    std::uint8_t* const row = count_.data() + static_cast<std::size_t>(y) * kSide_px;
+    for (std::uint32_t x = x0; x <= x1; ++x) row[x] = static_cast<std::uint8_t>(std::min(row[x] + 1, 255));
+  };
   for (std::size_t c0 = 0; c0 < n_; c0 += kCellChunk) {
     const auto m = static_cast<std::uint32_t>(std::min<std::size_t>(kCellChunk, n_ - c0));
-    cell_half_sides(model, u_.data() + c0, v_.data() + c0, k, half_u_rad, half_v_rad, m, hu, hv);
+    const float* pu = u_.data() + c0;
+    const float* pv = v_.data() + c0;
+    if (roll.turned()) {  // (the half-sides in the grid's frame)
+      roll.to_grid(pu, pv, m, gu, gv);
+      pu = gu;
+      pv = gv;
+    }
+    cell_half_sides(model, pu, pv, k, half_u_rad, half_v_rad, m, hu, hv);
     for (std::uint32_t i = 0; i < m; ++i) {
       const float u = (u_[c0 + i] - u0_) * inv_px, v = (v_[c0 + i] - v0_) * inv_px;
       if (u >= 0 && u < static_cast<float>(kSide_px) && v >= 0 && v < static_cast<float>(kSide_px)) ++inside;
+      if (roll.turned()) {
+        turned_cell_rows(roll, u - 0.5f, v - 0.5f, hu[i] * inv_px, hv[i] * inv_px, side_px - 1, side_px - 1, count);
+        continue;
+      }
       // The pixels whose centres the cell holds (cells that abut share none).
       const float au = hu[i] * inv_px, av = hv[i] * inv_px;
       const auto x0 = static_cast<std::int32_t>(std::max(0.0f, std::ceil(u - au - 0.5f)));
@@ -94,8 +114,61 @@ float TilingProbe::share(float half_u_rad, float half_v_rad, CellModel model) {
   return cells > 0 ? static_cast<float>(static_cast<double>(covered) / static_cast<double>(cells)) : 0.0f;
 }
 
+float TilingProbe::grid_roll(float spacing_m, float& strength) {
+  strength = 0;
+  if (!active_ || n_ < kMinPoints || !(spacing_m > 0) || !std::isfinite(spacing_m)) return 0;
+  // Buckets two spacings wide or more: a point's nearest neighbour lies in its own or the next
+  // ones, even where the spacing from the wall's area is short.
+  const float extent = side_ + 2.0f * margin_;
+  const float bucket_m = std::max(2.0f * spacing_m, extent / static_cast<float>(kBuckets));
+  const auto nb = static_cast<std::uint32_t>(std::clamp(std::ceil(extent / bucket_m), 1.0f, static_cast<float>(kBuckets)));
+  auto bucket = [&](float a, float lo) {
+    return static_cast<std::uint32_t>(std::clamp((a - lo) / bucket_m, 0.0f, static_cast<float>(nb - 1)));
+  };
+  const float lo_u = u0_ - margin_, lo_v = v0_ - margin_;
+  std::fill(bucket_first_.begin(), bucket_first_.begin() + nb * nb + 1, 0u);
+  for (std::size_t i = 0; i < n_; ++i) ++bucket_first_[bucket(v_[i], lo_v) * nb + bucket(u_[i], lo_u) + 1];
+  for (std::uint32_t b = 0; b < nb * nb; ++b) bucket_first_[b + 1] += bucket_first_[b];
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::uint32_t b = bucket(v_[i], lo_v) * nb + bucket(u_[i], lo_u);
+    bucket_points_[bucket_first_[b]++] = static_cast<std::uint32_t>(i);
+  }
+  for (std::uint32_t b = nb * nb; b > 0; --b) bucket_first_[b] = bucket_first_[b - 1];  // (back to the firsts)
+  bucket_first_[0] = 0;
+  // Neighbours closer than a quarter spacing are the same ray twice (or two returns of one).
+  const float min2 = 0.0625f * spacing_m * spacing_m;
+  double sum_c = 0, sum_s = 0;
+  std::uint32_t used = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::uint32_t bu = bucket(u_[i], lo_u), bv = bucket(v_[i], lo_v);
+    float best = std::numeric_limits<float>::infinity(), du = 0, dv = 0;
+    for (std::uint32_t y = bv > 0 ? bv - 1 : 0; y <= std::min(bv + 1, nb - 1); ++y) {
+      for (std::uint32_t x = bu > 0 ? bu - 1 : 0; x <= std::min(bu + 1, nb - 1); ++x) {
+        for (std::uint32_t k = bucket_first_[y * nb + x]; k < bucket_first_[y * nb + x + 1]; ++k) {
+          const std::uint32_t j = bucket_points_[k];
+          const float eu = u_[j] - u_[i], ev = v_[j] - v_[i], d2 = eu * eu + ev * ev;
+          if (d2 >= min2 && d2 < best) {
+            best = d2;
+            du = eu;
+            dv = ev;
+          }
+        }
+      }
+    }
+    if (!(best <= bucket_m * bucket_m)) continue;
+    const double a = 4.0 * std::atan2(static_cast<double>(dv), static_cast<double>(du));  // modulo a right angle
+    sum_c += std::cos(a);
+    sum_s += std::sin(a);
+    ++used;
+  }
+  if (used < kMinPoints) return 0;
+  strength = static_cast<float>(std::hypot(sum_c, sum_s) / used);
+  return static_cast<float>(0.25 * std::atan2(sum_s, sum_c));
+}
+
 std::size_t TilingProbe::bytes() const {
-  return (u_.capacity() + v_.capacity()) * sizeof(float) + count_.capacity() + sizeof(*this);
+  return (u_.capacity() + v_.capacity()) * sizeof(float) + count_.capacity() +
+         (bucket_first_.capacity() + bucket_points_.capacity()) * sizeof(std::uint32_t) + sizeof(*this);
 }
 
 float cell_scale_for_share(float share) {

@@ -24,6 +24,8 @@ class TilingProbe {
   static constexpr std::uint32_t kSide_px = kTilingProbeSide_px;
   /// Fewer points than this in the patch: no measure.
   static constexpr std::uint32_t kMinPoints = 200;
+  /// grid_roll's buckets a side, at most.
+  static constexpr std::uint32_t kBuckets = 64;
   /// Shrinks of the patch (to 0.8 of its side each) before a probe still full gives up.
   static constexpr int kMaxShrinks = 8;
 
@@ -46,8 +48,14 @@ class TilingProbe {
     ++n_;
   }
   /// The covered share over the cells' share for cells of half steps half_u (pan) and half_v
-  /// (tilt) of grid `model`, in (0, 1]; 0 when not measured (no patch, or too few points in it).
-  float share(float half_u_rad, float half_v_rad, CellModel model = CellModel::kPanTilt);
+  /// (tilt) of grid `model`, turned by roll_rad, in (0, 1]; 0 when not measured (no patch, or
+  /// too few points in it).
+  float share(float half_u_rad, float half_v_rad, CellModel model = CellModel::kPanTilt, float roll_rad = 0);
+  /// The roll of the grid the points lie on (radians, within +-pi/4): the mean direction, modulo
+  /// a right angle, of the vectors from each point to its nearest neighbour, for samples
+  /// spacing_m apart. `strength` is that mean's length: about 1 for a grid, 0 for samples in
+  /// random directions, 0 too when not measured (no patch, too few points).
+  float grid_roll(float spacing_m, float& strength);
   std::size_t bytes() const;
   /// The patch's side now (it shrinks when the points fill the probe).
   float side_m() const { return side_; }
@@ -57,6 +65,8 @@ class TilingProbe {
   void set_window();
   std::vector<float> u_, v_;
   std::vector<std::uint8_t> count_;
+  /// grid_roll's buckets of points: the first point of each (counting sort), then the points.
+  std::vector<std::uint32_t> bucket_first_, bucket_points_;
   std::size_t n_ = 0;
   bool active_ = false;
   float u0_ = 0, v0_ = 0, side_ = 0, margin_ = 0, depth_ = 0;

@@ -67,8 +67,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FUZZ_CHECK(out.cell_tiling >= 0 && out.cell_tiling <= 1 && out.cell_scale >= 1 && out.cell_scale <= 2 &&
                  (out.cell_scale == 1 || out.cell_tiling > 0),
              "the cells' tiling is a share, their scale within [1, 2] and 1 unless measured");
-  FUZZ_CHECK(out.used.cells == CellModel::kPanTilt || (params.auto_tune && out.used.cells == CellModel::kPinhole),
-             "the cells are a pan/tilt grid's, or a pinhole's that the tuning found");
+  // (the scan's parameters are the caller's unless tuned; none are reported for a refusal)
+  const bool given = !params.auto_tune && s == Status::kOk;
+  FUZZ_CHECK((out.used.cells == CellModel::kPanTilt || out.used.cells == CellModel::kPinhole) &&
+                 (!given || out.used.cells == params.scan.cells),
+             "the cells are a pan/tilt grid's or a pinhole's, the caller's unless tuned");
+  FUZZ_CHECK(std::fabs(out.used.cell_roll_rad) <= kMaxCellRoll_rad && (!given || out.used.cell_roll_rad == params.scan.cell_roll_rad),
+             "the cells' roll is within a right angle's half, the caller's unless tuned");
   // A fresh view gives the same report: nothing carries over from the inputs before (the view
   // above is static; session 14 found its fine pass sweeping the previous input's points).
   ForwardView fresh(caps);
@@ -80,7 +85,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                  again.door.area_m2 == out.door.area_m2 && again.roll_deg == out.roll_deg &&
                  again.yaw_deg == out.yaw_deg && again.pitch_deg == out.pitch_deg &&
                  again.cell_tiling == out.cell_tiling && again.cell_scale == out.cell_scale &&
-                 again.used.cells == out.used.cells,
+                 again.used.cells == out.used.cells && again.used.cell_roll_rad == out.used.cell_roll_rad,
              "a fresh view gives the same report");
   return 0;
 }

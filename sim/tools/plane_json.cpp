@@ -110,6 +110,7 @@ json scan_params_json(const ScanParams& p) {
       {"footprint_rad", json_number(p.footprint_rad)},
       {"footprint_tilt_rad", json_number(p.footprint_tilt_rad)},
       {"cells", p.cells == CellModel::kPinhole ? "pinhole" : "pan_tilt"},
+      {"cell_roll_deg", json_number(p.cell_roll_rad * 57.29578f)},
   };
   j["range_m"] = p.has_range ? json::array({json_number(p.range_lo_m), json_number(p.range_hi_m)})
                              : json(nullptr);

@@ -184,6 +184,10 @@ void print_text(const LoadedCloud& in, const ScanRun& run, const ScanSummary& s)
     std::printf("samples: a pinhole's image grid (a depth camera), step %.4f in y/x and z/x\n",
                 static_cast<double>(run.fwd.step_rad));
   }
+  if (run.fwd.used.cell_roll_rad != 0) {
+    std::printf("samples: a grid rolled %.1f deg on the wall (the cloud levelled after the scan); cells turned with it\n",
+                static_cast<double>(run.fwd.used.cell_roll_rad) * 57.29578);
+  }
   if (run.fwd.cell_scale != 1.0f) {  // (only then: a grid's output stays as it was)
     std::printf("samples: their cells cover %.2f of what they add up to (a grid: 1), cells scaled by %.2f\n",
                 static_cast<double>(run.fwd.cell_tiling), static_cast<double>(run.fwd.cell_scale));

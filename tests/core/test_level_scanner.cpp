@@ -140,6 +140,45 @@ TEST(LevelScanner, FootprintsOfAPinholeGridCoverItsPlane) {
   EXPECT_LT(largest, 0.5 * cells_m2);
 }
 
+// A pan/tilt grid rolled 30 degrees about X (the scanner rolled, its cloud levelled), seen on
+// the plane x = 3: cells turned with the grid tile the plane; cells along the axes leave gaps.
+TEST(LevelScanner, FootprintsOfARolledGridCoverItsPlane) {
+  const double step = 0.003, kDeg = 3.14159265358979 / 180.0, roll = 30 * kDeg;
+  std::vector<float> xyz;
+  double cells_m2 = 0;
+  for (double t = -8 * kDeg; t <= 8 * kDeg + 1e-9; t += step) {
+    for (double a = -12 * kDeg; a <= 12 * kDeg + 1e-9; a += step) {
+      const double dx = std::cos(t) * std::cos(a), dy0 = std::cos(t) * std::sin(a), dz0 = std::sin(t);
+      const double dy = std::cos(roll) * dy0 - std::sin(roll) * dz0, dz = std::sin(roll) * dy0 + std::cos(roll) * dz0;
+      const double x = 3.0, y = 3.0 * dy / dx, z = 3.0 * dz / dx;
+      xyz.insert(xyz.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+      const double y0 = 3.0 * dy0 / dx, rho2 = x * x + y0 * y0;  // (J in the grid's own frame)
+      cells_m2 += step * step * std::sqrt(rho2) * (rho2 + 9.0 * dz0 * dz0 / (dx * dx)) / x;
+    }
+  }
+  ScanParams p = fine_params();
+  p.qD_m = 0.003f;
+  p.close_px = 0;  // the cells alone must tile the plane
+  p.open_px = 0;
+  p.project_from_origin = true;
+  p.footprint_rad = static_cast<float>(step);
+  p.cell_roll_rad = static_cast<float>(roll);
+  LevelScanner s;
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  ASSERT_EQ(s.planes().size(), 1u);
+  EXPECT_NEAR(s.planes()[0].area_m2, cells_m2, 0.01 * cells_m2);
+  p.cell_roll_rad = 0;
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  float total = 0;
+  for (const PlaneStats& pl : s.planes()) total += pl.area_m2;
+  EXPECT_LT(total, 0.95 * cells_m2);
+  // Beyond a right angle's half (or NaN), a roll is no grid's.
+  for (const float bad : {0.8f, -0.8f, std::numeric_limits<float>::quiet_NaN()}) {
+    p.cell_roll_rad = bad;
+    EXPECT_EQ(run(s, xyz, p), Status::kInvalidArgument);
+  }
+}
+
 TEST(LevelScanner, AnUnknownCellModelIsRejected) {
   std::vector<float> xyz;
   add_wall_x(xyz, 2.0f, 0.0f, 0.0f, 1.2f, 0.8f, 0.01f);

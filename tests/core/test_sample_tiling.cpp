@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 
+#include "sample_cells.hpp"
 #include "sample_tiling.hpp"
 
 namespace levelscan::detail {
@@ -72,6 +73,83 @@ TEST(TilingProbe, AGridJitteredByHalfAStepLiesBetween) {
   EXPECT_NEAR(share, 0.75f, 0.03f);
   EXPECT_GT(cell_scale_for_share(share), 1.05f);
   EXPECT_LT(cell_scale_for_share(share), 1.25f);
+}
+
+// A grid of kSpacing_m turned by roll_rad about the patch's centre, over the patch and beyond.
+void add_rolled_grid(TilingProbe& p, float roll_rad) {
+  const float c = std::cos(roll_rad), s = std::sin(roll_rad);
+  const float cu = 0.1f + 10 * kSpacing_m, cv = -0.05f + 10 * kSpacing_m;
+  for (int iy = -20; iy < 20; ++iy) {
+    for (int ix = -20; ix < 20; ++ix) {
+      const float a = (static_cast<float>(ix) + kPhase) * kSpacing_m, b = (static_cast<float>(iy) + kPhase) * kSpacing_m;
+      p.add(cu + c * a - s * b, cv + s * a + c * b);
+    }
+  }
+}
+
+TEST(TilingProbe, AGridsRollIsItsNeighboursDirection) {
+  for (const float roll_deg : {-40.0f, -12.0f, 0.0f, 3.0f, 25.0f, 44.0f}) {
+    const float roll = roll_deg * 3.14159265f / 180.0f;
+    TilingProbe p;
+    start(p);
+    add_rolled_grid(p, roll);
+    float strength = 0;
+    EXPECT_NEAR(p.grid_roll(kSpacing_m, strength), roll, 0.005f) << roll_deg;
+    EXPECT_GT(strength, 0.95f) << roll_deg;
+    // Cells along the axes overlap a turned grid's and leave gaps; turned with it they tile.
+    EXPECT_NEAR(p.share(kHalf_rad, kHalf_rad, CellModel::kPanTilt, roll), 1.0f, 0.02f) << roll_deg;
+    if (std::fabs(roll_deg) >= 25) {
+      EXPECT_LT(p.share(kHalf_rad, kHalf_rad), 0.92f) << roll_deg;
+    }
+  }
+  // Random samples point every way: no grid. So does a probe without a patch.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-1.5f, 21.5f);
+  TilingProbe random;
+  start(random);
+  for (int i = 0; i < 529; ++i) random.add(0.1f + u(rng) * kSpacing_m, -0.05f + u(rng) * kSpacing_m);
+  float strength = 1;
+  random.grid_roll(kSpacing_m, strength);
+  EXPECT_LT(strength, 0.2f);
+  TilingProbe none;
+  EXPECT_EQ(none.grid_roll(kSpacing_m, strength), 0.0f);
+  EXPECT_EQ(strength, 0.0f);
+  // A roll beyond a right angle's half is no grid's: no measure.
+  EXPECT_EQ(random.share(kHalf_rad, kHalf_rad, CellModel::kPanTilt, 0.8f), 0.0f);
+}
+
+// turned_cell_rows against a slow reference: every pixel centre tested against the cell's two
+// slabs. Cells of every roll, size and phase, partly outside the image too.
+TEST(TurnedCells, RowsHoldThePixelCentresInsideTheCell) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> roll(-0.785f, 0.785f), half(0.2f, 4.0f), centre(-3.0f, 23.0f);
+  constexpr std::int32_t kMax = 19;  // a 20 x 20 image
+  for (int trial = 0; trial < 2000; ++trial) {
+    const CellRoll r(roll(rng));
+    const float cx = centre(rng), cy = centre(rng), a = half(rng), b = half(rng);
+    bool got[kMax + 1][kMax + 1] = {};
+    turned_cell_rows(r, cx, cy, a, b, kMax, kMax, [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) {
+      ASSERT_LE(x0, x1);
+      ASSERT_LE(x1, static_cast<std::uint32_t>(kMax));
+      ASSERT_LE(y, static_cast<std::uint32_t>(kMax));
+      for (std::uint32_t x = x0; x <= x1; ++x) got[y][x] = true;
+    });
+    for (std::int32_t y = 0; y <= kMax; ++y) {
+      for (std::int32_t x = 0; x <= kMax; ++x) {
+        const double dx = x - static_cast<double>(cx), dy = y - static_cast<double>(cy);
+        const double along = dx * static_cast<double>(r.c) + dy * static_cast<double>(r.s);
+        const double across = dy * static_cast<double>(r.c) - dx * static_cast<double>(r.s);
+        const double da = std::fabs(along) - static_cast<double>(a), db = std::fabs(across) - static_cast<double>(b);
+        if (std::fabs(da) < 1e-4 || std::fabs(db) < 1e-4) continue;  // (on an edge: either way)
+        EXPECT_EQ(got[y][x], da < 0 && db < 0) << trial << " " << x << "," << y;
+      }
+    }
+  }
+  // NaN holds nothing.
+  int rows = 0;
+  turned_cell_rows(CellRoll(0.3f), std::numeric_limits<float>::quiet_NaN(), 5.0f, 2.0f, 2.0f, kMax, kMax,
+                   [&](std::uint32_t, std::uint32_t, std::uint32_t) { ++rows; });
+  EXPECT_EQ(rows, 0);
 }
 
 TEST(TilingProbe, NoMeasureWithoutAPatchOrEnoughPointsOrRoom) {

@@ -3,6 +3,8 @@
 // distribution (the numbers in the issue notes come from here) and holds the goals.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -600,6 +602,62 @@ TEST(ForwardSweep, WideDepthCamerasGetAPinholesCells) {
       EXPECT_EQ(f.used.cells, expected) << sim::to_string(rs.scanner.projection) << " " << rs.scanner.tilt_per_pan_step;
     });
   }
+}
+
+TEST(ForwardSweep, GridsRolledAgainstALevelledCloudGetTurnedCells) {
+  // A scanner rolled 10-40 degrees about its forward axis whose cloud was levelled afterwards
+  // (an IMU's attitude, say): its grid's rows and columns run at the roll on the wall, and cells
+  // along the axes overlap them and leave gaps (they tiled 0.84-0.90 at 30-40 degrees; in the
+  // helper's rolled scans walls came out 1-2% small and a flush leaf was missed). The tiling
+  // probe's points give the grid's roll, and the cells turn with it.
+  Capacities caps;
+  caps.max_points = 1u << 21;
+  ForwardView fv(caps);
+  SweepResult r;
+  int roll_ok = 0;
+  for (std::uint64_t seed = 8200; seed < 8230; ++seed) {
+    sim::RandomSceneOptions opt;
+    const double roll_deg = (seed % 2 == 0 ? 1.0 : -1.0) * (10.0 + static_cast<double>(seed * 7 % 31));
+    opt.roll_deg = roll_deg;
+    const sim::RandomScene rs = sim::draw_scene(seed, opt);
+    std::vector<float> xyz;
+    sim::SceneTruth truth;
+    ASSERT_EQ(sim::generate(rs.scene, rs.scanner, seed, xyz, truth), Status::kOk);
+    // Levelled: turned by the roll about X (the yaw and pitch stay for the self-alignment).
+    const Eigen::Matrix3f level = Eigen::AngleAxisf(static_cast<float>(roll_deg * 3.14159265358979 / 180.0),
+                                                    Eigen::Vector3f::UnitX()).toRotationMatrix();
+    for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
+      const Eigen::Vector3f p = level * Eigen::Vector3f(xyz[i], xyz[i + 1], xyz[i + 2]);
+      xyz[i] = p.x();
+      xyz[i + 1] = p.y();
+      xyz[i + 2] = p.z();
+    }
+    ForwardResult f;
+    ASSERT_EQ(fv.analyse(CloudView::interleaved(xyz.data(), xyz.size() / 3), ForwardParams{}, f), Status::kOk);
+    const double turned_deg = static_cast<double>(f.used.cell_roll_rad) * 180.0 / 3.14159265358979;
+    if (std::fabs(turned_deg - roll_deg) < 5.0) {  // (off the axis a pan/tilt grid's rows curve)
+      ++roll_ok;
+    } else {
+      std::printf("  seed %llu roll %.1f deg, cells turned %.1f (tiling %.3f)\n", static_cast<unsigned long long>(seed), roll_deg,
+                  turned_deg, static_cast<double>(f.cell_tiling));
+    }
+    const testing::SweepCase c = testing::case_of(seed, rs, truth, f);
+    ++r.scenes;
+    if (!c.kind_ok()) {
+      ++r.kind_errors;
+      r.false_doors += c.truth_kind == sim::DoorKind::kNone ? 1 : 0;
+      continue;
+    }
+    r.wall.add(c.wall_err());
+    if (c.door_true_m2 > 0) r.door.add(c.door_err());
+  }
+  r.wall.print("wall");
+  r.door.print("door");
+  std::printf("cells turned within 5 deg of the roll: %d of %d\n", roll_ok, r.scenes);
+  EXPECT_GE(roll_ok, r.scenes - 1);  // x86-64: all, 28 within 1.5 deg
+  // x86-64: no kind wrong, walls 97%, doors 95% (cells along the axes: 100%, 100% here; of 200
+  // such scenes, 160000+, walls 195 -> 196 of 197 and doors 146 -> 148 of 152)
+  expect_goals(r, 1, 0.9, 0.9);
 }
 
 /// Near walls (1.5-2.5 m) seen through a +-45 x +-35 degree field of view, which cuts most of

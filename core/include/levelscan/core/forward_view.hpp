@@ -313,6 +313,7 @@ class ForwardView {
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0, footprint_tilt_ = 0;  // of the current analysis
   CellModel cell_model_ = CellModel::kPanTilt;
+  float cell_roll_ = 0;
   ViewRays view_;  // the current analysis's field of view, on its wall's level plane
   double qd2() const { return static_cast<double>(qd_) * static_cast<double>(qd_); }
   std::uint32_t notches_ = 0;

@@ -53,12 +53,19 @@ struct ScanParams {
   /// The grid that footprint_rad and footprint_tilt_rad step; for kPinhole they are steps of the
   /// tangents y/x and z/x (radians at the image's centre).
   CellModel cells = CellModel::kPanTilt;
+  /// The grid's roll on the level planes: its rows and columns, and so its cells, turned by this
+  /// angle from the u and v axes (a scanner rolled about its forward axis whose cloud was then
+  /// levelled). Within +-kMaxCellRoll_rad: beyond, a grid's rows and columns swap roles.
+  float cell_roll_rad = 0;
   /// Keep a per-point plane label (Eq. 10).
   bool label_points = true;
 };
 
 /// The largest sample cell either way (radians, about 11.5 deg): beyond it no scan is valid.
 inline constexpr float kMaxFootprint_rad = 0.2f;
+
+/// The largest cell roll accepted, pi / 4 (radians).
+inline constexpr float kMaxCellRoll_rad = 0.7853982f;
 
 /// The sample cell's tilt step: footprint_tilt_rad, or footprint_rad when that is 0.
 inline float footprint_tilt_step(const ScanParams& p) {
