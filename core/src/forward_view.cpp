@@ -622,19 +622,20 @@ bool bin_grid(Each&& each, CellModel cells, double step, Span<std::uint64_t> col
   if (!(tan_col[0] <= tan_col[1]) || !(tan_row[0] <= tan_row[1]) || !(step > 0)) return false;
   auto coordinate = [&](double t) { return pinhole ? t : std::atan(t); };
   const double col0 = coordinate(tan_col[0]), row0 = coordinate(tan_row[0]);
-  g.bin = step / kGridBinsPerStep;
-  const double col_bins = (coordinate(tan_col[1]) - col0) / g.bin + 2, row_bins = (coordinate(tan_row[1]) - row0) / g.bin + 2;
+  GridBins r;
+  r.bin = step / kGridBinsPerStep;
+  const double col_bins = (coordinate(tan_col[1]) - col0) / r.bin + 2, row_bins = (coordinate(tan_row[1]) - row0) / r.bin + 2;
   if (!(col_bins < 64.0 * static_cast<double>(col_words.size())) ||
       !(row_bins < 64.0 * static_cast<double>(row_words.size()))) {
     return false;
   }
-  g.cols = static_cast<std::uint32_t>(col_bins);
-  g.rows = static_cast<std::uint32_t>(row_bins);
+  r.cols = static_cast<std::uint32_t>(col_bins);
+  r.rows = static_cast<std::uint32_t>(row_bins);
   std::uint64_t* const cb = col_words.data();
   std::uint64_t* const rb = row_words.data();
-  std::fill(cb, cb + g.cols / 64 + 1, 0);
-  std::fill(rb, rb + g.rows / 64 + 1, 0);
-  const double inv_bin = 1.0 / g.bin;
+  std::fill(cb, cb + r.cols / 64 + 1, 0);
+  std::fill(rb, rb + r.rows / 64 + 1, 0);
+  const double inv_bin = 1.0 / r.bin;
   each([&](float x, float y, float z) {
     double col = static_cast<double>(y) / static_cast<double>(x), row = static_cast<double>(z) / static_cast<double>(x);
     if (!pinhole) {  // float angles: their error is far below a bin
@@ -646,20 +647,18 @@ bool bin_grid(Each&& each, CellModel cells, double step, Span<std::uint64_t> col
     cb[ic >> 6] |= std::uint64_t{1} << (ic & 63u);
     rb[ir >> 6] |= std::uint64_t{1} << (ir & 63u);
   });
+  g = r;
   return true;
 }
 
 // The ratio of the scanner's tilt step to its pan step (or a pinhole's row step to its column
 // step), 1 for a square grid or none found: the rows and columns of the grid, read from the
 // points near the wall as the scanner measured them (a turned cloud's own coordinates; range
-// noise moves a point along its ray, not off its row). step_rad: the mean step (the square root
-// of their product). each(f) calls f(x, y, z) for the sampled points near the wall, in the
-// scanner's frame, x > 0.
-template <class Each>
-float grid_aspect(Each&& each, CellModel cells, double step_rad, Span<std::uint64_t> pan_words,
-                  Span<std::uint64_t> tilt_words) {
-  GridBins g;
-  if (!bin_grid(each, cells, step_rad, pan_words, tilt_words, g)) return 1;
+// noise moves a point along its ray, not off its row), binned in g (bin_grid; g.bin 0: none).
+// step_rad: the mean step (the square root of their product).
+float grid_aspect(const GridBins& g, double step_rad, Span<const std::uint64_t> pan_words,
+                  Span<const std::uint64_t> tilt_words) {
+  if (!(g.bin > 0)) return 1;
   const double pan = grid_step_rad(pan_words.data(), g.cols, g.bin), tilt = grid_step_rad(tilt_words.data(), g.rows, g.bin);
   if (!(pan > 0) || !(tilt > 0)) return 1;
   // The steps found must agree with the mean step from the wall's area (dropouts make that one
@@ -676,16 +675,21 @@ float grid_aspect(Each&& each, CellModel cells, double step_rad, Span<std::uint6
 // 1 / sqrt(1 + (y/x)^2) towards its ends. Where both find rows the view is narrow and the two
 // cells agree; where neither does there is no grid (the tiling probe sizes those cells); both
 // stay pan/tilt. step_rad, step_tan: the mean steps the wall's area gives in either grid.
-template <class Each>
-CellModel grid_model(Each&& each, double step_rad, double step_tan, Span<std::uint64_t> col_words,
-                     Span<std::uint64_t> row_words) {
-  GridBins g;
-  if (!bin_grid(each, CellModel::kPanTilt, step_rad, col_words, row_words, g) ||
-      grid_step_rad(row_words.data(), g.rows, g.bin) > 0) {
-    return CellModel::kPanTilt;
+// bin(model, step, g) bins the sample's points (bin_grid); the chosen grid's bins are left in
+// the words and g (g.bin 0 when they did not fit).
+template <class Bin>
+CellModel grid_model(Bin&& bin, double step_rad, double step_tan, Span<const std::uint64_t> row_words, GridBins& g) {
+  g = GridBins{};
+  if (!bin(CellModel::kPanTilt, step_rad, g)) return CellModel::kPanTilt;
+  if (grid_step_rad(row_words.data(), g.rows, g.bin) > 0) return CellModel::kPanTilt;
+  GridBins tan;
+  if (bin(CellModel::kPinhole, step_tan, tan) && grid_step_rad(row_words.data(), tan.rows, tan.bin) > 0) {
+    g = tan;
+    return CellModel::kPinhole;
   }
-  if (!bin_grid(each, CellModel::kPinhole, step_tan, col_words, row_words, g)) return CellModel::kPanTilt;
-  return grid_step_rad(row_words.data(), g.rows, g.bin) > 0 ? CellModel::kPinhole : CellModel::kPanTilt;
+  g = GridBins{};
+  bin(CellModel::kPanTilt, step_rad, g);  // (neither: the pan/tilt grid's bins again)
+  return CellModel::kPanTilt;
 }
 
 /// Rz(yaw) * Ry(pitch), the self-alignment's rotation about the scanner.
@@ -901,14 +905,16 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   };
   double step = mean_step(jsum);
   // (the bins' bits in the scratch words of the body and the other image, idle until the mask)
-  const bool all_staged = n_staged <= room;
+  auto bin = [&](CellModel model, double at_step, GridBins& g) {
+    return n_staged <= room ? bin_grid(each_staged, model, at_step, body_words_, other_words_, g)
+                            : bin_grid(each_read, model, at_step, body_words_, other_words_, g);
+  };
   const double step_tan = mean_step(jsum_tan);
-  out.cells = all_staged ? grid_model(each_staged, step, step_tan, body_words_, other_words_)
-                         : grid_model(each_read, step, step_tan, body_words_, other_words_);
+  GridBins bins;
+  out.cells = grid_model(bin, step, step_tan, other_words_, bins);
   if (out.cells == CellModel::kPinhole) step = step_tan;
   step_rad = static_cast<float>(step);
-  tilt_aspect = all_staged ? grid_aspect(each_staged, out.cells, step, body_words_, other_words_)
-                           : grid_aspect(each_read, out.cells, step, body_words_, other_words_);
+  tilt_aspect = grid_aspect(bins, step, body_words_, other_words_);
   const float spacing = step_rad * wall->mean_m.x();  // straight ahead
   float qd = std::clamp(kQdPerSpacing * spacing, kMinQd_m, kMaxQd_m);
   out.qD_m = qd;

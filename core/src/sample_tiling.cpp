@@ -126,12 +126,12 @@ float TilingProbe::grid_roll(float spacing_m, float& strength) {
     return static_cast<std::uint32_t>(std::clamp((a - lo) / bucket_m, 0.0f, static_cast<float>(nb - 1)));
   };
   const float lo_u = u0_ - margin_, lo_v = v0_ - margin_;
-  std::fill(bucket_first_.begin(), bucket_first_.begin() + nb * nb + 1, 0u);
+  std::fill(bucket_first_.begin(), bucket_first_.begin() + nb * nb + 1, std::uint16_t{0});
   for (std::size_t i = 0; i < n_; ++i) ++bucket_first_[bucket(v_[i], lo_v) * nb + bucket(u_[i], lo_u) + 1];
-  for (std::uint32_t b = 0; b < nb * nb; ++b) bucket_first_[b + 1] += bucket_first_[b];
+  for (std::uint32_t b = 0; b < nb * nb; ++b) bucket_first_[b + 1] = static_cast<std::uint16_t>(bucket_first_[b + 1] + bucket_first_[b]);
   for (std::size_t i = 0; i < n_; ++i) {
     const std::uint32_t b = bucket(v_[i], lo_v) * nb + bucket(u_[i], lo_u);
-    bucket_points_[bucket_first_[b]++] = static_cast<std::uint32_t>(i);
+    bucket_points_[bucket_first_[b]++] = static_cast<std::uint16_t>(i);
   }
   for (std::uint32_t b = nb * nb; b > 0; --b) bucket_first_[b] = bucket_first_[b - 1];  // (back to the firsts)
   bucket_first_[0] = 0;
@@ -168,7 +168,7 @@ float TilingProbe::grid_roll(float spacing_m, float& strength) {
 
 std::size_t TilingProbe::bytes() const {
   return (u_.capacity() + v_.capacity()) * sizeof(float) + count_.capacity() +
-         (bucket_first_.capacity() + bucket_points_.capacity()) * sizeof(std::uint32_t) + sizeof(*this);
+         (bucket_first_.capacity() + bucket_points_.capacity()) * sizeof(std::uint16_t) + sizeof(*this);
 }
 
 float cell_scale_for_share(float share) {

@@ -66,7 +66,8 @@ class TilingProbe {
   std::vector<float> u_, v_;
   std::vector<std::uint8_t> count_;
   /// grid_roll's buckets of points: the first point of each (counting sort), then the points.
-  std::vector<std::uint32_t> bucket_first_, bucket_points_;
+  std::vector<std::uint16_t> bucket_first_, bucket_points_;
+  static_assert(kMaxPoints <= 0xFFFF, "the buckets hold point indices and counts in 16 bits");
   std::size_t n_ = 0;
   bool active_ = false;
   float u0_ = 0, v0_ = 0, side_ = 0, margin_ = 0, depth_ = 0;
