@@ -56,6 +56,32 @@ TEST(LevelScanner, RectangleOnAGridHasItsExactArea) {
   }
 }
 
+// Sample cells of a grid of step step_rad, seen from the origin at pixels of qd_m, with no close
+// or open: the cells alone must tile the plane.
+ScanParams cells_alone(float qd_m, double step_rad) {
+  ScanParams p = fine_params();
+  p.qD_m = qd_m;
+  p.close_px = 0;
+  p.open_px = 0;
+  p.project_from_origin = true;
+  p.footprint_rad = static_cast<float>(step_rad);
+  return p;
+}
+
+/// Scans xyz with p and expects one plane, area_m2 within `share` of it.
+void expect_one_plane(LevelScanner& s, const std::vector<float>& xyz, const ScanParams& p, double area_m2,
+                      double share = 0.01) {
+  ASSERT_EQ(run(s, xyz, p), Status::kOk);
+  ASSERT_EQ(s.planes().size(), 1u);
+  EXPECT_NEAR(s.planes()[0].area_m2, area_m2, share * area_m2);
+}
+
+float largest_area(const LevelScanner& s) {
+  float largest = 0;
+  for (const PlaneStats& pl : s.planes()) largest = std::max(largest, pl.area_m2);
+  return largest;
+}
+
 // A pan/tilt grid whose rows lie three times further apart than its columns, seen on the plane
 // x = 3: each sample's cell has the area pan * tilt * J (J the grid's Jacobian on the plane).
 TEST(LevelScanner, FootprintsOfAnUnevenGridCoverItsPlane) {
@@ -71,23 +97,14 @@ TEST(LevelScanner, FootprintsOfAnUnevenGridCoverItsPlane) {
       cells_m2 += pan_rad * tilt_rad * std::sqrt(rho2) * (rho2 + z * z) / x;
     }
   }
-  ScanParams p = fine_params();
-  p.qD_m = 0.004f;
-  p.close_px = 0;  // the cells alone must tile the plane
-  p.open_px = 0;
-  p.project_from_origin = true;
-  p.footprint_rad = static_cast<float>(pan_rad);
+  ScanParams p = cells_alone(0.004f, pan_rad);
   p.footprint_tilt_rad = static_cast<float>(tilt_rad);
   LevelScanner s;
-  ASSERT_EQ(run(s, xyz, p), Status::kOk);
-  ASSERT_EQ(s.planes().size(), 1u);
-  EXPECT_NEAR(s.planes()[0].area_m2, cells_m2, 0.01 * cells_m2);
+  expect_one_plane(s, xyz, p, cells_m2);
   // Square cells of the same area leave gaps between the rows: the plane comes out short.
   p.footprint_rad = p.footprint_tilt_rad = static_cast<float>(std::sqrt(pan_rad * tilt_rad));
   ASSERT_EQ(run(s, xyz, p), Status::kOk);
-  float largest = 0;
-  for (const PlaneStats& pl : s.planes()) largest = std::max(largest, pl.area_m2);
-  EXPECT_LT(largest, 0.95 * cells_m2);
+  EXPECT_LT(largest_area(s), 0.95 * cells_m2);
   // A tilt step equal to the pan step is the square grid's footprint.
   p.footprint_tilt_rad = 0;
   ASSERT_EQ(run(s, xyz, p), Status::kOk);
@@ -117,17 +134,10 @@ TEST(LevelScanner, FootprintsOfAPinholeGridCoverItsPlane) {
       pan_tilt_j += std::sqrt(rho2) * (rho2 + z * z) / x;
     }
   }
-  ScanParams p = fine_params();
-  p.qD_m = 0.006f;
-  p.close_px = 0;  // the cells alone must tile the plane
-  p.open_px = 0;
-  p.project_from_origin = true;
-  p.footprint_rad = static_cast<float>(step);
+  ScanParams p = cells_alone(0.006f, step);
   p.cells = CellModel::kPinhole;
   LevelScanner s;
-  ASSERT_EQ(run(s, xyz, p), Status::kOk);
-  ASSERT_EQ(s.planes().size(), 1u);
-  EXPECT_NEAR(s.planes()[0].area_m2, cells_m2, 0.005 * cells_m2);
+  expect_one_plane(s, xyz, p, cells_m2, 0.005);
   // The pan/tilt step whose cells add up to the same area: at the centre the cells are half the
   // spacing, and the plane falls apart into rows and columns of them.
   p.cells = CellModel::kPanTilt;
@@ -135,9 +145,7 @@ TEST(LevelScanner, FootprintsOfAPinholeGridCoverItsPlane) {
   EXPECT_LT(p.footprint_rad, 0.6 * step);
   const Status broken = run(s, xyz, p);  // (its pieces, a cell or a few each, overrun the labelling)
   ASSERT_TRUE(broken == Status::kOk || broken == Status::kResourceExhausted) << to_string(broken);
-  float largest = 0;
-  for (const PlaneStats& pl : s.planes()) largest = std::max(largest, pl.area_m2);
-  EXPECT_LT(largest, 0.5 * cells_m2);
+  EXPECT_LT(largest_area(s), 0.5 * cells_m2);
 }
 
 // A pan/tilt grid rolled 30 degrees about X (the scanner rolled, its cloud levelled), seen on
@@ -156,17 +164,10 @@ TEST(LevelScanner, FootprintsOfARolledGridCoverItsPlane) {
       cells_m2 += step * step * std::sqrt(rho2) * (rho2 + 9.0 * dz0 * dz0 / (dx * dx)) / x;
     }
   }
-  ScanParams p = fine_params();
-  p.qD_m = 0.003f;
-  p.close_px = 0;  // the cells alone must tile the plane
-  p.open_px = 0;
-  p.project_from_origin = true;
-  p.footprint_rad = static_cast<float>(step);
+  ScanParams p = cells_alone(0.003f, step);
   p.cell_roll_rad = static_cast<float>(roll);
   LevelScanner s;
-  ASSERT_EQ(run(s, xyz, p), Status::kOk);
-  ASSERT_EQ(s.planes().size(), 1u);
-  EXPECT_NEAR(s.planes()[0].area_m2, cells_m2, 0.01 * cells_m2);
+  expect_one_plane(s, xyz, p, cells_m2);
   p.cell_roll_rad = 0;
   ASSERT_EQ(run(s, xyz, p), Status::kOk);
   float total = 0;
