@@ -676,7 +676,7 @@ float grid_aspect(const GridBins& g, double step_rad, Span<const std::uint64_t> 
 // cells agree; where neither does there is no grid (the tiling probe sizes those cells); both
 // stay pan/tilt. step_rad, step_tan: the mean steps the wall's area gives in either grid.
 // bin(model, step, g) bins the sample's points (bin_grid); the chosen grid's bins are left in
-// the words and g (g.bin 0 when they did not fit).
+// the words and g (g.bin 0 when they did not fit or show no rows).
 template <class Bin>
 CellModel grid_model(Bin&& bin, double step_rad, double step_tan, Span<const std::uint64_t> row_words, GridBins& g) {
   g = GridBins{};
@@ -687,8 +687,7 @@ CellModel grid_model(Bin&& bin, double step_rad, double step_tan, Span<const std
     g = tan;
     return CellModel::kPinhole;
   }
-  g = GridBins{};
-  bin(CellModel::kPanTilt, step_rad, g);  // (neither: the pan/tilt grid's bins again)
+  g = GridBins{};  // neither: no rows, so no aspect either
   return CellModel::kPanTilt;
 }
 

@@ -1514,11 +1514,11 @@ Status LevelScanner::level_frame(const LevelWindow& w, LevelFrame& f) const {
     const double k = level_m - static_cast<double>(params_.lvlS_m);
     const double rho2 = k * k + um * um;
     const double half_step = 0.5 * static_cast<double>(std::max(params_.footprint_rad, footprint_tilt_step(params_)));
-    // (a pinhole's cell grows with the depth of its point, which lies within the window)
-    const double k_far = level_m + static_cast<double>(params_.lvlS_m) * static_cast<double>(params_.lvlRS);
+    // (a pinhole's cell grows with the depth of its point: the level's, or within lvlS of it)
+    const double k_far = level_m + static_cast<double>(params_.lvlS_m) + tick_m_;
     const double turned = params_.cell_roll_rad != 0 ? std::sqrt(2.0) : 1.0;  // (a turned cell's corner)
     const auto h = static_cast<float>(turned * (params_.cells == CellModel::kPinhole
-                                                    ? half_step * k_far * (1.0 + um / k)
+                                                    ? half_step * k_far
                                                     : half_step * (rho2 + vm * vm) / std::sqrt(rho2) * (1.0 + um / k)));
     umin -= h;
     umax += h;

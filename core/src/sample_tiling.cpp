@@ -121,6 +121,9 @@ float TilingProbe::grid_roll(float spacing_m, float& strength) {
   // ones, even where the spacing from the wall's area is short.
   const float extent = side_ + 2.0f * margin_;
   const float bucket_m = std::max(2.0f * spacing_m, extent / static_cast<float>(kBuckets));
+  // A spacing that leaves the patch under kMinBuckets buckets a side is not its samples' (and
+  // would make every point search all the others).
+  if (!std::isfinite(extent) || !std::isfinite(bucket_m) || extent < kMinBuckets * bucket_m) return 0;
   const auto nb = static_cast<std::uint32_t>(std::clamp(std::ceil(extent / bucket_m), 1.0f, static_cast<float>(kBuckets)));
   auto bucket = [&](float a, float lo) {
     return static_cast<std::uint32_t>(std::clamp((a - lo) / bucket_m, 0.0f, static_cast<float>(nb - 1)));

@@ -24,8 +24,9 @@ class TilingProbe {
   static constexpr std::uint32_t kSide_px = kTilingProbeSide_px;
   /// Fewer points than this in the patch: no measure.
   static constexpr std::uint32_t kMinPoints = 200;
-  /// grid_roll's buckets a side, at most.
+  /// grid_roll's buckets a side, at most and at least.
   static constexpr std::uint32_t kBuckets = 64;
+  static constexpr float kMinBuckets = 4.0f;
   /// Shrinks of the patch (to 0.8 of its side each) before a probe still full gives up.
   static constexpr int kMaxShrinks = 8;
 

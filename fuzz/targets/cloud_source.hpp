@@ -5,6 +5,7 @@
 /// engine finds planes and reaches its statistics), plus NaN/Inf points.
 #include <fuzzer/FuzzedDataProvider.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -42,12 +43,12 @@ inline ScanParams take_params(FuzzedDataProvider& in) {
   p.footprint_rad = take_float(in, {0.0f, 0.0f, 0.005f, 0.01f, 0.2f, 0.3f});
   p.footprint_tilt_rad = take_float(in, {0.0f, 0.0f, 0.02f, 0.003f, 0.25f});
   // One byte for three (the corpus's later bytes keep their meaning): labels, the cell model
-  // and the cells' roll (the last one invalid).
+  // and the cells' roll (the largest valid one, and the float just beyond it).
   const auto b = in.ConsumeIntegral<std::uint8_t>();
   p.label_points = b < 200;
   p.cells = (b & 1u) != 0 ? CellModel::kPinhole : CellModel::kPanTilt;
-  constexpr float kRolls[4] = {0.0f, 0.3f, -0.7f, 0.9f};
-  p.cell_roll_rad = kRolls[(b >> 1) & 3u];
+  const float rolls[4] = {0.0f, 0.3f, -kMaxCellRoll_rad, std::nextafter(kMaxCellRoll_rad, 1.0f)};
+  p.cell_roll_rad = rolls[(b >> 1) & 3u];
   return p;
 }
 

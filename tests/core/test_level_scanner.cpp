@@ -143,9 +143,13 @@ TEST(LevelScanner, FootprintsOfAPinholeGridCoverItsPlane) {
   p.cells = CellModel::kPanTilt;
   p.footprint_rad = static_cast<float>(std::sqrt(cells_m2 / pan_tilt_j));
   EXPECT_LT(p.footprint_rad, 0.6 * step);
-  const Status broken = run(s, xyz, p);  // (its pieces, a cell or a few each, overrun the labelling)
-  ASSERT_TRUE(broken == Status::kOk || broken == Status::kResourceExhausted) << to_string(broken);
-  EXPECT_LT(largest_area(s), 0.5 * cells_m2);
+  Capacities many;  // (room for all its pieces, a cell or a few each)
+  many.max_components_per_level = kMaxComponentsLimit;
+  LevelScanner pieces(many);
+  ASSERT_EQ(run(pieces, xyz, p), Status::kOk);
+  EXPECT_EQ(pieces.summary().points_unscanned, 0u);
+  EXPECT_GT(pieces.summary().components, 1000u);
+  EXPECT_LT(largest_area(pieces), 0.5 * cells_m2);
 }
 
 // A pan/tilt grid rolled 30 degrees about X (the scanner rolled, its cloud levelled), seen on

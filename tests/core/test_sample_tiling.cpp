@@ -124,8 +124,12 @@ TEST(TurnedCells, RowsHoldThePixelCentresInsideTheCell) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> roll(-0.785f, 0.785f), half(0.2f, 4.0f), centre(-3.0f, 23.0f);
   constexpr std::int32_t kMax = 19;  // a 20 x 20 image
+  // (every fifth cell at a limit: the largest rolls either way, or ones so small the slabs' bounds
+  // overflow to infinity)
+  constexpr float kEdgeRolls[4] = {kMaxCellRoll_rad, -kMaxCellRoll_rad, 1e-30f, -1e-30f};
   for (int trial = 0; trial < 2000; ++trial) {
-    const CellRoll r(roll(rng));
+    const float drawn = roll(rng);
+    const CellRoll r(trial % 5 == 0 ? kEdgeRolls[(trial / 5) % 4] : drawn);
     const float cx = centre(rng), cy = centre(rng), a = half(rng), b = half(rng);
     bool got[kMax + 1][kMax + 1] = {};
     turned_cell_rows(r, cx, cy, a, b, kMax, kMax, [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) {
@@ -145,11 +149,23 @@ TEST(TurnedCells, RowsHoldThePixelCentresInsideTheCell) {
       }
     }
   }
-  // NaN holds nothing.
-  int rows = 0;
-  turned_cell_rows(CellRoll(0.3f), std::numeric_limits<float>::quiet_NaN(), 5.0f, 2.0f, 2.0f, kMax, kMax,
-                   [&](std::uint32_t, std::uint32_t, std::uint32_t) { ++rows; });
-  EXPECT_EQ(rows, 0);
+  // NaN, or a negative side, holds nothing; an infinite one holds the image, clamped.
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  struct Odd {
+    float cx, cy, a, b;
+    int rows;
+  };
+  for (const Odd& o : {Odd{nan, 5, 2, 2, 0}, Odd{5, nan, 2, 2, 0}, Odd{5, 5, nan, 2, 0}, Odd{5, 5, -1, 2, 0},
+                       Odd{inf, 5, 2, 2, 0}, Odd{5, -inf, 2, 2, 0}, Odd{5, 5, inf, inf, kMax + 1}}) {
+    int rows = 0;
+    turned_cell_rows(CellRoll(0.3f), o.cx, o.cy, o.a, o.b, kMax, kMax, [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) {
+      ++rows;
+      EXPECT_LE(y, static_cast<std::uint32_t>(kMax));
+      EXPECT_LE(x0, x1);
+      EXPECT_LE(x1, static_cast<std::uint32_t>(kMax));
+    });
+    EXPECT_EQ(rows, o.rows) << o.cx << " " << o.cy << " " << o.a << " " << o.b;
+  }
 }
 
 TEST(TilingProbe, NoMeasureWithoutAPatchOrEnoughPointsOrRoom) {

@@ -590,13 +590,15 @@ TEST(ForwardSweep, WideDepthCamerasGetAPinholesCells) {
   });
   EXPECT_EQ(pinhole, 10);
   // Pan/tilt grids and lidar rings (rows 1.5x further apart than columns, or the other way)
-  // keep the pan/tilt cells; a narrow depth camera (+-20 x +-15 degrees) is told too.
-  sim::RandomSceneOptions uneven, narrow_camera;
+  // keep the pan/tilt cells, and so do rays in random directions (rows neither way); a narrow
+  // depth camera (+-20 x +-15 degrees) is told too.
+  sim::RandomSceneOptions uneven, random, narrow_camera;
   uneven.max_tilt_per_pan_step = 1.5;
+  random.random_directions = true;
   narrow_camera.projection = sim::Projection::kPinhole;
   narrow_camera.pinhole_max_pan_deg = 20;
   narrow_camera.pinhole_max_tilt_deg = 15;
-  for (const sim::RandomSceneOptions& opt : {sim::RandomSceneOptions{}, uneven, narrow_camera}) {
+  for (const sim::RandomSceneOptions& opt : {sim::RandomSceneOptions{}, uneven, random, narrow_camera}) {
     const CellModel expected = opt.projection == sim::Projection::kPinhole ? CellModel::kPinhole : CellModel::kPanTilt;
     for_each_scene(8100, 5, opt, [&](const sim::RandomScene& rs, const sim::SceneTruth&, const ForwardResult& f) {
       EXPECT_EQ(f.used.cells, expected) << sim::to_string(rs.scanner.projection) << " " << rs.scanner.tilt_per_pan_step;
