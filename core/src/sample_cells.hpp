@@ -74,10 +74,12 @@ template <class Row>
 inline void turned_cell_rows(const CellRoll& r, float cx, float cy, float a, float b, std::int32_t xmax,
                              std::int32_t ymax, Row&& row) {
   const float half_h = a * std::fabs(r.s) + b * r.c;
-  const float y0 = std::max(std::ceil(cy - half_h), 0.0f), y1 = std::min(std::floor(cy + half_h), static_cast<float>(ymax));
-  for (float y = y0; y <= y1; y += 1.0f) {  // (NaN: none)
+  const float y0f = std::max(std::ceil(cy - half_h), 0.0f), y1f = std::min(std::floor(cy + half_h), static_cast<float>(ymax));
+  if (!(y0f <= y1f)) return;  // (NaN too; from here both lie in [0, ymax])
+  const auto y1 = static_cast<std::int32_t>(y1f);
+  for (auto y = static_cast<std::int32_t>(y0f); y <= y1; ++y) {
     // |dx c + dy s| <= a and |dy c - dx s| <= b, dx = x - cx, dy = y - cy
-    const float dy = y - cy;
+    const float dy = static_cast<float>(y) - cy;
     float lo = (-a - dy * r.s) / r.c, hi = (a - dy * r.s) / r.c;
     if (r.s != 0) {
       const float l2 = (dy * r.c - b) / r.s, h2 = (dy * r.c + b) / r.s;
