@@ -129,7 +129,8 @@ float TilingProbe::grid_roll(float spacing_m, float& strength) {
     return static_cast<std::uint32_t>(std::clamp((a - lo) / bucket_m, 0.0f, static_cast<float>(nb - 1)));
   };
   const float lo_u = u0_ - margin_, lo_v = v0_ - margin_;
-  std::fill(bucket_first_.begin(), bucket_first_.begin() + static_cast<std::ptrdiff_t>(nb * nb + 1), std::uint16_t{0});
+  const auto buckets = static_cast<std::ptrdiff_t>(nb) * static_cast<std::ptrdiff_t>(nb);
+  std::fill(bucket_first_.begin(), bucket_first_.begin() + buckets + 1, std::uint16_t{0});
   for (std::size_t i = 0; i < n_; ++i) ++bucket_first_[bucket(v_[i], lo_v) * nb + bucket(u_[i], lo_u) + 1];
   for (std::uint32_t b = 0; b < nb * nb; ++b) bucket_first_[b + 1] = static_cast<std::uint16_t>(bucket_first_[b + 1] + bucket_first_[b]);
   for (std::size_t i = 0; i < n_; ++i) {
