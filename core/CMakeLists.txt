@@ -1,6 +1,9 @@
 # core/: the fixed-memory level-scan engine. Eigen and the C++17 standard library only.
 add_library(levelscan_core
-  src/level_scanner.cpp
+  src/level/scanner.cpp
+  src/level/levels.cpp
+  src/level/images.cpp
+  src/level/stats.cpp
   src/bit_image.cpp
   src/forward/view.cpp
   src/forward/sampling.cpp

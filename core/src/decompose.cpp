@@ -570,7 +570,7 @@ void Decomposer::make_outline(const BitImage& img, const Raster& ras, const Eige
 double Decomposer::corrected_area(std::uint64_t pixels, std::uint64_t edges, std::uint32_t points,
                                   double& spacing) const {
   // As the core computes it: the raster less the half-pixel overshoot along the boundary, with
-  // the sample spacing given or estimated from the density (core/src/level_scanner.cpp).
+  // the sample spacing given or estimated from the density (core/src/level/stats.cpp, finish_plane).
   const double qd = static_cast<double>(scan_.qD_m);
   const double raster = static_cast<double>(pixels) * qd * qd;
   const double perim = static_cast<double>(edges) * qd;

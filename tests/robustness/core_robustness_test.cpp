@@ -19,7 +19,7 @@ Capacities small_caps() { return Capacities{2048, 1u << 16, 512, 16, 64, 64}; }
 
 // Found by all three core targets: finite but absurd in-plane coordinates (|y| ~ 1e30 m) put the
 // level image's grid origin beyond int64; level_frame() cast it anyway (UB, float-cast-overflow
-// at level_scanner.cpp "f.grid_u = ..."). Such a level cannot be imaged: it is counted as
+// at core/src/level/images.cpp "f.grid_u = ..."). Such a level cannot be imaged: it is counted as
 // unscanned and the scan reports kResourceExhausted, as for any level too large for the image.
 TEST(RobustCore, LevelFarBeyondTheGridIsUnscannedNotCast) {
   std::vector<float> xyz;
@@ -160,7 +160,7 @@ TEST(RobustCore, BadDoorLimitsAreAnInvalidArgument) {
 // Found by core_decompose: a level ~2e10 m out with qD = 2 cm lies 1e12 grid cells from the
 // origin, inside the old 2^40-cell bound. There a float holds coordinates only to 2048 m, so the
 // image origin was up to 1024 m (3.4e9 sub-pixel ticks) from its points, and accumulate()'s
-// int64 square of that overflowed (UB, level_scanner.cpp "su * su"). A level beyond 2^31 cells,
+// int64 square of that overflowed (UB, core/src/level/stats.cpp "su * su"). A level beyond 2^31 cells,
 // where a float cannot tell pixels apart anyway, is not imaged now: counted as unscanned.
 TEST(RobustCore, LevelWhereFloatsCannotTellPixelsApartIsUnscanned) {
   std::vector<float> far;
