@@ -230,7 +230,7 @@ bool ForwardView::seen_beyond(const Points& cloud, const PlaneStats& wall, const
     leaf += x <= recess ? 1u : 0u;
     (px.y < ymid ? lower : upper) += 1;
   });
-  const double s = std::max(spacing_m, 1e-4f);
+  const auto s = static_cast<double>(std::max(spacing_m, 1e-4f));
   const double per_px = band_px >= kMinDensityBand_px ? static_cast<double>(band_pts) / static_cast<double>(band_px)
                                                       : qd2() / (s * s);
   const auto share = [&](std::uint64_t hits, std::uint64_t open) {
