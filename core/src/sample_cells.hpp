@@ -66,6 +66,19 @@ struct CellRoll {
   }
 };
 
+/// cell_half_sides for cells turned by `roll`: the half-sides along the grid's own axes, from the
+/// points' coordinates in its frame (the points' own where it is not turned).
+inline void rolled_cell_half_sides(CellModel cells, const CellRoll& roll, const float* u, const float* v,
+                                   const float* k, float half_u, float half_v, std::uint32_t n, float* hu, float* hv) {
+  if (!roll.turned()) {
+    cell_half_sides(cells, u, v, k, half_u, half_v, n, hu, hv);
+    return;
+  }
+  float gu[kCellChunk], gv[kCellChunk];
+  roll.to_grid(u, v, n, gu, gv);
+  cell_half_sides(cells, gu, gv, k, half_u, half_v, n, hu, hv);
+}
+
 /// The pixels a cell turned by roll r holds: centre (cx, cy) and half-sides (a, b) along the
 /// cell's own axes (c, s) and (-s, c), in pixels whose centres lie on the integers, |s| <= c.
 /// Calls row(y, x0, x1) for each row y of pixel centres inside the cell, x0 <= x1 its first and

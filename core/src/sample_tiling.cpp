@@ -70,7 +70,7 @@ float TilingProbe::share(float half_u_rad, float half_v_rad, CellModel model, fl
   const auto side_px = static_cast<std::int32_t>(kSide_px);
   const CellRoll roll(roll_rad);
   std::uint32_t inside = 0;
-  float k[kCellChunk], hu[kCellChunk], hv[kCellChunk], gu[kCellChunk], gv[kCellChunk];
+  float k[kCellChunk], hu[kCellChunk], hv[kCellChunk];
   std::fill(k, k + kCellChunk, depth_);
   auto count = [&](std::uint32_t y, std::uint32_t x0, std::uint32_t x1) {
     std::uint8_t* const row = count_.data() + static_cast<std::size_t>(y) * kSide_px;
@@ -80,12 +80,7 @@ float TilingProbe::share(float half_u_rad, float half_v_rad, CellModel model, fl
     const auto m = static_cast<std::uint32_t>(std::min<std::size_t>(kCellChunk, n_ - c0));
     const float* pu = u_.data() + c0;
     const float* pv = v_.data() + c0;
-    if (roll.turned()) {  // (the half-sides in the grid's frame)
-      roll.to_grid(pu, pv, m, gu, gv);
-      pu = gu;
-      pv = gv;
-    }
-    cell_half_sides(model, pu, pv, k, half_u_rad, half_v_rad, m, hu, hv);
+    rolled_cell_half_sides(model, roll, pu, pv, k, half_u_rad, half_v_rad, m, hu, hv);
     for (std::uint32_t i = 0; i < m; ++i) {
       const float u = (u_[c0 + i] - u0_) * inv_px, v = (v_[c0 + i] - v0_) * inv_px;
       if (u >= 0 && u < static_cast<float>(kSide_px) && v >= 0 && v < static_cast<float>(kSide_px)) ++inside;

@@ -124,9 +124,8 @@ inline std::optional<Pixel> pixel_along_ray(float x, float y, float z, const Pix
 }
 
 using detail::cell_half_sides;
-
+using detail::rolled_cell_half_sides;
 using detail::turned_cell_rows;
-
 using detail::kCellChunk;
 
 /// Sample cell edges in pixels are clamped to +-2^24 first: beyond that floats are integers, so
@@ -193,9 +192,7 @@ class CellSplat {
   void flush() {
     float hus[kCellChunk], hvs[kCellChunk], e[4][kCellChunk];
     if (roll_.turned()) {
-      float gu[kCellChunk], gv[kCellChunk];
-      roll_.to_grid(u_, v_, n_, gu, gv);
-      cell_half_sides(cells_, gu, gv, k_, half_u_, half_v_, n_, hus, hvs);
+      rolled_cell_half_sides(cells_, roll_, u_, v_, k_, half_u_, half_v_, n_, hus, hvs);
       for (std::uint32_t i = 0; i < n_; ++i) {
         turned_cell_rows(roll_, (u_[i] - grid_.u0) * grid_.inv_q - 0.5f, (v_[i] - grid_.v0) * grid_.inv_q - 0.5f,
                          hus[i] * grid_.inv_q, hvs[i] * grid_.inv_q, wmax_, hmax_,

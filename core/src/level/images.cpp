@@ -18,15 +18,11 @@ using namespace level_detail;  // NOLINT(google-build-using-namespace): the scan
 namespace {
 
 using detail::ceil_i64;
-
 using detail::floor_i64;
-
 using detail::cell_half_sides;
-
+using detail::rolled_cell_half_sides;
 using detail::CellRoll;
-
 using detail::turned_cell_rows;
-
 using detail::kCellChunk;
 
 /// Calls f(p, checked) for every sorted position p of a window's range (LevelScanner::PointRange):
@@ -182,9 +178,8 @@ inline void footprint_ranges(const SplatFrame& s, const float (&e)[4][kCellChunk
 // Cells turned by the grid's roll: each row of pixel centres a cell holds, and its own pixel.
 void splat_turned_chunk(const SplatFrame& s, const float* u, const float* v, const float* k,
                         const std::uint32_t* own, std::uint32_t n) {
-  float gu[kCellChunk], gv[kCellChunk], hus[kCellChunk], hvs[kCellChunk];
-  s.roll.to_grid(u, v, n, gu, gv);
-  cell_half_sides(s.cells, gu, gv, k, s.half_u, s.half_v, n, hus, hvs);
+  float hus[kCellChunk], hvs[kCellChunk];
+  rolled_cell_half_sides(s.cells, s.roll, u, v, k, s.half_u, s.half_v, n, hus, hvs);
   const auto wmax = static_cast<std::int32_t>(s.wmax), hmax = static_cast<std::int32_t>(s.hmax);
   for (std::uint32_t i = 0; i < n; ++i) {
     const std::uint32_t ox = own[i] & 0xFFFFu, oy = own[i] >> 16;
