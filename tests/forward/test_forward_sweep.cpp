@@ -21,7 +21,12 @@ namespace {
 
 struct Dist {
   std::vector<double> abs_err;
-  void add(double e) { abs_err.push_back(std::fabs(e)); }
+  double signed_sum = 0;
+  void add(double e) {
+    abs_err.push_back(std::fabs(e));
+    signed_sum += e;
+  }
+  double mean() const { return abs_err.empty() ? 0.0 : signed_sum / static_cast<double>(abs_err.size()); }
   double quantile(double q) {
     std::sort(abs_err.begin(), abs_err.end());
     if (abs_err.empty()) return 0;
@@ -33,9 +38,9 @@ struct Dist {
            static_cast<double>(abs_err.size());
   }
   void print(const char* what) {
-    std::printf("%-6s n=%3zu median %.2f%%  p90 %.2f%%  p95 %.2f%%  max %.2f%%  within 0.5%%: %.0f%%  within 1.5%%: %.0f%%\n",
+    std::printf("%-6s n=%3zu median %.2f%%  p90 %.2f%%  p95 %.2f%%  max %.2f%%  within 0.5%%: %.0f%%  within 1.5%%: %.0f%%  mean %+.3f%%\n",
                 what, abs_err.size(), 100 * quantile(0.5), 100 * quantile(0.9), 100 * quantile(0.95),
-                100 * quantile(1.0), 100 * within(0.005), 100 * within(0.015));
+                100 * quantile(1.0), 100 * within(0.005), 100 * within(0.015), 100 * mean());
   }
 };
 
@@ -555,14 +560,35 @@ TEST(ForwardSweep, GridsJitteredByHalfAStepGetCellsThatTileTheWall) {
 
 TEST(ForwardSweep, SamplesInRandomDirectionsGetCellsThatCoverTheWall) {
   // Rays in random directions, as many as the grid's: the cells cover 1 - 1/e of the wall's
-  // share and are scaled by about 1.8, the door's outline corrected for it. A flush leaf's frame
-  // gap is not sampled evenly enough to be told from the wall at every spacing.
+  // share and are scaled by about 1.8, which overshoot every outline; the rays that missed the
+  // wall trim them back (trim_by_rays). A flush leaf's frame gap is not sampled evenly enough to
+  // be told from the wall at every spacing.
   sim::RandomSceneOptions opt;
   opt.random_directions = true;
   SweepResult r = sweep(7000, 40, opt);
-  // x86-64: no kind wrong, walls 90% (unscaled: 0%), doors 91% (unscaled: 30%)
-  expect_goals(r, 2, 0.75, 0.8);
-  EXPECT_LE(r.wall.quantile(0.5), 0.004);  // x86-64: 0.20% (unscaled: 13%)
+  // x86-64: no kind wrong, walls 98% (untrimmed, the door's outline corrected: 90%; unscaled:
+  // 0%), doors 97% (untrimmed 91%, unscaled 30%)
+  expect_goals(r, 1, 0.9, 0.88);
+  EXPECT_LE(r.wall.quantile(0.5), 0.0015);  // x86-64: 0.10% (untrimmed 0.20%, unscaled 13%)
+}
+
+TEST(ForwardSweep, RaysThatMissTheWallTrimScaledCellsAtEveryOutline) {
+  // Windows and boxes before the wall, sampled in random directions: the scaled cells overshoot
+  // into each window and each box's shadow (no door-outline correction reaches those), and the
+  // rays through a window (onto a wall 0.8 m beyond it) or onto a box take the overshoot back.
+  // (A window onto the open sky returns no rays: its overshoot stays.)
+  sim::RandomSceneOptions opt;
+  opt.random_directions = true;
+  opt.windows_min = 1;
+  opt.windows_max = 3;
+  opt.window_back_m = 0.8;
+  opt.occluders_min = 1;
+  opt.occluders_max = 3;
+  SweepResult r = sweep(7100, 40, opt);
+  // x86-64: no kind wrong, walls 95% (untrimmed: 35%), doors 100% (90%), the walls' mean error
+  // -0.06% (untrimmed: +0.72%)
+  expect_goals(r, 2, 0.85, 0.85);
+  EXPECT_LE(std::fabs(r.wall.mean()), 0.002);
 }
 
 /// A depth camera up to +-65 x +-50 degrees wide before near, wide walls (1.5-2.5 m, 4-7 m).

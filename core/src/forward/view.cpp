@@ -18,6 +18,15 @@ using namespace forward_detail;  // NOLINT(google-build-using-namespace): the st
 
 namespace {
 
+/// Where cells were scaled up (samples that do not tile), each ray that missed the wall clears
+/// the wall's mask where it crosses the wall's plane, over half-sides of this share of its own
+/// unscaled cell's sides: 0.5, the cell itself, its edges halfway to the neighbouring samples.
+constexpr float kRayTrimCell = 0.5f;
+/// ... only where the cells were scaled by at least this much (samples in random directions
+/// get about 1.8). Cells scaled less overshoot by a small part of a spacing, less than the trim
+/// of a jittered grid is off by (rays just past an outline can lie much nearer than a spacing).
+constexpr float kMinTrimmedCellScale = 1.5f;
+
 /// Door limits are lengths and a share: finite, not negative, the share at most 1 (a NaN limit
 /// once held find_notches() on one column forever).
 bool door_limits_ok(const DoorLimits& d) {
@@ -187,10 +196,11 @@ float ForwardView::wall_area_at(const Points& sub, const ScanParams& coarse, std
 Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& params, ForwardResult& out) {
   const Status s = find_wall_and_door(cloud, params, out);
   // Cells scaled by f overshoot an outline by about (f - 1) s / 2: the wall's into its door's
-  // hole (the floor line is no outline), a flush leaf's into its frame gap, so both and the
-  // door's sizes are taken back by that much. A recessed leaf comes out whole without (its
-  // outline is the reveal's shadow or its jambs': 2% small with it).
-  if (out.cell_scale > 1.0f && out.door.kind != DoorKind::kNone) {
+  // hole (the floor line is no outline), a flush leaf's into its frame gap. The rays that missed
+  // the wall trim that back (trim_by_rays); where they did not (no wall fit), the wall's and
+  // the door's sizes are taken back by that much instead. A recessed leaf comes out whole
+  // without (its outline is the reveal's shadow or its jambs': 2% small with it).
+  if (out.cell_scale > 1.0f && !rays_trimmed_ && out.door.kind != DoorKind::kNone) {
     const float d = 0.5f * (out.cell_scale - 1.0f) * out.spacing_m;
     DoorReport& door = out.door;
     const float w = door.width_m, h = door.height_m;
@@ -249,7 +259,12 @@ Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams&
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, mask_words_, mask_));
   scanner_.keep_largest_level({});  // mask_words_ are the wall's mask from here on
   wall_fitted_ = false;
-  if (params.auto_tune) LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp, params.door.min_height_m));
+  rays_trimmed_ = false;
+  // Scaled cells overshoot every outline: the rays that missed the wall trim them back.
+  const float trim_share = out.cell_scale >= kMinTrimmedCellScale ? kRayTrimCell : 0.0f;
+  if (params.auto_tune) {
+    LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp, params.door.min_height_m, trim_share, out.cell_scale));
+  }
   clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);
   // (cloud.r is the identity for a view not turned)

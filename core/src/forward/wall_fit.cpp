@@ -445,7 +445,7 @@ float ForwardView::search_roll(const Points& up, const PlaneStats& pivot, float 
 // scanner draws a level (pixel, sample cell, close, open, small holes filled), then the parts
 // that overlap the wall plane's own image are kept. `mask_` holds that image on entry.
 Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp,
-                                     float door_height_m) {
+                                     float door_height_m, float trim_share, float cell_scale) {
   // The fit from every stride-th point; the mask from all.
   const std::size_t stride = std::max<std::size_t>(1, pts.size() / kWallFitPoints);
   const CloudView& c = pts.cloud;
@@ -472,6 +472,11 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
   if (sp.fill_holes_max_m2 > 0) {  // enclosed background parts up to that area are sampling holes
     LEVELSCAN_TRY(fill_enclosed_holes(img, tmp, static_cast<double>(sp.fill_holes_max_m2) / qd2(), lent_.runs,
                                       lent_.parent, lent_.row_first_run, lent_.hole_shapes));
+  }
+  // (After the holes are filled: a ray that missed the wall is no sampling hole.)
+  if (trim_share > 0) {
+    trim_by_rays(pts, wall, img, trim_share, cell_scale);
+    rays_trimmed_ = true;
   }
   // Keep the parts that overlap the plane's own image (flags in the labelling's union-find
   // scratch, free once it has labelled: a part has at least one run).
@@ -505,6 +510,44 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
     if (overlaps[run.label] != 0) mask_.set_span(run.begin, run.end - 1u, run.row);
   }
   return Status::kOk;
+}
+
+// Cells scaled up to cover the wall where samples do not tile overshoot each outline by part of
+// a cell: into a doorway, a window, a frame gap, a box's shadow. A ray whose point lies well off
+// the wall's plane (in front: the wall is hidden there; behind: it is absent) shows no visible
+// wall where it crosses that plane, so the mask is cleared over that ray's own cell, unscaled
+// (half-sides `share` times its sides; at 0.5 the cell itself, whose edges lie halfway to its
+// neighbours: a boundary halfway between it and the wall sample next to it). Off the
+// plane: beyond twice the slab the mask is drawn from and five robust sigmas of the fit (range
+// noise on the wall itself must not punch holes in it). (Cells along the image's axes: where
+// cells are scaled this much, the samples are no grid to have a roll.)
+void ForwardView::trim_by_rays(const Points& pts, const PlaneStats& wall, const BitImage& img, float share,
+                               float cell_scale) const {
+  const PixelGrid grid = grid_of(wall, qd_, img);
+  float depth = wall.level_m;
+  const double off = std::max(2.0 * static_cast<double>(lvls_), 5.0 * wall_fit_.sigma_m);
+  const Eigen::Vector3d& c = wall_fit_.coef;
+  // half-sides: share of the unscaled cell's sides, in metres on the wall's plane
+  const float half_u = share * footprint_ / cell_scale, half_v = share * footprint_tilt_ / cell_scale;
+  const auto wmax = static_cast<std::int32_t>(img.width()) - 1, hmax = static_cast<std::int32_t>(img.height()) - 1;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const float x = pts.x(i), y = pts.y(i), z = pts.z(i);
+    const double r = static_cast<double>(x) - (c.x() + c.y() * static_cast<double>(y) + c.z() * static_cast<double>(z));
+    if (!(std::fabs(r) > off) || !(x > 0)) continue;
+    const float k = depth / x;
+    float u_m = y * k, v_m = z * k, hu = 0, hv = 0;
+    cell_half_sides(cell_model_, &u_m, &v_m, &depth, half_u, half_v, 1, &hu, &hv);
+    const float u = (u_m - grid.u0) * grid.inv_q, v = (v_m - grid.v0) * grid.inv_q;
+    const float tu = hu * grid.inv_q, tv = hv * grid.inv_q;
+    // pixel j's centre at j + 0.5: those within (tu, tv) of (u, v)
+    const float x0f = std::ceil(u - tu - 0.5f), x1f = std::floor(u + tu - 0.5f);
+    const float y0f = std::ceil(v - tv - 0.5f), y1f = std::floor(v + tv - 0.5f);
+    if (!(x1f >= 0 && y1f >= 0 && x0f <= static_cast<float>(wmax) && y0f <= static_cast<float>(hmax))) continue;
+    const auto x0 = static_cast<std::uint32_t>(std::max(x0f, 0.0f)), x1 = static_cast<std::uint32_t>(std::min(x1f, static_cast<float>(wmax)));
+    const auto y0 = static_cast<std::uint32_t>(std::max(y0f, 0.0f)), y1 = static_cast<std::uint32_t>(std::min(y1f, static_cast<float>(hmax)));
+    if (x0 > x1) continue;
+    for (std::uint32_t yy = y0; yy <= y1; ++yy) reset_span(img, x0, x1, yy);
+  }
 }
 
 }  // namespace levelscan

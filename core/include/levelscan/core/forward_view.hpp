@@ -179,7 +179,10 @@ class ForwardView {
                 float& roll_deg, bool& searched);
   float search_roll(const Points& up, const PlaneStats& pivot, float lvls_m, float max_deg) const;
   /// (door_height_m: DoorLimits::min_height_m; parts that tall are left to the door search)
-  Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp, float door_height_m);
+  /// trim_share > 0: cells were scaled by cell_scale, and trim_by_rays trims them back.
+  Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp, float door_height_m,
+                          float trim_share, float cell_scale);
+  void trim_by_rays(const Points& pts, const PlaneStats& wall, const BitImage& img, float share, float cell_scale) const;
   /// The scanner's field of view from its points (sensor frame), as a pan/tilt grid's and as a
   /// pinhole's: the extreme y/x of the rays, the extreme signed squares of their tilts'
   /// tangents z|z| / (x^2 + y^2), and the extreme z/x; infinite where there is no edge.
@@ -310,6 +313,7 @@ class ForwardView {
   std::vector<std::uint32_t> profile_n_;
   WallFit wall_fit_;          // the wall's plane of the current analysis (redraw_wall_mask)
   bool wall_fitted_ = false;
+  bool rays_trimmed_ = false;  // the wall's mask was trimmed by the rays that missed it (trim_by_rays)
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0, footprint_tilt_ = 0;  // of the current analysis
   CellModel cell_model_ = CellModel::kPanTilt;
