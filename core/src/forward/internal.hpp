@@ -228,7 +228,8 @@ class CellSplat {
 
 /// for_points_near_plane's loop, for turned points or for the cloud's own (each loop with only
 /// its own arithmetic: in one loop the rotation's nine floats pushed the rest to the stack).
-template <bool kTurned, class Pts, class F>
+/// kNear: the points within `slab` of the plane; otherwise those beyond it (NaN neither way).
+template <bool kTurned, bool kNear, class Pts, class F>
 void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
                      const PixelGrid& grid_in, float depth_m, F& f) {
   const PixelGrid grid = grid_in;  // a copy f's stores cannot alias: kept in registers
@@ -248,7 +249,7 @@ void walk_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& c
       z = r20 * sx + (r21 * sy + r22 * sz);
     }
     const double r = static_cast<double>(x) - (c0 + c1 * static_cast<double>(y) + c2 * static_cast<double>(z));
-    if (!(std::fabs(r) <= slab)) continue;
+    if (kNear ? !(std::fabs(r) <= slab) : !(std::fabs(r) > slab)) continue;
     float u = 0, v = 0;
     Pixel px;
     if (!ray_pixel(x, y, z, grid, depth_m, u, v, px)) continue;
@@ -265,9 +266,21 @@ template <class Pts, class F>
 void for_points_near_plane(const Pts& pts, std::size_t first, const Eigen::Vector3d& coef, double slab,
                            const PixelGrid& grid, float depth_m, F&& f) {
   if (pts.turned) {
-    walk_near_plane<true>(pts, first, coef, slab, grid, depth_m, f);
+    walk_near_plane<true, true>(pts, first, coef, slab, grid, depth_m, f);
   } else {
-    walk_near_plane<false>(pts, first, coef, slab, grid, depth_m, f);
+    walk_near_plane<false, true>(pts, first, coef, slab, grid, depth_m, f);
+  }
+}
+
+/// for_points_near_plane for the points further than `slab` from the plane (the rays that
+/// missed it, where they cross x = depth_m inside `grid`).
+template <class Pts, class F>
+void for_points_off_plane(const Pts& pts, const Eigen::Vector3d& coef, double slab, const PixelGrid& grid,
+                          float depth_m, F&& f) {
+  if (pts.turned) {
+    walk_near_plane<true, false>(pts, 0, coef, slab, grid, depth_m, f);
+  } else {
+    walk_near_plane<false, false>(pts, 0, coef, slab, grid, depth_m, f);
   }
 }
 

@@ -526,28 +526,21 @@ void ForwardView::trim_by_rays(const Points& pts, const PlaneStats& wall, const 
   const PixelGrid grid = grid_of(wall, qd_, img);
   float depth = wall.level_m;
   const double off = std::max(2.0 * static_cast<double>(lvls_), 5.0 * wall_fit_.sigma_m);
-  const Eigen::Vector3d& c = wall_fit_.coef;
   // half-sides: share of the unscaled cell's sides, in metres on the wall's plane
   const float half_u = share * footprint_ / cell_scale, half_v = share * footprint_tilt_ / cell_scale;
-  const auto wmax = static_cast<std::int32_t>(img.width()) - 1, hmax = static_cast<std::int32_t>(img.height()) - 1;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const float x = pts.x(i), y = pts.y(i), z = pts.z(i);
-    const double r = static_cast<double>(x) - (c.x() + c.y() * static_cast<double>(y) + c.z() * static_cast<double>(z));
-    if (!(std::fabs(r) > off) || !(x > 0)) continue;
-    const float k = depth / x;
-    float u_m = y * k, v_m = z * k, hu = 0, hv = 0;
+  const float wmax = static_cast<float>(img.width() - 1u), hmax = static_cast<float>(img.height() - 1u);
+  for_points_off_plane(pts, wall_fit_.coef, off, grid, depth, [&](std::size_t, Pixel, double, float u_m, float v_m) {
+    float hu = 0, hv = 0;
     cell_half_sides(cell_model_, &u_m, &v_m, &depth, half_u, half_v, 1, &hu, &hv);
     const float u = (u_m - grid.u0) * grid.inv_q, v = (v_m - grid.v0) * grid.inv_q;
     const float tu = hu * grid.inv_q, tv = hv * grid.inv_q;
-    // pixel j's centre at j + 0.5: those within (tu, tv) of (u, v)
-    const float x0f = std::ceil(u - tu - 0.5f), x1f = std::floor(u + tu - 0.5f);
-    const float y0f = std::ceil(v - tv - 0.5f), y1f = std::floor(v + tv - 0.5f);
-    if (!(x1f >= 0 && y1f >= 0 && x0f <= static_cast<float>(wmax) && y0f <= static_cast<float>(hmax))) continue;
-    const auto x0 = static_cast<std::uint32_t>(std::max(x0f, 0.0f)), x1 = static_cast<std::uint32_t>(std::min(x1f, static_cast<float>(wmax)));
-    const auto y0 = static_cast<std::uint32_t>(std::max(y0f, 0.0f)), y1 = static_cast<std::uint32_t>(std::min(y1f, static_cast<float>(hmax)));
-    if (x0 > x1) continue;
-    for (std::uint32_t yy = y0; yy <= y1; ++yy) reset_span(img, x0, x1, yy);
-  }
+    // pixel j's centre at j + 0.5: those within (tu, tv) of (u, v), which lies in the image
+    const float x0 = std::max(std::ceil(u - tu - 0.5f), 0.0f), x1 = std::min(std::floor(u + tu - 0.5f), wmax);
+    const float y0 = std::max(std::ceil(v - tv - 0.5f), 0.0f), y1 = std::min(std::floor(v + tv - 0.5f), hmax);
+    if (!(x0 <= x1 && y0 <= y1)) return;  // (NaN sides too)
+    const auto xa = static_cast<std::uint32_t>(x0), xb = static_cast<std::uint32_t>(x1);
+    for (auto y = static_cast<std::uint32_t>(y0); y <= static_cast<std::uint32_t>(y1); ++y) reset_span(img, xa, xb, y);
+  });
 }
 
 }  // namespace levelscan
