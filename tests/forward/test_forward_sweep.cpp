@@ -591,6 +591,22 @@ TEST(ForwardSweep, RaysThatMissTheWallTrimScaledCellsAtEveryOutline) {
   EXPECT_LE(std::fabs(r.wall.mean()), 0.002);
 }
 
+TEST(ForwardSweep, AFrameGapWithNothingBehindItIsCorrectedInstead) {
+  // A flush leaf in random directions, with no room behind its frame gap: no ray passes the
+  // gap, nothing trims the cells bridging it, and the door's outline is corrected for the
+  // cells' scale as without a trim (uncorrected, the gap went to leaf and wall: doors 2-5% large).
+  sim::RandomSceneOptions opt;
+  opt.random_directions = true;
+  opt.random_door = false;
+  opt.door = sim::DoorKind::kLeafFlush;
+  opt.back_room_depth_m = 0.0;
+  SweepResult r = sweep(7200, 30, opt);
+  // x86-64: no kind wrong, walls 90% (uncorrected: 50%), doors 83% (20%), the doors' mean
+  // error +0.41% (+2.55%)
+  expect_goals(r, 3, 0.8, 0.7);
+  EXPECT_LE(std::fabs(r.door.mean()), 0.01);
+}
+
 /// A depth camera up to +-65 x +-50 degrees wide before near, wide walls (1.5-2.5 m, 4-7 m).
 sim::RandomSceneOptions wide_depth_camera() {
   sim::RandomSceneOptions opt = near_walls();

@@ -26,6 +26,10 @@ constexpr float kRayTrimCell = 0.5f;
 /// get about 1.8). Cells scaled less overshoot by a small part of a spacing, less than the trim
 /// of a jittered grid is off by (rays just past an outline can lie much nearer than a spacing).
 constexpr float kMinTrimmedCellScale = 1.5f;
+/// The door's outline counts as trimmed with at least this many rays that missed the wall per
+/// sample spacing of it, within a spacing of it (a doorway gives about 2, a frame gap about its
+/// width over the spacing; none where nothing lies behind the gap).
+constexpr float kMinTrimmingRays = 0.5f;
 
 /// Door limits are lengths and a share: finite, not negative, the share at most 1 (a NaN limit
 /// once held find_notches() on one column forever).
@@ -197,10 +201,15 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   const Status s = find_wall_and_door(cloud, params, out);
   // Cells scaled by f overshoot an outline by about (f - 1) s / 2: the wall's into its door's
   // hole (the floor line is no outline), a flush leaf's into its frame gap. The rays that missed
-  // the wall trim that back (trim_by_rays); where they did not (no wall fit), the wall's and
-  // the door's sizes are taken back by that much instead. A recessed leaf comes out whole
-  // without (its outline is the reveal's shadow or its jambs': 2% small with it).
-  if (out.cell_scale > 1.0f && !rays_trimmed_ && out.door.kind != DoorKind::kNone) {
+  // the wall trim that back (trim_by_rays); where they did not (no wall fit, or no rays past the
+  // door's outline: a frame gap with nothing behind it), the wall's and the door's sizes are
+  // taken back by that much instead. A recessed leaf comes out whole without (its outline is
+  // the reveal's shadow or its jambs': 2% small with it), and the wall about it is trimmed by
+  // the rays onto the leaf or, where the leaf is too near for that, was cut from the leaf's
+  // own points (split_leaf_by_depth).
+  const bool recessed = out.door.kind == DoorKind::kLeaf && out.door.level_m - out.wall.level_m >= lvls_;
+  if (out.cell_scale > 1.0f && out.door.kind != DoorKind::kNone &&
+      (!rays_trimmed_ || (!recessed && rays_per_outline_spacing(cloud, out) < kMinTrimmingRays))) {
     const float d = 0.5f * (out.cell_scale - 1.0f) * out.spacing_m;
     DoorReport& door = out.door;
     const float w = door.width_m, h = door.height_m;
@@ -486,6 +495,25 @@ float ForwardView::region_area(const Region& g, float spacing_m) const {
   // least nothing is left of a strip a pixel or two across, as of a plane in the scan's table).
   return static_cast<float>(
       std::max(raster - 0.5 * static_cast<double>(qd_ - spacing_m) * g.edges * static_cast<double>(qd_), 0.0));
+}
+
+// The rays that missed the wall (as trim_by_rays takes them) whose crossings with the wall's
+// plane lie within a spacing of the door's sides and top, per spacing of that outline.
+float ForwardView::rays_per_outline_spacing(const Points& pts, const ForwardResult& r) const {
+  const DoorReport& d = r.door;
+  const float s = r.spacing_m;
+  const float outline = 2.0f * d.height_m + d.width_m;
+  if (!(s > 0) || !(outline > 0)) return 0;
+  const float u0 = d.center_m.x() - 0.5f * d.width_m, u1 = d.center_m.x() + 0.5f * d.width_m;
+  const float v0 = d.center_m.y() - 0.5f * d.height_m, v1 = d.center_m.y() + 0.5f * d.height_m;
+  // the grown box above the door's foot, one pixel per spacing
+  const PixelGrid grid{u0 - s, v0 + s, 1.0f / s, (u1 - u0) / s + 2.0f, (v1 - v0) / s};
+  std::uint32_t n = 0;
+  for_points_off_plane(pts, wall_fit_.coef, trim_off_m(), grid, r.wall.level_m,
+                       [&](std::size_t, Pixel, double, float u, float v) {
+                         n += (u < u0 + s || u > u1 - s || v > v1 - s) ? 1u : 0u;
+                       });
+  return static_cast<float>(n) * s / outline;
 }
 
 }  // namespace levelscan

@@ -521,11 +521,15 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
 // plane: beyond twice the slab the mask is drawn from and five robust sigmas of the fit (range
 // noise on the wall itself must not punch holes in it). (Cells along the image's axes: where
 // cells are scaled this much, the samples are no grid to have a roll.)
+double ForwardView::trim_off_m() const {
+  return std::max(2.0 * static_cast<double>(lvls_), 5.0 * wall_fit_.sigma_m);
+}
+
 void ForwardView::trim_by_rays(const Points& pts, const PlaneStats& wall, const BitImage& img, float share,
                                float cell_scale) const {
   const PixelGrid grid = grid_of(wall, qd_, img);
   float depth = wall.level_m;
-  const double off = std::max(2.0 * static_cast<double>(lvls_), 5.0 * wall_fit_.sigma_m);
+  const double off = trim_off_m();
   // half-sides: share of the unscaled cell's sides, in metres on the wall's plane
   const float half_u = share * footprint_ / cell_scale, half_v = share * footprint_tilt_ / cell_scale;
   const float wmax = static_cast<float>(img.width() - 1u), hmax = static_cast<float>(img.height() - 1u);

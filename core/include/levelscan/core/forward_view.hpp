@@ -183,6 +183,8 @@ class ForwardView {
   Status redraw_wall_mask(const Points& pts, const PlaneStats& wall, const ScanParams& sp, float door_height_m,
                           float trim_share, float cell_scale);
   void trim_by_rays(const Points& pts, const PlaneStats& wall, const BitImage& img, float share, float cell_scale) const;
+  double trim_off_m() const;  ///< how far off the wall's plane a point's ray missed it
+  float rays_per_outline_spacing(const Points& pts, const ForwardResult& r) const;
   /// The scanner's field of view from its points (sensor frame), as a pan/tilt grid's and as a
   /// pinhole's: the extreme y/x of the rays, the extreme signed squares of their tilts'
   /// tangents z|z| / (x^2 + y^2), and the extreme z/x; infinite where there is no edge.
