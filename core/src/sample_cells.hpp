@@ -66,8 +66,8 @@ struct CellRoll {
   }
 };
 
-/// cell_half_sides for cells turned by `roll`: the half-sides along the grid's own axes, from the
-/// points' coordinates in its frame (the points' own where it is not turned).
+/// cell_half_sides (n <= kCellChunk) for cells turned by `roll`: the half-sides along the grid's
+/// own axes, from the points' coordinates in its frame (the points' own where it is not turned).
 inline void rolled_cell_half_sides(CellModel cells, const CellRoll& roll, const float* u, const float* v,
                                    const float* k, float half_u, float half_v, std::uint32_t n, float* hu, float* hv) {
   if (!roll.turned()) {

@@ -588,21 +588,23 @@ TEST(ForwardSweep, RaysThatMissTheWallTrimScaledCellsAtEveryOutline) {
   // x86-64: no kind wrong, walls 95% (untrimmed: 35%), doors 100% (90%), the walls' mean error
   // -0.06% (untrimmed: +0.72%)
   expect_goals(r, 2, 0.85, 0.85);
-  EXPECT_LE(std::fabs(r.wall.mean()), 0.002);
+  // (the rays onto the boxes alone: the mean error went to +0.2% without them)
+  EXPECT_LE(std::fabs(r.wall.mean()), 0.001);
 }
 
-TEST(ForwardSweep, AFrameGapWithNothingBehindItIsCorrectedInstead) {
-  // A flush leaf in random directions, with no room behind its frame gap: no ray passes the
-  // gap, nothing trims the cells bridging it, and the door's outline is corrected for the
-  // cells' scale as without a trim (uncorrected, the gap went to leaf and wall: doors 2-5% large).
+TEST(ForwardSweep, ADoorOutlineWithNothingBehindItIsCorrectedInstead) {
+  // Flush leaves and doorways in random directions with no room behind the wall (dark, or out of
+  // range): no ray passes the frame gap or the doorway, nothing trims the cells overshooting
+  // them, and the door's outline is corrected for the cells' scale as without a trim.
   sim::RandomSceneOptions opt;
   opt.random_directions = true;
   opt.random_door = false;
-  opt.door = sim::DoorKind::kLeafFlush;
   opt.back_room_depth_m = 0.0;
-  SweepResult r = sweep(7200, 30, opt);
-  // x86-64: no kind wrong, walls 90% (uncorrected: 50%), doors 83% (20%), the doors' mean
-  // error +0.41% (+2.55%)
+  SweepResult r = sweep(7200, 40, opt, [](std::uint64_t seed, sim::RandomSceneOptions& o) {
+    o.door = seed % 2 == 0 ? sim::DoorKind::kLeafFlush : sim::DoorKind::kOpening;
+  });
+  // x86-64: no kind wrong, walls 92% (no correction: 52%), doors 92% (15%: flush leaves 2-5%
+  // large, doorways 2% small)
   expect_goals(r, 3, 0.8, 0.7);
   EXPECT_LE(std::fabs(r.door.mean()), 0.01);
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -19,7 +20,7 @@ inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max()
 
 inline constexpr float kCoarseQd_m = 0.04f;
 
-inline constexpr float kMinQd_m = 0.0025f, kMaxQd_m = 0.05f;
+inline constexpr float kMaxQd_m = 0.05f;  // the finest pixels: sampling.cpp's kMinQd_m
 
 /// A run of wall pixels this thin at the bottom of a column is a strip of the floor, not wall.
 inline constexpr float kFloorStripMax_m = 0.15f;

@@ -17,6 +17,9 @@ using namespace forward_detail;  // NOLINT(google-build-using-namespace): the st
 
 namespace {
 
+/// The finest pixels the fine pass gets (the coarsest: kMaxQd_m).
+constexpr float kMinQd_m = 0.0025f;
+
 /// Pixels of a third of the sample spacing: a frame gap of one missing sample column leaves
 /// three empty pixels between the sample cells, which the 3 x 3 close (there for rounding
 /// cracks between cells) does not bridge.
@@ -233,7 +236,7 @@ Status ForwardView::auto_params(const Points& cloud, const ForwardParams& params
   coarse.spacing_m = 0;
   coarse.footprint_rad = 0;
   coarse.label_points = false;  // (nothing reads the coarse labels: the fine pass labels)
-  scanner_.keep_largest_level(mask_words_);  // the wall's image, rendered below
+  scanner_.keep_largest_level(mask_words_);  // the wall's image (find_wall_and_door renders it)
   const Status s = scan(cloud, coarse);
   if (s != Status::kOk && s != Status::kResourceExhausted) return s;
   sorted = true;

@@ -231,6 +231,8 @@ Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams&
                                        ForwardResult& out) {
   ScanParams sp;
   bool sorted = false;
+  wall_fitted_ = false;  // (nothing of the last analysis's wall holds for this one)
+  rays_trimmed_ = false;
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out, sorted));
   // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
   scanner_.keep_largest_level(mask_words_);
@@ -267,10 +269,10 @@ Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams&
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, mask_words_, mask_));
   scanner_.keep_largest_level({});  // mask_words_ are the wall's mask from here on
-  wall_fitted_ = false;
-  rays_trimmed_ = false;
-  // Scaled cells overshoot every outline: the rays that missed the wall trim them back.
-  const float trim_share = out.cell_scale >= kMinTrimmedCellScale ? kRayTrimCell : 0.0f;
+  // Scaled cells overshoot every outline: the rays that missed the wall trim them back (cells
+  // along the image's axes: where cells are scaled this much the samples are no grid to have a
+  // roll, and a roll leaves them untrimmed).
+  const float trim_share = out.cell_scale >= kMinTrimmedCellScale && sp.cell_roll_rad == 0.0f ? kRayTrimCell : 0.0f;
   if (params.auto_tune) {
     LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp, params.door.min_height_m, trim_share, out.cell_scale));
   }

@@ -519,8 +519,8 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
 // (half-sides `share` times its sides; at 0.5 the cell itself, whose edges lie halfway to its
 // neighbours: a boundary halfway between it and the wall sample next to it). Off the
 // plane: beyond twice the slab the mask is drawn from and five robust sigmas of the fit (range
-// noise on the wall itself must not punch holes in it). (Cells along the image's axes: where
-// cells are scaled this much, the samples are no grid to have a roll.)
+// noise on the wall itself must not punch holes in it). Cells along the image's axes (the
+// caller trims no rolled cells).
 double ForwardView::trim_off_m() const {
   return std::max(2.0 * static_cast<double>(lvls_), 5.0 * wall_fit_.sigma_m);
 }
