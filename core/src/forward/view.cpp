@@ -31,6 +31,13 @@ constexpr float kMinTrimmedCellScale = 1.5f;
 /// width over the spacing; none where nothing lies behind the gap).
 constexpr float kMinTrimmingRays = 0.5f;
 
+/// The share of its cell each ray that missed the wall trims from cells scaled as `r`'s were (0:
+/// no trim; cells along the image's axes: where cells are scaled this much the samples are no
+/// grid to have a roll, and a roll leaves them untrimmed).
+float trim_share(const ForwardResult& r) {
+  return r.cell_scale >= kMinTrimmedCellScale && r.used.cell_roll_rad == 0.0f ? kRayTrimCell : 0.0f;
+}
+
 /// Door limits are lengths and a share: finite, not negative, the share at most 1 (a NaN limit
 /// once held find_notches() on one column forever).
 bool door_limits_ok(const DoorLimits& d) {
@@ -208,8 +215,9 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
   // the rays onto the leaf or, where the leaf is too near for that, was cut from the leaf's
   // own points (split_leaf_by_depth).
   const bool recessed = out.door.kind == DoorKind::kLeaf && out.door.level_m - out.wall.level_m >= lvls_;
+  const bool trimmed = wall_fitted_ && trim_share(out) > 0;  // (redraw_wall_mask trims after its fit)
   if (out.cell_scale > 1.0f && out.door.kind != DoorKind::kNone &&
-      (!rays_trimmed_ || (!recessed && rays_per_outline_spacing(cloud, out) < kMinTrimmingRays))) {
+      (!trimmed || (!recessed && rays_per_outline_spacing(cloud, out) < kMinTrimmingRays))) {
     const float d = 0.5f * (out.cell_scale - 1.0f) * out.spacing_m;
     DoorReport& door = out.door;
     const float w = door.width_m, h = door.height_m;
@@ -218,7 +226,7 @@ Status ForwardView::analyse_view(const Points& cloud, const ForwardParams& param
       door.area_m2 += d * (2.0f * h + w);
       door.width_m = w + 2.0f * d;
       door.height_m = h + d;
-    } else if (door.level_m - out.wall.level_m < lvls_) {
+    } else if (!recessed) {
       door.area_m2 = std::max(0.0f, door.area_m2 - d * 2.0f * (w + h));
       door.width_m = std::max(0.0f, w - 2.0f * d);
       door.height_m = std::max(0.0f, h - 2.0f * d);
@@ -232,7 +240,6 @@ Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams&
   ScanParams sp;
   bool sorted = false;
   wall_fitted_ = false;  // (nothing of the last analysis's wall holds for this one)
-  rays_trimmed_ = false;
   LEVELSCAN_TRY(auto_params(cloud, params, sp, out, sorted));
   // The largest plane's image stays in mask_words_ for the wall's render below (mostly that plane).
   scanner_.keep_largest_level(mask_words_);
@@ -269,12 +276,9 @@ Status ForwardView::find_wall_and_door(const Points& cloud, const ForwardParams&
   for (int k = 0; k < 4; ++k) out.corner_line_m[k] = wc.line_m[k];
   LEVELSCAN_TRY(scanner_.render_plane(wall->id, mask_words_, mask_));
   scanner_.keep_largest_level({});  // mask_words_ are the wall's mask from here on
-  // Scaled cells overshoot every outline: the rays that missed the wall trim them back (cells
-  // along the image's axes: where cells are scaled this much the samples are no grid to have a
-  // roll, and a roll leaves them untrimmed).
-  const float trim_share = out.cell_scale >= kMinTrimmedCellScale && sp.cell_roll_rad == 0.0f ? kRayTrimCell : 0.0f;
+  // Scaled cells overshoot every outline: the rays that missed the wall trim them back.
   if (params.auto_tune) {
-    LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp, params.door.min_height_m, trim_share, out.cell_scale));
+    LEVELSCAN_TRY(redraw_wall_mask(cloud, *wall, sp, params.door.min_height_m, trim_share(out), out.cell_scale));
   }
   clip_to_corners(mask_, *wall, wc, wc.sides);
   open_image(mask_, BitImage(lent_.image_words.data(), mask_.width(), mask_.height()), 1);

@@ -474,10 +474,7 @@ Status ForwardView::redraw_wall_mask(const Points& pts, const PlaneStats& wall, 
                                       lent_.parent, lent_.row_first_run, lent_.hole_shapes));
   }
   // (After the holes are filled: a ray that missed the wall is no sampling hole.)
-  if (trim_share > 0) {
-    trim_by_rays(pts, wall, img, trim_share, cell_scale);
-    rays_trimmed_ = true;
-  }
+  if (trim_share > 0) trim_by_rays(pts, wall, img, trim_share, cell_scale);
   // Keep the parts that overlap the plane's own image (flags in the labelling's union-find
   // scratch, free once it has labelled: a part has at least one run).
   std::uint32_t n = 0;

@@ -315,7 +315,6 @@ class ForwardView {
   std::vector<std::uint32_t> profile_n_;
   WallFit wall_fit_;          // the wall's plane of the current analysis (redraw_wall_mask)
   bool wall_fitted_ = false;
-  bool rays_trimmed_ = false;  // the wall's mask was trimmed by the rays that missed it (trim_by_rays)
   BitImage mask_, body_;
   float qd_ = 0, lvls_ = 0, footprint_ = 0, footprint_tilt_ = 0;  // of the current analysis
   CellModel cell_model_ = CellModel::kPanTilt;
